@@ -56,7 +56,7 @@ def _digest(out: Path) -> str:
 def _code_digest() -> str:
     """Digest of the bridgecheck sources and standards data (the repo may change under us)."""
     import bridgecheck
-    from bridgecheck._resources import standards_dir
+    from bridgecheck.runtime.resources import standards_dir
 
     h = hashlib.sha256()
     for root in (Path(bridgecheck.__file__).parent, standards_dir()):
@@ -73,8 +73,8 @@ def main() -> int:
     ap.add_argument("--keep", action="store_true", help="keep the output folders")
     args = ap.parse_args()
 
-    from bridgecheck.batch import load_inventory, run_batch
-    from bridgecheck.batch_exec import ExecutorSpec, open_executor
+    from bridgecheck.batch.runner import load_inventory, run_batch
+    from bridgecheck.runtime.executors import ExecutorSpec, open_executor
 
     work = Path(tempfile.mkdtemp(prefix="bench-batch-"))
     inv_path = work / "inventory.csv"

@@ -4,7 +4,7 @@
 
 Prints, in one run:
   1. the sweep of 10 trains × 451 speeds (50–500 km/h at 1 km/h) = 4,510 passages through
-     ``bridgecheck.sweep.sweep_many`` (default process pool, all cores) and serially, with wall
+     ``bridgecheck.analysis.sweeps.sweep_many`` (default process pool, all cores) and serially, with wall
      time and peak memory (tracemalloc of the serial engine; max RSS of parent and workers);
   2. a straightforward per-speed reference — Newmark average acceleration on the same 10 modal
      equations, dt = 0.1 ms, Python loop over time steps — on a few speeds per train, its
@@ -24,11 +24,11 @@ import tracemalloc
 
 import numpy as np
 
-from bridgecheck.bridge import Bridge
+from bridgecheck.model.bridge import Bridge
 from bridgecheck.solvers import moving_load as ml
 from bridgecheck.solvers.base import SolverSettings
-from bridgecheck.sweep import envelope, speed_grid, sweep_many
-from bridgecheck.train import Train
+from bridgecheck.analysis.sweeps import envelope, speed_grid, sweep_many
+from bridgecheck.model.train import Train
 
 HSLM_A = {  # EN 1991-2 Table E.1 (design-codes.md §1.1): N, D [m], d [m], P [kN]
     1: (18, 18, 2.0, 170), 2: (17, 19, 3.5, 200), 3: (16, 20, 2.0, 180), 4: (15, 21, 3.0, 190),
@@ -38,7 +38,7 @@ HSLM_A = {  # EN 1991-2 Table E.1 (design-codes.md §1.1): N, D [m], d [m], P [k
 
 def hslm_a(i: int) -> Train:
     try:
-        from bridgecheck.train_library import get_train
+        from bridgecheck.model.train_library import get_train
         return get_train(f"HSLM-A{i}")
     except ImportError:
         N, D, d, P = HSLM_A[i]

@@ -16,16 +16,16 @@ import time
 
 import numpy as np
 
-from bridgecheck.bridge import Bridge
+from bridgecheck.model.bridge import Bridge
 from bridgecheck.solvers import vbi
 from bridgecheck.solvers.base import SolverSettings
 from bridgecheck.solvers.discretisation import modal_basis
-from bridgecheck.train import Train, Vehicle
+from bridgecheck.model.train import Train, Vehicle
 
 
 def paper_case(cars: int = 8) -> tuple[Bridge, Train]:
     try:
-        from bridgecheck.train_library import get_train
+        from bridgecheck.model.train_library import get_train
         train = get_train("CRH3", cars=cars)
     except Exception:  # library not available: build the paper's Table 2 car directly
         car = Vehicle(name="CRH3", length_m=26.3, bogie_spacing_m=18.0, wheelbase_m=2.5,

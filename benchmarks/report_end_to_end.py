@@ -11,7 +11,7 @@ import time
 
 t_start = time.perf_counter()
 from bridgecheck import check  # noqa: E402
-from bridgecheck.project import load_project  # noqa: E402
+from bridgecheck.model.project import load_project  # noqa: E402
 from bridgecheck.reporting import write_report  # noqa: E402
 
 t_import = time.perf_counter()

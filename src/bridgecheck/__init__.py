@@ -1,4 +1,4 @@
-"""bridgecheck — train-induced vibration checks of simply supported railway bridges.
+"""bridgecheck — train-induced vibration checks of railway bridges.
 
 The everyday API::
 
@@ -10,24 +10,72 @@ The everyday API::
 
     bridge = Bridge.from_parameters(span_m=32.0, E_Pa=3.55e10, I_m4=11.092, first_frequency_hz=4.898)
     df = sweep(bridge, get_train("HSLM-A1"), range(150, 421), model="moving_load")
+
+Where things live (``docs/architecture.md`` has the map): ``model`` (bridge, trains, project
+file), ``solvers`` (the four train models), ``analysis`` (resonance speeds, sweeps, corrected
+model, VBI cross-check, the check pipeline), ``rules`` and ``packs`` (the rule engine and the
+design-code packs), ``reporting`` (report context, figures, PDF), ``batch`` (a whole line),
+``study`` (the seed paper's study), ``cli`` (one module per command), ``runtime`` (files,
+executors, progress), ``testing`` (hypothesis strategies).
+
+The public names below are imported on first use, so ``import bridgecheck`` stays cheap.
 """
+
+from __future__ import annotations
+
+from importlib import import_module
+from typing import TYPE_CHECKING, Any
 
 __version__ = "0.1.0"
 
-from .bridge import Bridge  # noqa: E402
-from .errors import (BridgecheckError, InputError, RulePackError, SolverError,  # noqa: E402
-                     StandardDataError)
-from .project import Project, load_project  # noqa: E402
-from .solvers import solve  # noqa: E402
-from .sweep import sweep, sweep_many  # noqa: E402
-from .train import Train, Vehicle  # noqa: E402
-from .train_library import get_train, list_trains  # noqa: E402
+#: public name -> module that defines it
+_PUBLIC: dict[str, str] = {
+    "Bridge": "bridgecheck.model.bridge",
+    "Project": "bridgecheck.model.project",
+    "load_project": "bridgecheck.model.project",
+    "Train": "bridgecheck.model.train",
+    "Vehicle": "bridgecheck.model.train",
+    "get_train": "bridgecheck.model.train_library",
+    "list_trains": "bridgecheck.model.train_library",
+    "solve": "bridgecheck.solvers",
+    "sweep": "bridgecheck.analysis.sweeps",
+    "sweep_many": "bridgecheck.analysis.sweeps",
+    "check": "bridgecheck.analysis.pipeline",
+    "BridgecheckError": "bridgecheck.errors",
+    "InputError": "bridgecheck.errors",
+    "RulePackError": "bridgecheck.errors",
+    "SolverError": "bridgecheck.errors",
+    "StandardDataError": "bridgecheck.errors",
+}
 
-# ``check`` must be the function even though ``bridgecheck.check`` is also a submodule: importing
-# it here binds the name after the submodule is loaded (a later ``import bridgecheck.check`` does
-# not rebind it).
-from .check import check  # noqa: E402
+__all__ = sorted(_PUBLIC) + ["__version__"]
 
-__all__ = ["Bridge", "BridgecheckError", "InputError", "Project", "RulePackError", "SolverError",
-           "StandardDataError", "Train", "Vehicle", "check", "get_train", "list_trains",
-           "load_project", "solve", "sweep", "sweep_many", "__version__"]
+if TYPE_CHECKING:
+    from bridgecheck.analysis.pipeline import check
+    from bridgecheck.analysis.sweeps import sweep, sweep_many
+    from bridgecheck.errors import (
+        BridgecheckError,
+        InputError,
+        RulePackError,
+        SolverError,
+        StandardDataError,
+    )
+    from bridgecheck.model.bridge import Bridge
+    from bridgecheck.model.project import Project, load_project
+    from bridgecheck.model.train import Train, Vehicle
+    from bridgecheck.model.train_library import get_train, list_trains
+    from bridgecheck.solvers import solve
+
+
+def __getattr__(name: str) -> Any:
+    """Import a public name on first use (PEP 562)."""
+    module = _PUBLIC.get(name)
+    if module is None:
+        raise AttributeError(f"module 'bridgecheck' has no attribute {name!r}")
+    value = getattr(import_module(module), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_PUBLIC))

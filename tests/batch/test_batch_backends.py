@@ -12,10 +12,10 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
-from _batch_fakes import fake_check, fake_render
+from _support.batch_fakes import fake_check, fake_render
 
-from bridgecheck.batch import run_batch
-from bridgecheck.batch_exec import ExecutorSpec, SerialExecutor, dask_available, open_executor
+from bridgecheck.batch.runner import run_batch
+from bridgecheck.runtime.executors import ExecutorSpec, SerialExecutor, dask_available, open_executor
 
 HEADER = "id,name,span_m,EI_Nm2,first_frequency_hz,damping_ratio,track,max_line_speed_kmh,trains"
 ROWS = [

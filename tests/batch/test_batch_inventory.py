@@ -8,8 +8,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from bridgecheck.batch import load_inventory, parse_trains_cell
-from bridgecheck.bridge import Bridge
+from bridgecheck.batch.runner import load_inventory, parse_trains_cell
+from bridgecheck.model.bridge import Bridge
 from bridgecheck.errors import InputError
 
 EXAMPLE = Path(__file__).resolve().parents[2] / "examples" / "line_inventory.csv"
@@ -249,7 +249,7 @@ def test_numbers_round_trip_exactly_through_the_csv(tmp_path_factory: pytest.Tem
 
 
 def test_defaults_file_applies_unless_the_row_overrides(tmp_path: Path) -> None:
-    from bridgecheck.batch import load_defaults
+    from bridgecheck.batch.runner import load_defaults
 
     d = tmp_path / "defaults.toml"
     d.write_text('[analysis]\nmodel = "moving_load"\nstandards = ["EN1991-2"]\n'
@@ -270,7 +270,7 @@ def test_defaults_file_applies_unless_the_row_overrides(tmp_path: Path) -> None:
 
 
 def test_executor_spec_validation() -> None:
-    from bridgecheck.batch_exec import ExecutorSpec
+    from bridgecheck.runtime.executors import ExecutorSpec
 
     with pytest.raises(InputError, match="tcp://HOST:8786"):
         ExecutorSpec("dask", scheduler="localhost")

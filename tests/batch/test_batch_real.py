@@ -15,8 +15,8 @@ from pathlib import Path
 
 import pytest
 
-from bridgecheck.batch import run_batch
-from bridgecheck.batch_exec import ExecutorSpec, SerialExecutor, dask_available, open_executor
+from bridgecheck.batch.runner import run_batch
+from bridgecheck.runtime.executors import ExecutorSpec, SerialExecutor, dask_available, open_executor
 
 HEADER = ("id,span_m,EI_Nm2,first_frequency_hz,damping_ratio,track,max_line_speed_kmh,trains,"
           "speeds_kmh,speed_step_kmh,model,standards")

@@ -10,13 +10,13 @@ import shutil
 from pathlib import Path
 
 import pytest
-from _batch_fakes import CALLS_DIR_ENV, fake_check, fake_render
+from _support.batch_fakes import CALLS_DIR_ENV, fake_check, fake_render
 
-from bridgecheck import batch as batch_mod
-from bridgecheck.batch import TMP_PREFIX, atomic_write_bytes, canonical_json, run_batch
-from bridgecheck.batch_exec import SerialExecutor
-from bridgecheck.cli import main
-from bridgecheck.cli_batch import ProgressLine
+from bridgecheck.batch import runner as batch_mod
+from bridgecheck.batch.runner import TMP_PREFIX, atomic_write_bytes, canonical_json, run_batch
+from bridgecheck.runtime.executors import SerialExecutor
+from bridgecheck.cli.app import main
+from bridgecheck.cli.batch import ProgressLine
 
 HEADER = "id,name,span_m,EI_Nm2,first_frequency_hz,damping_ratio,track,max_line_speed_kmh,trains"
 
@@ -262,7 +262,7 @@ def test_progress_reports_passages(tmp_path: Path) -> None:
 
 
 def test_progress_line_only_on_a_tty() -> None:
-    from bridgecheck.batch import BatchProgress
+    from bridgecheck.batch.runner import BatchProgress
 
     class Tty(io.StringIO):
         def isatty(self) -> bool:

@@ -5,7 +5,7 @@ import pytest
 
 from bridgecheck.packs.en1990_a2 import PACK
 from bridgecheck.packs.en1991_2 import formulas as F
-from bridgecheck.results import Status
+from bridgecheck.rules.results import Status
 from bridgecheck.rules.testing import design_frame, make_context, paper_bridge, run
 
 ACC = "en1990-a2:A2.4.4.2.1"

@@ -8,7 +8,7 @@ import pytest
 
 from bridgecheck.packs.en1991_2 import PACK
 from bridgecheck.packs.en1991_2 import formulas as F
-from bridgecheck.results import Status
+from bridgecheck.rules.results import Status
 from bridgecheck.rules.testing import design_frame, make_context, paper_bridge, run, simple_train
 
 UP32 = 94.76 * 32 ** -0.748      # 7.092 Hz

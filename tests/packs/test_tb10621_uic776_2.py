@@ -7,7 +7,7 @@ from bridgecheck.packs.en1991_2 import formulas as F
 from bridgecheck.packs.tb10621 import PACK as TB
 from bridgecheck.packs.tb10621.limits import deflection_ratio
 from bridgecheck.packs.uic776_2 import PACK as UIC
-from bridgecheck.results import Status
+from bridgecheck.rules.results import Status
 from bridgecheck.rules.testing import design_frame, make_context, paper_bridge, run
 
 

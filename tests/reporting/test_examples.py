@@ -12,10 +12,10 @@ import tomllib
 import pypdf
 import pytest
 
-from bridgecheck.project import project_from_mapping
+from bridgecheck.model.project import project_from_mapping
 from bridgecheck.reporting import write_report
 
-from .conftest import EXAMPLES
+from _support.synthetic_report import EXAMPLES
 
 
 def _reduced(name: str, step_kmh: float):
@@ -34,7 +34,7 @@ def _reduced(name: str, step_kmh: float):
 @pytest.mark.slow
 @pytest.mark.parametrize(("name", "step"), [("crh3_32m.toml", 10.0), ("hslm_a_20m.toml", 4.0)])
 def test_example_renders_from_the_real_check(name, step, tmp_path):
-    check = pytest.importorskip("bridgecheck.check").check
+    from bridgecheck import check
     project = _reduced(name, step)
     report = check(project, executor="serial")
     out = tmp_path / "report.pdf"

@@ -10,7 +10,7 @@ from pathlib import Path
 import pypdf
 import pytest
 
-from bridgecheck._resources import templates_dir
+from bridgecheck.runtime.resources import templates_dir
 from bridgecheck.errors import BridgecheckError, InputError
 from bridgecheck.reporting import (
     SafeURLFetcher,
@@ -24,7 +24,7 @@ from bridgecheck.reporting import (
 )
 from bridgecheck.reporting import render as render_mod
 
-from .conftest import evil_report
+from _support.synthetic_report import evil_report
 
 EVIL = '<img src="file:///etc/passwd">'
 

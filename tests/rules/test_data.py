@@ -4,8 +4,10 @@ import textwrap
 
 import pytest
 
-from bridgecheck import corrected, crosscheck
-from bridgecheck._resources import standards_dir
+from bridgecheck.analysis import corrected_model as corrected
+
+from bridgecheck.analysis import cross_check as crosscheck
+from bridgecheck.runtime.resources import standards_dir
 from bridgecheck.errors import InputError, StandardDataError
 from bridgecheck.rules.data import apply_overlay, load_document, load_standards
 from bridgecheck.rules.registry import discover

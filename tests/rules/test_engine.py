@@ -1,7 +1,7 @@
 """Engine: confidence tags flow into results; crashes and wrong returns become ERROR."""
 
 from bridgecheck.packs.en1991_2 import PACK as EN
-from bridgecheck.results import CheckResult, ClauseRef, Status
+from bridgecheck.rules.results import CheckResult, ClauseRef, Status
 from bridgecheck.rules import RulePack, rule, run_packs, registry_from_packs
 from bridgecheck.rules.testing import make_context, pack_data, with_value
 

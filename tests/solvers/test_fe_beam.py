@@ -8,12 +8,12 @@ import numpy as np
 import pytest
 from hypothesis import given, settings, strategies as st
 
-from bridgecheck.bridge import Bridge
+from bridgecheck.model.bridge import Bridge
 from bridgecheck.solvers.discretisation import fe_basis, fe_beam, make_basis, modal_basis
 from bridgecheck.solvers.base import SolverSettings
 from bridgecheck.solvers.newmark import integrate, newmark_linear, VehicleSystem
 from bridgecheck.errors import InputError
-from _paper_case import paper_bridge  # noqa: E402
+from _support.paper_case import paper_bridge  # noqa: E402
 
 
 

@@ -3,9 +3,9 @@
 import numpy as np
 import pytest
 
-from bridgecheck.element_study import element_size_study
+from bridgecheck.study.element_size import element_size_study
 from bridgecheck.errors import InputError
-from bridgecheck.paper_study import paper_bridge, paper_train
+from bridgecheck.study.paper import paper_bridge, paper_train
 from bridgecheck.solvers.discretisation import fe_basis
 from bridgecheck.solvers.base import SolverSettings
 

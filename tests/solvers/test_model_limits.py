@@ -12,12 +12,12 @@ import numpy as np
 import pytest
 from hypothesis import given, settings, strategies as st
 
-from bridgecheck.bridge import Bridge
+from bridgecheck.model.bridge import Bridge
 from bridgecheck.solvers import moving_load_fe, moving_mass, sprung_mass, vbi
 from bridgecheck.solvers.base import SolverSettings
 from bridgecheck.solvers.sprung_mass import SprungMassParameters
-from bridgecheck.train import Train, Vehicle
-from _paper_case import paper_bridge, crh3_car, crh3  # noqa: E402
+from bridgecheck.model.train import Train, Vehicle
+from _support.paper_case import paper_bridge, crh3_car, crh3  # noqa: E402
 
 
 

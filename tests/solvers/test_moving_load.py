@@ -13,12 +13,12 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from bridgecheck.bridge import Bridge
+from bridgecheck.model.bridge import Bridge
 from bridgecheck.errors import InputError
 from bridgecheck.solvers import moving_load as ml
 from bridgecheck.solvers import solve as dispatch_solve
 from bridgecheck.solvers.base import SolverSettings
-from bridgecheck.train import Train
+from bridgecheck.model.train import Train
 
 P = 100e3
 SPAN = 20.0

@@ -6,13 +6,13 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from bridgecheck.bridge import Bridge
-from bridgecheck.element_study import element_size_study
+from bridgecheck.model.bridge import Bridge
+from bridgecheck.study.element_size import element_size_study
 from bridgecheck.errors import InputError
 from bridgecheck.solvers import moving_load_fe, moving_mass
 from bridgecheck.solvers.base import SolverSettings
-from bridgecheck.train import Train, Vehicle
-from _paper_case import paper_bridge, crh3  # noqa: E402
+from bridgecheck.model.train import Train, Vehicle
+from _support.paper_case import paper_bridge, crh3  # noqa: E402
 
 
 
@@ -36,9 +36,7 @@ def test_fe_1m_vs_modal_within_half_percent_paper_case(record_property):
 
 
 def test_fe_vs_exact_modal_solution_of_h1():
-    ml = pytest.importorskip("bridgecheck.solvers.moving_load")
-    if not hasattr(ml, "solve_many"):
-        pytest.skip("exact moving-load solver not available yet")
+    from bridgecheck.solvers import moving_load as ml
     b, tr = paper_bridge(), crh3(8)
     v = PAPER_SPEEDS_KMH / 3.6
     fe = moving_load_fe.solve_many(b, tr, v, SolverSettings(discretisation="fe",

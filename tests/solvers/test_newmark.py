@@ -7,15 +7,15 @@ import math
 import numpy as np
 import pytest
 
-from bridgecheck.bridge import Bridge
+from bridgecheck.model.bridge import Bridge
 from bridgecheck.solvers import moving_load_fe, vbi
 from bridgecheck.solvers.base import SolverSettings
 from bridgecheck.solvers.discretisation import modal_basis
 from bridgecheck.solvers.newmark import (MAX_TIME_STEP_S, VehicleSystem, auto_time_step,
                                          integrate, newmark_linear)
-from bridgecheck.train import Train, Vehicle
+from bridgecheck.model.train import Train, Vehicle
 from bridgecheck.errors import InputError
-from _paper_case import paper_bridge, crh3_car  # noqa: E402
+from _support.paper_case import paper_bridge, crh3_car  # noqa: E402
 
 
 

@@ -5,13 +5,13 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from bridgecheck.bridge import Bridge
+from bridgecheck.model.bridge import Bridge
 from bridgecheck.errors import InputError
 from bridgecheck.solvers import sprung_mass
 from bridgecheck.solvers.base import SolverSettings
 from bridgecheck.solvers.sprung_mass import SprungMassParameters
-from bridgecheck.train import Train, Vehicle
-from _paper_case import paper_bridge, crh3  # noqa: E402
+from bridgecheck.model.train import Train, Vehicle
+from _support.paper_case import paper_bridge, crh3  # noqa: E402
 
 
 

@@ -6,15 +6,15 @@ import numpy as np
 import pytest
 from hypothesis import given, settings, strategies as st
 
-from bridgecheck.bridge import Bridge
+from bridgecheck.model.bridge import Bridge
 from bridgecheck.errors import InputError
 from bridgecheck.solvers import vbi
 from bridgecheck.solvers.base import SolverSettings
 from bridgecheck.solvers.discretisation import modal_basis
 from bridgecheck.solvers.newmark import VehicleSystem, integrate
-from bridgecheck.train import Train, Vehicle
+from bridgecheck.model.train import Train, Vehicle
 from bridgecheck.units import GRAVITY_M_S2
-from _paper_case import paper_bridge, crh3_car, crh3  # noqa: E402
+from _support.paper_case import paper_bridge, crh3_car, crh3  # noqa: E402
 
 
 

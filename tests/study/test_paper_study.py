@@ -5,7 +5,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from bridgecheck.paper_study import (PAPER_TABLE3_KMH, StudyConfig, mass_factor_for_ratio,
+from bridgecheck.study.paper import (PAPER_TABLE3_KMH, StudyConfig, mass_factor_for_ratio,
                                      paper_bridge, paper_train, run_paper_study, scaled_train)
 
 
@@ -54,7 +54,7 @@ def test_corrected_factors_applied(study):
 
 
 def test_report_renders(study, tmp_path):
-    from bridgecheck.study_report import build_study_context, write_study_report
+    from bridgecheck.reporting.study import build_study_context, write_study_report
     ctx = build_study_context(study)
     assert all(svg.startswith("<svg") for svg in ctx["figs"].values())
     out = write_study_report(study, tmp_path / "study.html", fmt="html")

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 from dataclasses import replace
 
-from ..results import CheckResult, Status
-from ..rules.context import CheckContext, Params
+from bridgecheck.rules.results import CheckResult, Status
+from bridgecheck.rules.context import CheckContext, Params
 
 ACCELERATION_NOTE = ("deck acceleration from the analysis model, not corrected; the paper "
                      "(Conclusions (1)) finds simplified models reproduce it poorly — see the VBI "

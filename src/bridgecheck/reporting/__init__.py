@@ -6,8 +6,8 @@ Public API::
     write_report(report, "report.pdf")            # or fmt="html"
 """
 
-from .context import build_context, fmt_num, fmt_pct, fmt_speed
-from .render import (
+from bridgecheck.reporting.context import build_context, fmt_num, fmt_pct, fmt_speed
+from bridgecheck.reporting.render import (
     DEFAULT_TEMPLATE,
     PDFUnavailableError,
     SafeURLFetcher,

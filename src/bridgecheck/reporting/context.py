@@ -1,4 +1,4 @@
-"""Reduce a :class:`~bridgecheck.results.CheckReport` to the plain template context of the report.
+"""Reduce a :class:`~bridgecheck.rules.results.CheckReport` to the plain template context of the report.
 
 The context holds only dicts, lists, str, int, float, bool and None (plus the figures as SVG
 strings under ``figures``): templates never call domain code, so layout stays separate from
@@ -19,9 +19,10 @@ from typing import Any
 
 import numpy as np
 
-from .. import __version__
-from ..results import CheckReport, CheckResult, Status
-from . import figures as figs
+from bridgecheck import __version__
+from bridgecheck.analysis.report import CheckReport
+from bridgecheck.rules.results import CheckResult, Status
+from bridgecheck.reporting import figures as figs
 
 __all__ = ["build_context", "fmt_num", "fmt_fixed", "fmt_speed", "fmt_pct", "fmt_value",
            "STATUS_LABELS"]

@@ -30,10 +30,10 @@ from urllib.request import url2pathname
 import jinja2
 from markupsafe import Markup
 
-from .._resources import templates_dir
-from ..errors import BridgecheckError, InputError
-from ..results import CheckReport
-from .context import build_context, fmt_num, fmt_pct
+from bridgecheck.runtime.resources import templates_dir
+from bridgecheck.errors import BridgecheckError, InputError
+from bridgecheck.analysis.report import CheckReport
+from bridgecheck.reporting.context import build_context, fmt_num, fmt_pct
 
 __all__ = ["render_html", "render_pdf", "write_report", "SafeURLFetcher", "resolve_template",
            "PDFUnavailableError", "list_templates", "DEFAULT_TEMPLATE"]
@@ -237,7 +237,7 @@ def write_report(report: CheckReport, path: str | os.PathLike[str],
     t1 = time.perf_counter()
     data = render_pdf(report, template, html=html) if fmt == "pdf" else html.encode("utf-8")
     t2 = time.perf_counter()
-    from .._output import atomic_write_bytes
+    from bridgecheck.runtime.files import atomic_write_bytes
     atomic_write_bytes(target, data)
     if timings is not None:
         timings.update({"html_s": t1 - t0, "pdf_s": t2 - t1 if fmt == "pdf" else 0.0,

@@ -4,10 +4,10 @@ No standard-specific logic lives here; the built-in packs are in :mod:`bridgeche
 found through the ``bridgecheck.rulepacks`` entry-point group like any third-party pack.
 """
 
-from .context import CheckContext, Params
-from .data import StandardDocument, StandardsData, StandardValue, load_document, load_standards
-from .engine import run_packs, run_rule
-from .registry import (API_VERSION, ENTRY_POINT_GROUP, SUPPORTED_API_VERSIONS, LoadedPack, Registry,
+from bridgecheck.rules.context import CheckContext, Params
+from bridgecheck.rules.data import StandardDocument, StandardsData, StandardValue, load_document, load_standards
+from bridgecheck.rules.engine import run_packs, run_rule
+from bridgecheck.rules.registry import (API_VERSION, ENTRY_POINT_GROUP, SUPPORTED_API_VERSIONS, LoadedPack, Registry,
                        Rule, RulePack, discover, registry_from_packs, rule)
 
 __all__ = [

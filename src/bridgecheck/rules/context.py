@@ -20,13 +20,13 @@ from typing import Any, Literal
 import numpy as np
 import pandas as pd
 
-from ..bridge import Bridge
-from ..errors import InputError, StandardDataError
-from ..results import CheckResult, Status
-from ..solvers.base import SolverSettings
-from ..train import Train
-from .data import StandardsData, StandardValue
-from .registry import Rule
+from bridgecheck.model.bridge import Bridge
+from bridgecheck.errors import InputError, StandardDataError
+from bridgecheck.rules.results import CheckResult, Status
+from bridgecheck.solvers.base import SolverSettings
+from bridgecheck.model.train import Train
+from bridgecheck.rules.data import StandardsData, StandardValue
+from bridgecheck.rules.registry import Rule
 
 #: Columns of :attr:`CheckContext.design` (one row per train and speed).
 DESIGN_COLUMNS = ("train", "speed_kmh", "daf", "daf_source", "max_displacement_mm",

@@ -39,8 +39,8 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
-from ..errors import InputError, StandardDataError
-from ..results import DataValue
+from bridgecheck.errors import InputError, StandardDataError
+from bridgecheck.rules.results import DataValue
 
 SCHEMA_VERSION = 1
 CONFIDENCE_ORDER = {"H": 2, "M": 1, "L": 0}

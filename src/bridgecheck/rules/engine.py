@@ -15,10 +15,10 @@ import traceback
 from collections.abc import Iterable
 from dataclasses import dataclass, replace
 
-from ..results import CheckResult, DataValue, Status
-from .context import CheckContext, Params
-from .data import StandardsData, weakest
-from .registry import LoadedPack, Rule
+from bridgecheck.rules.results import CheckResult, DataValue, Status
+from bridgecheck.rules.context import CheckContext, Params
+from bridgecheck.rules.data import StandardsData, weakest
+from bridgecheck.rules.registry import LoadedPack, Rule
 
 
 @dataclass(frozen=True)

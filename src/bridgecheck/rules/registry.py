@@ -24,12 +24,12 @@ from importlib import metadata
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from ..errors import InputError, RulePackError
-from ..results import ClauseRef, PackInfo
+from bridgecheck.errors import InputError, RulePackError
+from bridgecheck.rules.results import ClauseRef, PackInfo
 
 if TYPE_CHECKING:
-    from ..results import CheckResult
-    from .context import CheckContext, Params
+    from bridgecheck.rules.results import CheckResult
+    from bridgecheck.rules.context import CheckContext, Params
 
 ENTRY_POINT_GROUP = "bridgecheck.rulepacks"
 #: Rule-pack API versions this bridgecheck can run.
@@ -115,7 +115,7 @@ class RulePack:
     api_version: int = API_VERSION
 
     def data_paths(self) -> dict[str, Path]:
-        from .._resources import standards_dir
+        from bridgecheck.runtime.resources import standards_dir
         root = Path(self.data_root) if self.data_root is not None else standards_dir()
         return {k: root / v for k, v in self.data_files.items()}
 

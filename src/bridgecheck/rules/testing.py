@@ -15,13 +15,13 @@ from typing import Any
 
 import pandas as pd
 
-from ..bridge import Bridge
-from ..results import CheckResult
-from ..train import Train
-from .context import CheckContext
-from .data import StandardsData, load_standards
-from .engine import run_rule
-from .registry import RulePack
+from bridgecheck.model.bridge import Bridge
+from bridgecheck.rules.results import CheckResult
+from bridgecheck.model.train import Train
+from bridgecheck.rules.context import CheckContext
+from bridgecheck.rules.data import StandardsData, load_standards
+from bridgecheck.rules.engine import run_rule
+from bridgecheck.rules.registry import RulePack
 
 
 def paper_bridge(**kw: Any) -> Bridge:

@@ -21,10 +21,10 @@ from types import ModuleType
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ..bridge import Bridge
-from ..errors import InputError
-from ..train import Train
-from .base import DISCRETISATIONS, MODELS, Response, SolverSettings, deviation_rate
+from bridgecheck.model.bridge import Bridge
+from bridgecheck.errors import InputError
+from bridgecheck.model.train import Train
+from bridgecheck.solvers.base import DISCRETISATIONS, MODELS, Response, SolverSettings, deviation_rate
 
 __all__ = ["solve", "solve_many", "solver_module", "MODELS", "DISCRETISATIONS", "Response",
            "SolverSettings", "deviation_rate"]

@@ -36,10 +36,10 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .. import _validate as v
-from ..bridge import Bridge
-from ..errors import InputError, SolverError
-from .base import SolverSettings
+from bridgecheck.model import validate as v
+from bridgecheck.model.bridge import Bridge
+from bridgecheck.errors import InputError, SolverError
+from bridgecheck.solvers.base import SolverSettings
 
 #: Relative allowance on the acceleration cut-off for FE frequencies (see :func:`fe_basis`).
 FE_CUTOFF_TOLERANCE = 1.01

@@ -39,11 +39,11 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .. import _validate as v
-from ..bridge import Bridge
-from ..errors import InputError, SolverError
-from ..train import Train
-from .base import Response, SolverSettings
+from bridgecheck.model import validate as v
+from bridgecheck.model.bridge import Bridge
+from bridgecheck.errors import InputError, SolverError
+from bridgecheck.model.train import Train
+from bridgecheck.solvers.base import Response, SolverSettings
 
 __all__ = ["solve", "solve_many", "maxima_many", "ModalMaxima", "evaluate_history",
            "MAX_SPEED_M_S"]

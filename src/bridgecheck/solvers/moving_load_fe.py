@@ -13,10 +13,10 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from ..bridge import Bridge
-from ..train import Train
-from .base import Response, SolverSettings
-from .newmark import VehicleSystem, run_passages
+from bridgecheck.model.bridge import Bridge
+from bridgecheck.model.train import Train
+from bridgecheck.solvers.base import Response, SolverSettings
+from bridgecheck.solvers.newmark import VehicleSystem, run_passages
 
 __all__ = ["solve", "solve_many", "MODEL"]
 

@@ -14,12 +14,12 @@ from collections.abc import Sequence
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .. import _validate as v
-from ..bridge import Bridge
-from ..errors import InputError
-from ..train import Train
-from .base import Response, SolverSettings
-from .newmark import VehicleSystem, run_passages
+from bridgecheck.model import validate as v
+from bridgecheck.model.bridge import Bridge
+from bridgecheck.errors import InputError
+from bridgecheck.model.train import Train
+from bridgecheck.solvers.base import Response, SolverSettings
+from bridgecheck.solvers.newmark import VehicleSystem, run_passages
 
 __all__ = ["solve", "solve_many", "MODEL", "system"]
 

@@ -41,8 +41,8 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ..errors import InputError, SolverError
-from .discretisation import BridgeBasis
+from bridgecheck.errors import InputError, SolverError
+from bridgecheck.solvers.discretisation import BridgeBasis
 
 __all__ = [
     "BETA",
@@ -64,7 +64,7 @@ MAX_TIME_STEP_S = 1.0e-3
 STEPS_PER_PERIOD = 20
 #: A user time step must give at least this many steps per period of the fastest phenomenon
 #: (highest acceleration frequency, axle passing frequency v/d_min) in a project file
-#: (:func:`bridgecheck.project.load_project` refuses fewer); the Python API accepts fewer for
+#: (:func:`bridgecheck.model.project.load_project` refuses fewer); the Python API accepts fewer for
 #: numerical studies and records a warning in ``Response.info["warnings"]`` (vehicle
 #: frequencies included).
 MIN_STEPS_PER_PERIOD = 10
@@ -574,9 +574,9 @@ def run_passages(model: str, bridge: object, train: object, system: VehicleSyste
     Passage: from the first axle at x = 0 (or ``front_x0_m`` < 0 on the approach) until
     ``free_vibration_s`` (None → 2 periods of f1) after the last axle has left the span.
     """
-    from .. import _validate as vd
-    from .base import Response, SolverSettings, VehicleResponse
-    from .discretisation import make_basis
+    from bridgecheck.model import validate as vd
+    from bridgecheck.solvers.base import Response, SolverSettings, VehicleResponse
+    from bridgecheck.solvers.discretisation import make_basis
 
     st: SolverSettings = settings  # type: ignore[assignment]
     speeds = check_speeds(speeds_m_s)

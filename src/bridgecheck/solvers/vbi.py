@@ -28,12 +28,12 @@ from collections.abc import Sequence
 import numpy as np
 from numpy.typing import NDArray
 
-from ..bridge import Bridge
-from ..errors import InputError
-from ..train import Train, Vehicle
-from ..units import GRAVITY_M_S2
-from .base import Response, SolverSettings
-from .newmark import VehicleSystem, run_passages
+from bridgecheck.model.bridge import Bridge
+from bridgecheck.errors import InputError
+from bridgecheck.model.train import Train, Vehicle
+from bridgecheck.units import GRAVITY_M_S2
+from bridgecheck.solvers.base import Response, SolverSettings
+from bridgecheck.solvers.newmark import VehicleSystem, run_passages
 
 __all__ = ["solve", "solve_many", "MODEL", "car_matrices", "system", "static_contact_forces"]
 

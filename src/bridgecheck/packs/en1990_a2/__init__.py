@@ -1,9 +1,9 @@
 """EN 1990:2002+A1:2005 Annex A2 rule pack: railway bridge serviceability (A2.4.4)."""
 
-from ...rules.registry import RulePack
-from ..en1991_2._keys import DOC as EN1991_DOC
-from . import clause_a2_4_4_2_1, clause_a2_4_4_2_3, clause_a2_4_4_3
-from ._keys import DOC
+from bridgecheck.rules.registry import RulePack
+from bridgecheck.packs.en1991_2._keys import DOC as EN1991_DOC
+from bridgecheck.packs.en1990_a2 import clause_a2_4_4_2_1, clause_a2_4_4_2_3, clause_a2_4_4_3
+from bridgecheck.packs.en1990_a2._keys import DOC
 
 PACK = RulePack(
     name="en1990-a2",

@@ -2,11 +2,11 @@
 
 from __future__ import annotations
 
-from ...results import ClauseRef, CheckResult
-from ...rules.context import CheckContext, Params
-from ...rules.registry import rule
-from .._common import deck_acceleration_check
-from ._keys import DOCUMENT, EDITION, keys
+from bridgecheck.rules.results import ClauseRef, CheckResult
+from bridgecheck.rules.context import CheckContext, Params
+from bridgecheck.rules.registry import rule
+from bridgecheck.packs._common import deck_acceleration_check
+from bridgecheck.packs.en1990_a2._keys import DOCUMENT, EDITION, keys
 
 
 def required_cutoff_hz(f1_hz: float, f3_hz: float, cutoff_min_hz: float = 30.0,

@@ -2,13 +2,13 @@
 
 from __future__ import annotations
 
-from ...results import ClauseRef, CheckResult
-from ...rules.context import CheckContext, Params
-from ...rules.registry import rule
-from ..en1991_2 import formulas as F
-from ..en1991_2._keys import LM71, PHI
-from ..en1991_2._shared import lm71, phi
-from ._keys import DOCUMENT, EDITION, keys
+from bridgecheck.rules.results import ClauseRef, CheckResult
+from bridgecheck.rules.context import CheckContext, Params
+from bridgecheck.rules.registry import rule
+from bridgecheck.packs.en1991_2 import formulas as F
+from bridgecheck.packs.en1991_2._keys import LM71, PHI
+from bridgecheck.packs.en1991_2._shared import lm71, phi
+from bridgecheck.packs.en1990_a2._keys import DOCUMENT, EDITION, keys
 
 
 @rule(id="en1990-a2:A2.4.4.2.3", clause=ClauseRef(DOCUMENT, EDITION, "A2.4.4.2.3", "(1)"),

@@ -4,11 +4,11 @@ from __future__ import annotations
 
 from dataclasses import replace
 
-from ...results import ClauseRef, CheckResult
-from ...rules.context import CheckContext, Params
-from ...rules.registry import rule
-from .._common import vbi_maximum_check
-from ._keys import DOCUMENT, EDITION, keys
+from bridgecheck.rules.results import ClauseRef, CheckResult
+from bridgecheck.rules.context import CheckContext, Params
+from bridgecheck.rules.registry import rule
+from bridgecheck.packs._common import vbi_maximum_check
+from bridgecheck.packs.en1990_a2._keys import DOCUMENT, EDITION, keys
 
 LEVELS = ("very_good", "good", "acceptable")
 
@@ -24,7 +24,7 @@ def passenger_comfort(ctx: CheckContext, p: Params) -> CheckResult:
     """
     level = str(ctx.extra.get("comfort_level", "very_good"))
     if level not in LEVELS:
-        from ...errors import InputError
+        from bridgecheck.errors import InputError
         raise InputError("comfort_level", level, "one of " + ", ".join(LEVELS))
     res = vbi_maximum_check(ctx, p, "max_body_acceleration_ms2", f"comfort.{level}", "m/s2",
                             "car-body acceleration")

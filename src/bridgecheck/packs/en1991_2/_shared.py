@@ -2,9 +2,9 @@
 
 from __future__ import annotations
 
-from ...bridge import Bridge
-from ...rules.context import Params
-from . import formulas as F
+from bridgecheck.model.bridge import Bridge
+from bridgecheck.rules.context import Params
+from bridgecheck.packs.en1991_2 import formulas as F
 
 
 def frequency_limits(p: Params, span_m: float, group: str = "frequency_limits") -> tuple[float, float]:

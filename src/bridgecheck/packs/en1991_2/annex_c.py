@@ -2,12 +2,12 @@
 
 from __future__ import annotations
 
-from ...results import ClauseRef, CheckResult
-from ...rules.context import CheckContext, Params
-from ...rules.registry import rule
-from . import formulas as F
-from ._keys import ANNEX_C, DOCUMENT, EDITION, LM71, PHI, keys
-from ._shared import annex_c, lm71, phi
+from bridgecheck.rules.results import ClauseRef, CheckResult
+from bridgecheck.rules.context import CheckContext, Params
+from bridgecheck.rules.registry import rule
+from bridgecheck.packs.en1991_2 import formulas as F
+from bridgecheck.packs.en1991_2._keys import ANNEX_C, DOCUMENT, EDITION, LM71, PHI, keys
+from bridgecheck.packs.en1991_2._shared import annex_c, lm71, phi
 
 
 @rule(id="en1991-2:annexC", clause=ClauseRef(DOCUMENT, EDITION, "Annex C", item="Eqs. (C.1)–(C.3)"),

@@ -2,12 +2,12 @@
 
 from __future__ import annotations
 
-from ...results import ClauseRef, CheckResult, Status
-from ...rules.context import CheckContext, Params
-from ...rules.registry import rule
-from .._common import frequency_band_check
-from ._keys import DOCUMENT, EDITION, FREQ, keys
-from ._shared import frequency_limits, frequency_range_m
+from bridgecheck.rules.results import ClauseRef, CheckResult, Status
+from bridgecheck.rules.context import CheckContext, Params
+from bridgecheck.rules.registry import rule
+from bridgecheck.packs._common import frequency_band_check
+from bridgecheck.packs.en1991_2._keys import DOCUMENT, EDITION, FREQ, keys
+from bridgecheck.packs.en1991_2._shared import frequency_limits, frequency_range_m
 
 _OUTSIDE = "a dynamic analysis is required (EN 1991-2 Figure 6.9); bridgecheck performs one"
 

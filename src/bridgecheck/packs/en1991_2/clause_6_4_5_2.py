@@ -2,12 +2,12 @@
 
 from __future__ import annotations
 
-from ...results import ClauseRef, CheckResult
-from ...rules.context import CheckContext, Params
-from ...rules.registry import rule
-from . import formulas as F
-from ._keys import DOCUMENT, EDITION, PHI
-from ._shared import phi
+from bridgecheck.rules.results import ClauseRef, CheckResult
+from bridgecheck.rules.context import CheckContext, Params
+from bridgecheck.rules.registry import rule
+from bridgecheck.packs.en1991_2 import formulas as F
+from bridgecheck.packs.en1991_2._keys import DOCUMENT, EDITION, PHI
+from bridgecheck.packs.en1991_2._shared import phi
 
 
 @rule(id="en1991-2:6.4.5.2", clause=ClauseRef(DOCUMENT, EDITION, "6.4.5.2", "(2)",

@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from ...results import ClauseRef, CheckResult, Status
-from ...rules.context import CheckContext, Params
-from ...rules.registry import rule
-from ._keys import DOCUMENT, EDITION, keys
+from bridgecheck.rules.results import ClauseRef, CheckResult, Status
+from bridgecheck.rules.context import CheckContext, Params
+from bridgecheck.rules.registry import rule
+from bridgecheck.packs.en1991_2._keys import DOCUMENT, EDITION, keys
 
 
 @rule(id="en1991-2:6.4.6.2", clause=ClauseRef(DOCUMENT, EDITION, "6.4.6.2"),

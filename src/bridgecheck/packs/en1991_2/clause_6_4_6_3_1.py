@@ -2,11 +2,11 @@
 
 from __future__ import annotations
 
-from ...results import ClauseRef, CheckResult
-from ...rules.context import CheckContext, Params
-from ...rules.registry import rule
-from . import formulas as F
-from ._keys import DOCUMENT, EDITION, keys
+from bridgecheck.rules.results import ClauseRef, CheckResult
+from bridgecheck.rules.context import CheckContext, Params
+from bridgecheck.rules.registry import rule
+from bridgecheck.packs.en1991_2 import formulas as F
+from bridgecheck.packs.en1991_2._keys import DOCUMENT, EDITION, keys
 
 
 @rule(id="en1991-2:6.4.6.3.1", clause=ClauseRef(DOCUMENT, EDITION, "6.4.6.3.1",

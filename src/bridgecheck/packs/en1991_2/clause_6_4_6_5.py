@@ -4,12 +4,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from ...results import ClauseRef, CheckResult, Status
-from ...rules.context import CheckContext, Params
-from ...rules.registry import rule
-from . import formulas as F
-from ._keys import ANNEX_C, DOCUMENT, EDITION, LM71, PHI, keys
-from ._shared import annex_c, lm71, phi
+from bridgecheck.rules.results import ClauseRef, CheckResult, Status
+from bridgecheck.rules.context import CheckContext, Params
+from bridgecheck.rules.registry import rule
+from bridgecheck.packs.en1991_2 import formulas as F
+from bridgecheck.packs.en1991_2._keys import ANNEX_C, DOCUMENT, EDITION, LM71, PHI, keys
+from bridgecheck.packs.en1991_2._shared import annex_c, lm71, phi
 
 
 @rule(id="en1991-2:6.4.6.5-eq6.15", clause=ClauseRef(DOCUMENT, EDITION, "6.4.6.5", "(3)",

@@ -11,8 +11,8 @@ import math
 
 import numpy as np
 
-from ...bridge import Bridge
-from ...errors import InputError, StandardDataError
+from bridgecheck.model.bridge import Bridge
+from bridgecheck.errors import InputError, StandardDataError
 
 
 def _finite_positive(name: str, x: float) -> float:
@@ -159,7 +159,7 @@ def load_model_effects(bridge: Bridge, axle_load_n: float, axle_count: int, axle
     distributed load on both sides beyond ``clear_gap_m`` from the outer axles, all × ``alpha``.
 
     EN 1991-2 6.3.2 Figure 6.2 (LM71: 4 × 250 kN at 1.6 m, 80 kN/m, 0.8 m); TB 10621 ZK load
-    (4 × 200 kN, 64 kN/m). Exact statics of :class:`~bridgecheck.bridge.Bridge`; the axle group is
+    (4 × 200 kN, 64 kN/m). Exact statics of :class:`~bridgecheck.model.bridge.Bridge`; the axle group is
     moved in ``step_m`` steps over the span (plus the position centred on x) and the distributed load
     fills the rest of the span (on a simple span every position is unfavourable).
     """

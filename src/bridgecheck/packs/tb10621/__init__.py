@@ -4,8 +4,8 @@ The standard's text was not reachable (design-codes.md §4): every limit is a re
 and is shown as unverified; only the ZK live load is M.
 """
 
-from ...rules.registry import RulePack
-from . import limits
+from bridgecheck.rules.registry import RulePack
+from bridgecheck.packs.tb10621 import limits
 
 PACK = RulePack(
     name="tb10621", title="TB 10621-2014 — high-speed railway bridge dynamic and stiffness limits (L)",

@@ -5,11 +5,11 @@ from __future__ import annotations
 import bisect
 from dataclasses import replace
 
-from ...results import ClauseRef, CheckResult
-from ...rules.context import CheckContext, Params
-from ...rules.registry import rule
-from .._common import deck_acceleration_check, frequency_band_check, vbi_maximum_check
-from ..en1991_2 import formulas as F
+from bridgecheck.rules.results import ClauseRef, CheckResult
+from bridgecheck.rules.context import CheckContext, Params
+from bridgecheck.rules.registry import rule
+from bridgecheck.packs._common import deck_acceleration_check, frequency_band_check, vbi_maximum_check
+from bridgecheck.packs.en1991_2 import formulas as F
 
 DOC = "tb10621"
 

@@ -1,11 +1,11 @@
 """UIC 776-2 (2009) rule pack. EN 1991-2 §6.4 derives from UIC 776-2 / ERRI D214; the numbers are
 the EN ones and their clause attribution in UIC 776-2 is NOT verified (all tagged L)."""
 
-from ...results import ClauseRef, CheckResult
-from ...rules.context import CheckContext, Params
-from ...rules.registry import RulePack, rule
-from .._common import deck_acceleration_check, frequency_band_check
-from ..en1991_2._shared import frequency_limits, frequency_range_m
+from bridgecheck.rules.results import ClauseRef, CheckResult
+from bridgecheck.rules.context import CheckContext, Params
+from bridgecheck.rules.registry import RulePack, rule
+from bridgecheck.packs._common import deck_acceleration_check, frequency_band_check
+from bridgecheck.packs.en1991_2._shared import frequency_limits, frequency_range_m
 
 DOC = "uic776-2"
 CLAUSE = ClauseRef("UIC 776-2", "2009", "", item="clause not verified")

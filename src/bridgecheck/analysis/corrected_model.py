@@ -1,0 +1,134 @@
+"""The corrected moving-load model (the seed paper's proposal, §3.3 Figure 18 and Conclusions (2)).
+
+The moving-load dynamic coefficient is multiplied by ``factor_in_band`` (1.10) for speeds in
+``[band_low, band_high] × V_res,1`` (0.90–1.05, both ends inclusive) and by ``factor_elsewhere``
+(1.05) at every other speed, with ``V_res,1 = f1·L_V`` (paper eq. (15), i = 1; L_V the train's
+characteristic length). The load effects derived from the dynamic coefficient (the maximum
+midspan displacement) are multiplied by the same factor; the static displacement is not, and the
+deck acceleration is not corrected (the paper corrects the dynamic coefficient only and warns,
+Conclusions (1), that simplified models do not reproduce acceleration).
+
+The numbers come from ``standards/paper/corrected_model.toml``; a project may override each in
+``[corrected_model]``; :attr:`CorrectedModel.sources` says where every value came from.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import pandas as pd
+from numpy.typing import ArrayLike, NDArray
+
+from bridgecheck.errors import InputError
+from bridgecheck.rules.data import StandardsData, StandardValue
+from bridgecheck.model.train import Train
+
+DATA_KEYS = {
+    "factor_in_band": "paper/corrected_model.factor_in_band",
+    "factor_elsewhere": "paper/corrected_model.factor_elsewhere",
+    "band_low": "paper/corrected_model.band_low",
+    "band_high": "paper/corrected_model.band_high",
+}
+#: Relative tolerance on the band edges, so that 0.90·V_res,1 computed in floating point is "in".
+EDGE_RTOL = 1e-9
+
+
+@dataclass(frozen=True)
+class CorrectedModel:
+    """Factors and band of the corrected moving-load model, with provenance."""
+
+    factor_in_band: float = 1.10
+    factor_elsewhere: float = 1.05
+    band_low: float = 0.90
+    band_high: float = 1.05
+    sources: Mapping[str, str] = field(default_factory=dict)
+    confidence: str = "H"
+
+    def __post_init__(self) -> None:
+        for name in ("factor_in_band", "factor_elsewhere"):
+            val = getattr(self, name)
+            if not (isinstance(val, (int, float)) and 1.0 <= val <= 2.0):
+                raise InputError(f"corrected_model.{name}", val, "a number in [1, 2]")
+        if not 0.0 < self.band_low < self.band_high:
+            raise InputError("corrected_model.band_high", self.band_high,
+                             f"greater than band_low = {self.band_low}")
+
+    @classmethod
+    def from_data(cls, data: StandardsData, overrides: Mapping[str, Any] | None = None,
+                  override_label: str = "project [corrected_model]") -> CorrectedModel:
+        """Values from the standards data, replaced by ``overrides`` where given."""
+        ov = dict(overrides or {})
+        vals: dict[str, float] = {}
+        sources: dict[str, str] = {}
+        confs: list[str] = []
+        for name, key in DATA_KEYS.items():
+            if name in ov:
+                vals[name] = float(ov[name])
+                sources[name] = override_label + (f" ({ov['source']})" if ov.get("source") else "")
+            else:
+                sv: StandardValue = data.get(key)
+                vals[name] = float(sv.si)
+                sources[name] = f"{sv.source} [{key}, {sv.confidence}]"
+                confs.append(sv.confidence)
+        from bridgecheck.rules.data import weakest
+        return cls(**vals, sources=sources, confidence=weakest(confs))
+
+    def band_kmh(self, v_res1_kmh: float) -> tuple[float, float]:
+        return self.band_low * v_res1_kmh, self.band_high * v_res1_kmh
+
+    def factors(self, speeds_kmh: ArrayLike, v_res1_kmh: float | None) -> NDArray[np.float64]:
+        """The factor at each speed. Without V_res,1 (train without a characteristic length) the
+        larger factor applies everywhere (conservative)."""
+        s = np.asarray(speeds_kmh, dtype=float)
+        if v_res1_kmh is None:
+            return np.full(s.shape, max(self.factor_in_band, self.factor_elsewhere))
+        return np.where(self.in_band(s, v_res1_kmh), self.factor_in_band, self.factor_elsewhere)
+
+    def in_band(self, speeds_kmh: ArrayLike, v_res1_kmh: float | None) -> NDArray[np.bool_]:
+        """True where band_low·V_res,1 ≤ speed ≤ band_high·V_res,1 (edges inclusive)."""
+        s = np.asarray(speeds_kmh, dtype=float)
+        if v_res1_kmh is None:
+            return np.zeros(s.shape, dtype=bool)
+        lo, hi = self.band_kmh(v_res1_kmh)
+        tol = EDGE_RTOL * v_res1_kmh
+        return (s >= lo - tol) & (s <= hi + tol)
+
+    def as_dict(self) -> dict[str, Any]:
+        return {"factor_in_band": self.factor_in_band, "factor_elsewhere": self.factor_elsewhere,
+                "band_low": self.band_low, "band_high": self.band_high,
+                "sources": dict(self.sources), "confidence": self.confidence}
+
+
+def first_resonance_kmh(train: Train, first_frequency_hz: float) -> float | None:
+    """V_res,1 = 3.6·f1·L_V [km/h] (paper eq. (15), i = 1), None without L_V."""
+    if train.characteristic_length_m is None:
+        return None
+    return 3.6 * first_frequency_hz * train.characteristic_length_m
+
+
+def apply(sweep_df: pd.DataFrame, model: CorrectedModel, v_res1_kmh: float | None) -> pd.DataFrame:
+    """Corrected rows from moving-load rows of one train.
+
+    Output columns: the input columns with ``model = "corrected_moving_load"``, ``daf`` and
+    ``max_displacement_mm`` multiplied by the factor, plus ``daf_raw``, ``correction_factor``,
+    ``v_res1_kmh`` and ``in_band``. Accelerations are copied unchanged.
+    """
+    if len(sweep_df) == 0:
+        raise InputError("sweep", "(empty)", "moving-load rows to correct")
+    bad = set(sweep_df["model"].unique()) - {"moving_load"}
+    if bad:
+        raise InputError("sweep.model", sorted(bad)[0], "moving_load rows only (the correction "
+                         "applies to the moving-load model)")
+    out = sweep_df.copy()
+    f = model.factors(out["speed_kmh"].to_numpy(dtype=float), v_res1_kmh)
+    out["daf_raw"] = out["daf"].to_numpy(dtype=float)
+    out["correction_factor"] = f
+    out["daf"] = out["daf_raw"] * f
+    out["max_displacement_mm"] = out["max_displacement_mm"].to_numpy(dtype=float) * f
+    out["model"] = "corrected_moving_load"
+    out["v_res1_kmh"] = np.nan if v_res1_kmh is None else v_res1_kmh
+    out["in_band"] = model.in_band(out["speed_kmh"].to_numpy(dtype=float), v_res1_kmh)
+    return out

@@ -1,0 +1,356 @@
+"""Speed sweeps: one passage per speed, as a pandas DataFrame, on any ``concurrent.futures`` executor.
+
+The work is split into a *plan* of chunks (train, consecutive speeds) that depends only on the
+inputs, never on the executor; each chunk is a pure, picklable function call; the results are put
+back in plan order. A serial run and a process-pool run therefore give the same DataFrame bit for
+bit (issue #3: "the results are identical to a serial run").
+
+Resonance speeds for the refined grid: ``V_i = f1·d/i`` (paper eq. (15); EN 1991-2 6.4.6.2(3)).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from collections.abc import Callable, Iterable, Sequence
+from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
+from dataclasses import dataclass, replace
+from typing import Any
+
+import numpy as np
+import pandas as pd
+from numpy.typing import ArrayLike, NDArray
+
+from bridgecheck.model import validate as v
+from bridgecheck.model.bridge import Bridge
+from bridgecheck.errors import InputError, SolverError
+from bridgecheck.solvers import solver_module
+from bridgecheck.solvers.base import MODELS, SolverSettings
+from bridgecheck.model.train import Train
+
+__all__ = ["sweep", "sweep_many", "envelope", "speed_grid", "refined_speed_grid",
+           "resonance_speeds_kmh", "SWEEP_COLUMNS", "default_executor"]
+
+#: Columns every sweep DataFrame has (vbi adds max_body_acceleration_ms2, max_wheel_unloading).
+SWEEP_COLUMNS: tuple[str, ...] = (
+    "train", "model", "speed_kmh", "speed_m_s", "max_displacement_mm", "static_displacement_mm",
+    "daf", "max_acceleration_ms2", "time_of_max_displacement_s", "time_of_max_acceleration_s")
+_VEHICLE_COLUMNS = ("max_body_acceleration_ms2", "max_wheel_unloading")
+_THREAD_VARS = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS",
+                "NUMEXPR_NUM_THREADS", "VECLIB_MAXIMUM_THREADS")
+#: Speeds per task: the exact modal moving load is vectorised over speeds (large chunks pay).
+_CHUNK = {"moving_load": 128}
+#: Time-stepped models integrate all speeds of a task as one batch with a common time step, so a
+#: task costs about (steps of its slowest speed) × (per-step overhead + batch work): few, large,
+#: contiguous chunks are cheapest. Each train's speeds are split into this many chunks (at least
+#: _MIN_CHUNK speeds each) — a count fixed by the inputs, never by the executor, so results do
+#: not depend on the number of workers. Measured (CRH3, 91 speeds, VBI, 5 modes, CPU time):
+#: 8 speeds per chunk 10.8 s, 23 → 6.3 s, 91 → 4.6 s; identical results.
+_TIME_STEPPED_CHUNKS = 4
+_MIN_CHUNK = 16
+_MAX_GRID = 1_000_000
+
+
+# ---------------------------------------------------------------------------- speed grids
+def speed_grid(from_kmh: float, to_kmh: float, step_kmh: float) -> NDArray[np.float64]:
+    """Speeds from ``from_kmh`` to ``to_kmh`` inclusive every ``step_kmh`` [km/h].
+
+    When the range is not a whole number of steps the end speed is appended, so both ends are
+    always checked. Values are rounded to 1e-9 km/h to avoid float drift (50.000000000001).
+    """
+    a = v.positive("speeds.from_kmh", from_kmh, unit="km/h", maximum=900.0)
+    b = v.positive("speeds.to_kmh", to_kmh, unit="km/h", maximum=900.0)
+    h = v.positive("speeds.step_kmh", step_kmh, unit="km/h")
+    if b < a:
+        raise InputError("speeds.to_kmh", to_kmh, f"a speed ≥ from_kmh = {a:g} km/h")
+    n = int(math.floor((b - a) / h + 1e-9))
+    if n + 1 > _MAX_GRID:
+        raise InputError("speeds.step_kmh", step_kmh,
+                         f"a step giving at most {_MAX_GRID} speeds between {a:g} and {b:g} km/h")
+    grid = a + h * np.arange(n + 1)
+    if b - grid[-1] > 1e-9 * max(1.0, b):
+        grid = np.append(grid, b)
+    return np.round(grid, 9)
+
+
+def resonance_speeds_kmh(first_frequency_hz: float, characteristic_length_m: float,
+                         orders: Iterable[int] = (1, 2, 3, 4)) -> NDArray[np.float64]:
+    """V_i = 3.6·f1·d/i [km/h] (paper eq. (15))."""
+    f1 = v.positive("first_frequency_hz", first_frequency_hz, unit="Hz")
+    d = v.positive("characteristic_length_m", characteristic_length_m, unit="m")
+    ii = [v.integer("orders[]", i, 1, 1000) for i in orders]
+    return np.array([3.6 * f1 * d / i for i in ii], dtype=float)
+
+
+def refined_speed_grid(from_kmh: float, to_kmh: float, step_kmh: float, *,
+                       first_frequency_hz: float, characteristic_length_m: float,
+                       fine_step_kmh: float | None = None, band: float = 0.05,
+                       orders: Iterable[int] = (1, 2, 3, 4)) -> NDArray[np.float64]:
+    """:func:`speed_grid` plus steps of ``fine_step_kmh`` (default step/5) within ±band·V_i of
+    every resonance speed V_i = f1·d/i (paper eq. (15)) that lies in the range."""
+    base = speed_grid(from_kmh, to_kmh, step_kmh)
+    fine = step_kmh / 5.0 if fine_step_kmh is None else v.positive(
+        "speeds.fine_step_kmh", fine_step_kmh, unit="km/h")
+    bd = v.in_range("speeds.band", band, 0.0, 0.5, lo_open=True)
+    parts = [base]
+    for vr in resonance_speeds_kmh(first_frequency_hz, characteristic_length_m, orders):
+        lo, hi = max(base[0], vr * (1 - bd)), min(base[-1], vr * (1 + bd))
+        if hi < lo:
+            continue
+        n = int(math.floor((hi - lo) / fine + 1e-9))
+        parts.append(lo + fine * np.arange(n + 1))
+        parts.append(np.array([vr]) if base[0] <= vr <= base[-1] else np.array([]))
+    grid = np.unique(np.round(np.concatenate(parts), 9))
+    if grid.size > _MAX_GRID:
+        raise InputError("speeds.fine_step_kmh", fine, f"a step giving at most {_MAX_GRID} speeds")
+    return grid
+
+
+# ---------------------------------------------------------------------------- tasks
+@dataclass(frozen=True)
+class _Task:
+    order: int
+    bridge: Bridge
+    train: Train
+    speeds_kmh: tuple[float, ...]
+    model: str
+    settings: SolverSettings
+
+
+def _worker_init() -> None:
+    """Process-pool initializer: one BLAS/OpenMP thread per worker (cores are the workers)."""
+    for name in _THREAD_VARS:
+        os.environ[name] = "1"
+
+
+#: Columns that must be finite in every sweep row (vbi: also the vehicle columns).
+_FINITE_COLUMNS = ("max_displacement_mm", "static_displacement_mm", "daf", "max_acceleration_ms2")
+
+
+def _run_task(task: _Task) -> dict[str, Any]:
+    """The sweep rows of one chunk; SolverError if any result is not finite (never NaN rows)."""
+    cols = _solve_task(task)
+    names = _FINITE_COLUMNS + (_VEHICLE_COLUMNS if task.model == "vbi" else ())
+    for name in names:
+        vals = np.asarray(cols.get(name, ()), dtype=float)
+        bad = ~np.isfinite(vals)
+        if np.any(bad):
+            sp = np.asarray(cols["speed_kmh"], dtype=float)[bad]
+            raise SolverError(f"{task.model} solve of train {task.train.name!r} gave a non-finite "
+                              f"{name} at {sp.size} speed(s), first {sp[0]:.6g} km/h; refusing "
+                              "to report it")
+        if name == "static_displacement_mm" and np.any(vals <= 0):
+            raise SolverError(f"train {task.train.name!r}: static midspan displacement is not "
+                              "positive, so the DAF is undefined")
+    return cols
+
+
+def _solve_task(task: _Task) -> dict[str, Any]:
+    """Pure function: the sweep rows of one chunk, as column arrays."""
+    speeds_kmh = np.asarray(task.speeds_kmh, dtype=float)
+    speeds = speeds_kmh / 3.6
+    st = task.settings
+    mod = solver_module(task.model, st)
+    cols: dict[str, Any] = {"speed_kmh": speeds_kmh, "speed_m_s": speeds}
+    if task.model == "moving_load" and st.discretisation == "modal" and hasattr(mod, "maxima_many"):
+        mx = mod.maxima_many(task.bridge, task.train, speeds, st)
+        dmax = mx.max_displacement_m
+        stat = np.full(speeds.size, mx.static_displacement_m)
+        cols.update(max_displacement_mm=dmax * 1e3, static_displacement_mm=stat * 1e3,
+                    daf=dmax / stat, max_acceleration_ms2=mx.max_acceleration_m_s2,
+                    time_of_max_displacement_s=mx.time_of_max_displacement_s,
+                    time_of_max_acceleration_s=mx.time_of_max_acceleration_s)
+        return cols
+    many = getattr(mod, "solve_many", None)
+    if many is not None:
+        res = list(many(task.bridge, task.train, speeds, st))
+    else:
+        res = [mod.solve(task.bridge, task.train, float(s), st) for s in speeds]
+    dmax = np.array([r.max_displacement_m for r in res])
+    stat = np.array([r.static_displacement_m for r in res])
+    cols.update(max_displacement_mm=dmax * 1e3, static_displacement_mm=stat * 1e3,
+                daf=dmax / stat,
+                max_acceleration_ms2=np.array([r.max_acceleration_m_s2 for r in res]),
+                time_of_max_displacement_s=np.array([r.time_of_max_displacement_s for r in res]),
+                time_of_max_acceleration_s=np.array([r.time_of_max_acceleration_s for r in res]))
+    if task.model in ("vbi", "sprung_mass"):
+        body, unload = [], []
+        P = task.train.loads_n
+        for r in res:
+            b_val, u_val = math.nan, math.nan
+            if r.vehicle is not None:
+                ba = np.asarray(r.vehicle.body_acceleration_m_s2)
+                if ba.size:
+                    b_val = float(np.max(np.abs(ba)))
+                cf = np.asarray(r.vehicle.contact_force_n)
+                if cf.size:
+                    u_val = float(np.max((P[None, :] - cf) / P[None, :]))
+            if math.isnan(b_val) and "max_body_acceleration_m_s2" in r.info:
+                b_val = float(np.max(np.abs(np.asarray(r.info["max_body_acceleration_m_s2"]))))
+            if math.isnan(u_val) and "max_wheel_unloading_ratio" in r.info:
+                u_val = float(r.info["max_wheel_unloading_ratio"])  # type: ignore[arg-type]
+            body.append(b_val)
+            unload.append(u_val)
+        if task.model == "vbi" or not all(math.isnan(x) for x in unload):
+            cols["max_body_acceleration_ms2"] = np.array(body)
+            cols["max_wheel_unloading"] = np.array(unload)
+    return cols
+
+
+def _plan(bridge: Bridge, trains: Sequence[Train], speeds_kmh: NDArray[np.float64], model: str,
+          settings: SolverSettings, chunk_size: int | None) -> list[_Task]:
+    if chunk_size is not None:
+        size = v.integer("chunk_size", chunk_size, 1, 10**6)
+    elif model in _CHUNK and settings.discretisation == "modal":
+        size = _CHUNK[model]
+    else:
+        size = max(_MIN_CHUNK, -(-speeds_kmh.size // _TIME_STEPPED_CHUNKS))
+    tasks = []
+    for tr in trains:
+        for s in range(0, speeds_kmh.size, size):
+            tasks.append(_Task(len(tasks), bridge, tr,
+                               tuple(float(x) for x in speeds_kmh[s:s + size]), model, settings))
+    return tasks
+
+
+def default_executor(max_workers: int | None = None) -> ProcessPoolExecutor:
+    """A process pool with one worker per core, each pinned to one BLAS/OpenMP thread."""
+    if max_workers is None:
+        n = os.cpu_count() or 1
+    else:
+        n = v.integer("max_workers", max_workers, 1, 1024)
+    return ProcessPoolExecutor(max_workers=n, initializer=_worker_init)
+
+
+def _check_speeds(speeds_kmh: ArrayLike) -> NDArray[np.float64]:
+    arr = np.atleast_1d(np.asarray(speeds_kmh, dtype=object)).ravel()
+    if arr.size == 0:
+        raise InputError("speeds_kmh", "[]", "at least one speed (km/h)")
+    out = np.empty(arr.size)
+    for i, x in enumerate(arr):
+        val = x.item() if isinstance(x, np.generic) else x
+        out[i] = v.positive(f"speeds_kmh[{i}]", val, unit="km/h", maximum=900.0,
+                            hint_max="is the speed in m/s·1000 or mm/s?")
+    return out
+
+
+def sweep_many(bridge: Bridge, trains: Sequence[Train], speeds_kmh: ArrayLike,
+               model: str = "moving_load", settings: SolverSettings | None = None,
+               executor: Executor | str | None = None,
+               progress: Callable[[int, int], None] | None = None, *,
+               serial: bool = False, max_workers: int | None = None,
+               chunk_size: int | None = None) -> pd.DataFrame:
+    """Sweep several trains over ``speeds_kmh``; rows ordered train by train, speed by speed.
+
+    Args:
+        executor: a ``concurrent.futures.Executor`` (used, not shut down), ``"serial"`` (in this
+            process), or None → a process pool with ``max_workers`` (default all cores) unless
+            ``serial`` is true.
+        progress: optional ``callable(done_tasks, total_tasks)`` called as chunks complete.
+        chunk_size: speeds per task (default by model); part of the plan, so results never
+            depend on the executor.
+    """
+    if not isinstance(bridge, Bridge):
+        raise InputError("bridge", type(bridge).__name__, "a bridgecheck.Bridge")
+    trains = list(trains)
+    if not trains:
+        raise InputError("trains", "[]", "at least one train")
+    for i, tr in enumerate(trains):
+        if not isinstance(tr, Train):
+            raise InputError(f"trains[{i}]", type(tr).__name__, "a bridgecheck Train")
+    v.string("model", model, choices=MODELS)
+    st = SolverSettings(keep_histories=False) if settings is None else settings
+    if not isinstance(st, SolverSettings):
+        raise InputError("settings", type(st).__name__, "a SolverSettings instance")
+    if st.keep_histories:
+        st = replace(st, keep_histories=False)   # a sweep keeps maxima only
+    solver_module(model, st)                      # fail early on an unknown combination
+    speeds = _check_speeds(speeds_kmh)
+    tasks = _plan(bridge, trains, speeds, model, st, chunk_size)
+    total = len(tasks)
+    results: list[dict[str, Any] | None] = [None] * total
+    if isinstance(executor, str):
+        if executor != "serial":
+            raise InputError("executor", executor, "'serial', None or a concurrent.futures.Executor")
+        serial = True
+        executor = None
+    if executor is not None and not isinstance(executor, Executor):
+        raise InputError("executor", type(executor).__name__,
+                         "'serial', None or a concurrent.futures.Executor")
+    if serial or (executor is None and total == 1):
+        for k, task in enumerate(tasks):
+            results[k] = _run_task(task)
+            if progress is not None:
+                progress(k + 1, total)
+    else:
+        own = executor is None
+        ex = default_executor(max_workers) if own else executor
+        try:
+            futs = {ex.submit(_run_task, task): task.order for task in tasks}  # type: ignore[union-attr]
+            done = 0
+            for fut in as_completed(futs):
+                results[futs[fut]] = fut.result()
+                done += 1
+                if progress is not None:
+                    progress(done, total)
+        finally:
+            if own:
+                ex.shutdown(wait=True, cancel_futures=True)  # type: ignore[union-attr]
+    frames = []
+    for task, cols in zip(tasks, results):
+        assert cols is not None
+        df = pd.DataFrame(cols)
+        df.insert(0, "model", model)
+        df.insert(0, "train", task.train.name)
+        frames.append(df)
+    out = pd.concat(frames, ignore_index=True)
+    extra = [c for c in out.columns if c not in SWEEP_COLUMNS]
+    return out[list(SWEEP_COLUMNS) + extra]
+
+
+def sweep(bridge: Bridge, train: Train, speeds_kmh: ArrayLike, model: str = "moving_load",
+          settings: SolverSettings | None = None, executor: Executor | str | None = None,
+          progress: Callable[[int, int], None] | None = None, *, serial: bool = False,
+          max_workers: int | None = None, chunk_size: int | None = None) -> pd.DataFrame:
+    """One row per speed for one train (see :func:`sweep_many` for the arguments).
+
+    Columns: train, model, speed_kmh, speed_m_s, max_displacement_mm, static_displacement_mm,
+    daf (= max dynamic / max static midspan displacement), max_acceleration_ms2,
+    time_of_max_displacement_s, time_of_max_acceleration_s; vbi adds max_body_acceleration_ms2
+    and max_wheel_unloading (ΔP/P = max over axles and time of (P − F_contact)/P).
+    """
+    return sweep_many(bridge, [train], speeds_kmh, model, settings, executor, progress,
+                      serial=serial, max_workers=max_workers, chunk_size=chunk_size)
+
+
+def envelope(df: pd.DataFrame) -> pd.DataFrame:
+    """Per train (and model): maxima over the sweep and the governing speed of each.
+
+    Columns: train, model, max_displacement_mm, speed_at_max_displacement_kmh, max_daf,
+    speed_at_max_daf_kmh, max_acceleration_ms2, speed_at_max_acceleration_kmh (and the vehicle
+    columns with their speeds when present). NaN values are ignored.
+    """
+    need = {"train", "model", "speed_kmh", "max_displacement_mm", "daf", "max_acceleration_ms2"}
+    missing = sorted(need - set(df.columns))
+    if missing:
+        raise InputError("sweep DataFrame", f"missing columns {missing}",
+                         "a DataFrame from bridgecheck.analysis.sweeps.sweep")
+    quantities = [("max_displacement_mm", "max_displacement_mm", "displacement"),
+                  ("max_daf", "daf", "daf"),
+                  ("max_acceleration_ms2", "max_acceleration_ms2", "acceleration")]
+    for c, short in zip(_VEHICLE_COLUMNS, ("body_acceleration", "wheel_unloading")):
+        if c in df.columns:
+            quantities.append((c, c, short))
+    rows = []
+    for (train, model), g in df.groupby(["train", "model"], sort=False):
+        row: dict[str, Any] = {"train": train, "model": model}
+        for out_name, col, short in quantities:
+            vals = g[col].to_numpy(dtype=float)
+            if np.all(np.isnan(vals)):
+                row[out_name], row[f"speed_at_max_{short}_kmh"] = math.nan, math.nan
+                continue
+            k = int(np.nanargmax(vals))
+            row[out_name] = float(vals[k])
+            row[f"speed_at_max_{short}_kmh"] = float(g["speed_kmh"].iloc[k])
+        rows.append(row)
+    return pd.DataFrame(rows)

@@ -1,0 +1,74 @@
+"""The ``bridgecheck`` command line.
+
+Every command has ``--help``. Bad input prints one line ``bridgecheck: error: <field>: got <value>;
+allowed: <what>`` on stderr and exits with status 2 — never a traceback.
+Exit status: 0 success (all checks pass), 1 a check failed, 2 bad input.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+from collections.abc import Sequence
+from typing import Any
+
+from bridgecheck import __version__
+from bridgecheck.errors import BridgecheckError
+
+#: Command modules: each exposes ``register(subparsers)`` and ``run(args) -> int``.
+#: ``register`` must set ``func=run`` on its parser(s) with ``set_defaults``.
+COMMAND_MODULES: tuple[str, ...] = (
+    "bridgecheck.cli.trains",
+    "bridgecheck.cli.sweep",
+    "bridgecheck.cli.check",
+    "bridgecheck.cli.study",
+    "bridgecheck.cli.batch",
+)
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse with exit status 2 and a single line on bad arguments."""
+
+    def error(self, message: str) -> None:  # type: ignore[override]
+        self.print_usage(sys.stderr)
+        self.exit(2, f"{self.prog}: error: {message}\n")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="bridgecheck",
+                     description="Train-induced vibration checks of simply supported railway bridges.")
+    parser.add_argument("--version", action="version", version=f"bridgecheck {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+    for name in COMMAND_MODULES:
+        try:
+            mod = importlib.import_module(name)
+        except ModuleNotFoundError as exc:
+            if exc.name == name:
+                continue  # command not built yet
+            raise
+        mod.register(sub)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    func: Any = getattr(args, "func", None)
+    if func is None:
+        parser.print_help()
+        return 2
+    try:
+        return int(func(args) or 0)
+    except BridgecheckError as exc:
+        print(f"bridgecheck: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("bridgecheck: interrupted", file=sys.stderr)
+        return 130
+    except BrokenPipeError:
+        return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,155 @@
+"""``bridgecheck batch INVENTORY.csv -o OUTDIR``: check every bridge of a line (resumable).
+
+Exit status: 0 every bridge checked and none fails; 1 a check fails, a bridge errored or a row is
+bad (all listed in OUTDIR/summary.csv); 2 the inventory (file, header) or an option is bad;
+3 the run stopped early (disk full); 130 interrupted (finished bridges are kept).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from typing import IO, Any
+
+from bridgecheck.model import validate as v
+
+
+def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+    p = sub.add_parser(
+        "batch", help="check every bridge of an inventory CSV (resumable, local pool or Dask)",
+        description="Check every bridge of INVENTORY.csv (one row per bridge) and write "
+        "OUTDIR/<id>/result.json, report.pdf and manifest.json, plus OUTDIR/summary.csv and "
+        "summary.pdf ranking the spans by governing utilisation. A rerun skips bridges whose "
+        "outputs are complete and whose inputs have not changed.",
+        epilog="Columns: id, span_m, EI_Nm2 (or E_Pa and I_m4), mass_kg_per_m (or "
+        "first_frequency_hz), damping_ratio, track, max_line_speed_kmh, trains (e.g. "
+        "'HSLM-A1..A10' or 'CRH3;ICE2'); optional name, type, n_modes, speeds_kmh (FROM..TO or "
+        "v1;v2), speed_step_kmh, model, cross_check, standards, track_maintenance. "
+        "See examples/line_inventory.csv.")
+    p.add_argument("inventory", metavar="INVENTORY.csv", help="the bridge inventory")
+    p.add_argument("-o", "--output", required=True, metavar="OUTDIR", help="output folder")
+    p.add_argument("--defaults", metavar="FILE.toml", default=None,
+                   help="project tables ([analysis], [solver], [corrected_model], [cross_check], "
+                   "...) applied to every row unless the row sets the value")
+    g = p.add_mutually_exclusive_group()
+    g.add_argument("--workers", type=int, default=None, metavar="N",
+                   help="local process-pool size (default: every core)")
+    g.add_argument("--serial", action="store_true", help="run in this process (debugging)")
+    g.add_argument("--scheduler", metavar="tcp://HOST:PORT", default=None,
+                   help="run on an existing Dask scheduler (pip install bridgecheck[dask])")
+    g.add_argument("--dask-local", type=int, default=None, metavar="N",
+                   help="run on a Dask LocalCluster of N single-threaded worker processes")
+    p.add_argument("--no-report", action="store_true", help="no per-bridge PDF report")
+    p.add_argument("--html", action="store_true", help="per-bridge reports as HTML, not PDF")
+    p.add_argument("--no-summary-pdf", action="store_true", help="only summary.csv")
+    p.add_argument("--force", action="store_true", help="redo every bridge, even unchanged ones")
+    p.add_argument("--quiet", "-q", action="store_true", help="no progress line")
+    p.set_defaults(func=run)
+
+
+def _hms(seconds: float | None) -> str:
+    if seconds is None:
+        return "--:--"
+    s = int(round(seconds))
+    h, rem = divmod(s, 3600)
+    m, s = divmod(rem, 60)
+    return f"{h}:{m:02d}:{s:02d}" if h else f"{m:02d}:{s:02d}"
+
+
+class ProgressLine:
+    """``passages done/total (pct) | bridges | rate | time left`` on one terminal line.
+
+    Writes only when ``stream`` is a TTY (and not ``quiet``); at most 4 updates per second.
+    """
+
+    def __init__(self, stream: IO[str] | None = None, quiet: bool = False) -> None:
+        self.stream = stream or sys.stderr
+        self.enabled = not quiet and bool(getattr(self.stream, "isatty", lambda: False)())
+        self._last = 0.0
+        self._shown = False
+
+    def __call__(self, p: Any) -> None:
+        if not self.enabled:
+            return
+        now = time.monotonic()
+        final = p.bridges_done == p.bridges_total
+        if not final and now - self._last < 0.25:
+            return
+        self._last = now
+        pct = 100.0 * p.passages_done / p.passages_total if p.passages_total else 100.0
+        line = (f"passages {p.passages_done}/{p.passages_total} ({pct:4.1f} %) | bridges "
+                f"{p.bridges_done}/{p.bridges_total} | {p.rate_passages_per_s:7.1f} passages/s | "
+                f"elapsed {_hms(p.elapsed_s)} | left {_hms(p.eta_s)}")
+        self.stream.write("\r" + line[:150].ljust(100))
+        self.stream.flush()
+        self._shown = True
+
+    def close(self) -> None:
+        if self._shown:
+            self.stream.write("\n")
+            self.stream.flush()
+            self._shown = False
+
+
+def run(args: argparse.Namespace) -> int:
+    from bridgecheck.batch.runner import load_defaults, load_inventory, run_batch  # noqa: PLC0415
+    from bridgecheck.runtime.executors import ExecutorSpec, open_executor  # noqa: PLC0415
+
+    if args.workers is not None:
+        v.integer("--workers", args.workers, 1, 1024)
+    if args.dask_local is not None:
+        v.integer("--dask-local", args.dask_local, 1, 1024)
+    if args.scheduler is not None or args.dask_local is not None:
+        spec = ExecutorSpec("dask", workers=args.dask_local, scheduler=args.scheduler)
+    elif args.serial:
+        spec = ExecutorSpec("serial")
+    else:
+        spec = ExecutorSpec("process", workers=args.workers)
+    defaults = load_defaults(args.defaults) if args.defaults else None
+    inv = load_inventory(args.inventory, defaults)
+    fmt = None if args.no_report else ("html" if args.html else "pdf")
+    progress = ProgressLine(quiet=args.quiet)
+    if not args.quiet:
+        print(f"bridgecheck batch: {len(inv.rows) + len(inv.errors)} bridges "
+              f"({len(inv.errors)} bad rows), {inv.passages} passages at most, on "
+              f"{spec.describe()}", file=sys.stderr)
+    try:
+        if spec.kind == "process":  # run_batch owns the pool: it restarts it if a worker dies
+            summary = run_batch(inv, args.output, executor=None, progress=progress,
+                                report_format=fmt, force=args.force,
+                                summary_pdf=not args.no_summary_pdf, backend=spec.describe())
+        else:
+            with open_executor(spec) as ex:
+                summary = run_batch(inv, args.output, executor=ex, progress=progress,
+                                    report_format=fmt, force=args.force,
+                                    summary_pdf=not args.no_summary_pdf, backend=spec.describe())
+    finally:
+        progress.close()
+    _print_summary(summary, quiet=args.quiet)
+    return summary.exit_code
+
+
+def _print_summary(summary: Any, quiet: bool) -> None:
+    from bridgecheck.batch.summary import ranked  # noqa: PLC0415
+
+    out = sys.stdout
+    c = summary.count
+    print(f"{len(summary.outcomes)} bridges: {c('checked')} checked, {c('skipped')} unchanged, "
+          f"{c('input_error')} bad rows, {c('error')} errors, {c('not_run')} not run; "
+          f"{summary.passages_run} passages in {summary.elapsed_s:.1f} s "
+          f"({summary.rate_passages_per_s:.1f}/s). Summary: {summary.outdir}/summary.csv", file=out)
+    if summary.aborted:
+        print(f"bridgecheck batch: {summary.aborted}", file=sys.stderr)
+    if quiet:
+        return
+    top = [(r, o) for r, o in ranked(summary) if r is not None][:10]
+    if top:
+        print(f"{'#':>3}  {'id':<16} {'status':<6} {'util.':>7}  governing rule", file=out)
+        for r, o in top:
+            u = o.summary.get("governing_utilisation")
+            print(f"{r:>3}  {o.id:<16} {o.status:<6} {u:7.3f}  {o.summary.get('governing_rule')}",
+                  file=out)
+    for o in summary.outcomes:
+        if o.state in ("input_error", "error"):
+            print(f"  {o.state}: {o.error}", file=sys.stderr)

@@ -1,0 +1,195 @@
+"""``bridgecheck check PROJECT.toml`` and ``bridgecheck rules list``.
+
+Exit status of ``check``: 0 when no check fails (warnings are printed but pass), 1 when any check
+fails or errors, 2 on input errors (raised as BridgecheckError and handled by cli.main).
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import json
+import math
+import sys
+from pathlib import Path
+from typing import Any
+
+from bridgecheck.errors import InputError
+from bridgecheck.analysis.report import CheckReport
+from bridgecheck.rules.results import CheckResult, Status
+
+
+def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+    p = sub.add_parser("check", help="run every design check of a project file",
+                       description="Sweep the project's trains, apply the corrected moving-load "
+                       "model, cross-check with VBI near resonance and run the rule packs.")
+    p.add_argument("project", help="project TOML file (see examples/crh3_32m.toml)")
+    p.add_argument("--json", metavar="OUT", help="write the results as JSON ('-' = stdout)")
+    p.add_argument("-o", "--output", metavar="REPORT.pdf", help="write the PDF report")
+    p.add_argument("--html", metavar="OUT.html", help="write the HTML report")
+    p.add_argument("--quiet", action="store_true", help="no progress bar and no summary table")
+    p.set_defaults(func=run)
+
+    r = sub.add_parser("rules", help="the installed rule packs and their rules",
+                       description="List every rule with id, clause, pack and distribution.")
+    rsub = r.add_subparsers(dest="rules_command", metavar="ACTION", parser_class=type(r))
+    rl = rsub.add_parser("list", help="list every rule", description="List every installed rule.")
+    rl.add_argument("--format", choices=("table", "md", "json"), default="table")
+    rl.set_defaults(func=run_rules_list)
+    r.set_defaults(func=lambda a: (r.print_help(), 2)[1])
+
+
+# ------------------------------------------------------------------------------------ check
+def _num(x: Any) -> str:
+    if x is None or (isinstance(x, float) and not math.isfinite(x)):
+        return "-"
+    return f"{x:.4g}"
+
+
+def summary_table(report: CheckReport) -> str:
+    rows = [("status", "rule", "demand", "capacity", "unit", "util", "note")]
+    for r in report.results:
+        util = "-" if r.utilisation is None else f"{100 * r.utilisation:.0f}%"
+        flag = "*" if r.unverified else ""
+        note = r.note if len(r.note) <= 70 else r.note[:67] + "..."
+        rows.append((str(r.status).upper() + flag, r.rule_id, _num(r.demand), _num(r.capacity),
+                     r.unit, util, note))
+    widths = [max(len(row[i]) for row in rows) for i in range(6)]
+    lines = ["  ".join(c.ljust(w) for c, w in zip(row[:6], widths)) + "  " + row[6] for row in rows]
+    lines.insert(1, "-" * (sum(widths) + 12))
+    counts = {s: sum(1 for r in report.results if r.status is s) for s in Status}
+    lines.append("")
+    lines.append("overall: " + str(report.status).upper() + "  ("
+                 + ", ".join(f"{n} {s}" for s, n in counts.items() if n) + "; * = unverified, "
+                 "uses L-tagged values)")
+    tot = report.timings.get("total_s")
+    if tot is not None:
+        lines.append(f"time: {tot:.1f} s")
+    return "\n".join(lines)
+
+
+def _jsonable(x: Any) -> Any:
+    if isinstance(x, float):
+        return x if math.isfinite(x) else None
+    if isinstance(x, dict):
+        return {str(k): _jsonable(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [_jsonable(v) for v in x]
+    if isinstance(x, (str, int, bool)) or x is None:
+        return x
+    try:
+        return _jsonable(float(x))
+    except (TypeError, ValueError):
+        return str(x)
+
+
+def _records(df: Any) -> list[dict[str, Any]] | None:
+    if df is None:
+        return None
+    return [_jsonable(r) for r in df.to_dict(orient="records")]
+
+
+#: Run metadata left out of the JSON so that the same inputs give the same bytes on one process
+#: or many (issue 8): wall-clock date and timings, and how the sweeps were executed. The PDF/HTML
+#: report and the summary table still show them.
+RUN_SETTINGS = ("executor", "workers")
+
+
+def report_as_dict(report: CheckReport) -> dict[str, Any]:
+    """JSON-ready view of a CheckReport (sweep rows included); deterministic: no date, timings
+    or executor (see :data:`RUN_SETTINGS`)."""
+    return _jsonable({
+        "project": getattr(report.project, "name", ""),
+        "input_hash": getattr(report.project, "input_hash", ""),
+        "status": str(report.status),
+        "results": [r.as_dict() for r in report.results],
+        "governing": _records(report.governing),
+        "resonance": _records(report.resonance),
+        "cross_check": _records(report.cross_check),
+        "sweeps": _records(report.sweeps),
+        "packs": [p.__dict__ for p in report.packs],
+        "data_values": [{**d.__dict__, "unverified": d.unverified} for d in report.data_values],
+        "settings": {k: v for k, v in dict(report.settings).items() if k not in RUN_SETTINGS},
+        "software": dict(report.software),
+    })
+
+
+def exit_code(report: CheckReport) -> int:
+    return 1 if any(r.status in (Status.FAIL, Status.ERROR) for r in report.results) else 0
+
+
+def _writer() -> Any:
+    try:
+        mod = importlib.import_module("bridgecheck.reporting.render")
+    except ModuleNotFoundError:
+        return None
+    return getattr(mod, "write_report", None)
+
+
+def run(args: argparse.Namespace) -> int:
+    from bridgecheck.analysis.pipeline import check
+    from bridgecheck.model.project import load_project
+
+    from bridgecheck.runtime.files import check_target, write_text_atomic
+
+    # every output target is checked before any work: a bad path costs no solve, writes nothing
+    if args.json and args.json != "-":
+        check_target("--json", args.json)
+    if args.output:
+        check_target("-o/--output", args.output)
+    if args.html:
+        check_target("--html", args.html)
+    writer = None
+    if args.output or args.html:
+        writer = _writer()
+        if writer is None:
+            raise InputError("-o/--html", args.output or args.html,
+                             "report rendering, which is not available in this build "
+                             "(bridgecheck.reporting.render.write_report missing)")
+    project = load_project(args.project)
+    progress = None
+    if not args.quiet:
+        from bridgecheck.runtime.progress import make_progress
+        progress = make_progress("check", quiet=args.quiet)
+    report = check(project, progress=progress)
+    if args.json:
+        text = json.dumps(report_as_dict(report), indent=1, ensure_ascii=False)
+        if args.json == "-":
+            sys.stdout.write(text + "\n")
+        else:
+            write_text_atomic("--json", args.json, text + "\n")
+    if args.output:
+        writer(report, args.output, fmt="pdf")
+    if args.html:
+        writer(report, args.html, fmt="html")
+    if not args.quiet and args.json != "-":
+        print(summary_table(report))
+    return exit_code(report)
+
+
+# ------------------------------------------------------------------------------- rules list
+def rules_rows() -> list[dict[str, str]]:
+    from bridgecheck.rules.registry import discover
+    reg = discover()
+    return [{"id": r.id, "clause": str(r.clause), "title": r.title, "pack": lp.pack.name,
+             "distribution": f"{lp.distribution} {lp.version}".strip(), "confidence": r.confidence}
+            for lp, r in reg.rules()]
+
+
+def run_rules_list(args: argparse.Namespace) -> int:
+    rows = rules_rows()
+    if args.format == "json":
+        print(json.dumps(rows, indent=1, ensure_ascii=False))
+        return 0
+    cols = ("id", "clause", "pack", "distribution", "confidence", "title")
+    if args.format == "md":
+        print("| " + " | ".join(cols) + " |")
+        print("|" + "---|" * len(cols))
+        for r in rows:
+            print("| " + " | ".join(r[c].replace("|", "\\|") for c in cols) + " |")
+        return 0
+    widths = [max(len(c), *(len(r[c]) for r in rows)) for c in cols[:-1]]
+    print("  ".join(c.ljust(w) for c, w in zip(cols[:-1], widths)) + "  title")
+    for r in rows:
+        print("  ".join(r[c].ljust(w) for c, w in zip(cols[:-1], widths)) + "  " + r["title"])
+    return 0

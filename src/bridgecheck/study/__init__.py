@@ -1,0 +1,1 @@
+"""Studies that rerun published work: the seed paper (``paper``) and its element-size study."""

@@ -1,0 +1,1 @@
+"""Shared test support: hand-built cases, small projects, stand-ins. Not a test module."""

@@ -1,0 +1,41 @@
+"""Resonance and cancellation speeds."""
+
+import numpy as np
+import pytest
+
+from bridgecheck.errors import InputError
+from bridgecheck.analysis.resonance import (cancellation_speeds_kmh, resonance_cancellation_ratios,
+                                   resonance_speeds_kmh, residual_free_vibration_factor)
+
+
+def test_paper_table3_exactly():
+    # Paper Table 3, printed to 2 decimals: f = 4.898 Hz, L_V = 26.3 m
+    got = np.round(resonance_speeds_kmh(4.898, 26.3, 5), 2)
+    np.testing.assert_array_equal(got, [463.74, 231.87, 154.58, 115.94, 92.75])
+
+
+def test_cancellation_zero_residual():
+    # v = 2 f1 L/(2i−1) ↔ K = 1/(2i−1): residual free vibration vanishes (design-codes.md §5.2)
+    f1, L = 4.898, 32.0
+    for i, v in enumerate(cancellation_speeds_kmh(f1, L, 4), start=2):
+        K = (v / 3.6) / (2 * f1 * L)
+        assert K == pytest.approx(1 / (2 * i - 1), rel=1e-12)
+        assert residual_free_vibration_factor(K) == pytest.approx(0.0, abs=1e-12)
+
+
+def test_residual_values_from_reference():
+    # design-codes.md §7: K = 0.5 → 1.3333, K = 1 → π/2
+    assert residual_free_vibration_factor(0.5) == pytest.approx(4 / 3, rel=1e-12)
+    assert residual_free_vibration_factor(1.0) == pytest.approx(np.pi / 2, rel=1e-12)
+    # continuity through K = 1 (removable singularity)
+    assert residual_free_vibration_factor(1.0 + 1e-6) == pytest.approx(np.pi / 2, rel=1e-5)
+
+
+def test_resonance_disappearance_ratios():
+    np.testing.assert_allclose(resonance_cancellation_ratios(3, 1), [1.5, 2.5, 3.5])
+
+
+@pytest.mark.parametrize("args", [(-1, 26.3), (4.9, 0), (4.9, float("inf"))])
+def test_bad_inputs(args):
+    with pytest.raises(InputError):
+        resonance_speeds_kmh(*args)
