@@ -34,14 +34,15 @@ def make_inventory(path: Path, n: int) -> None:
     lines = ["id,span_m,EI_Nm2,mass_kg_per_m,damping_ratio,track,max_line_speed_kmh,trains"]
     for k in range(n):
         span = 10.0 + 30.0 * k / max(n - 1, 1)
-        lower = 80.0 / span if span <= 20 else 23.58 * span ** -0.592
-        upper = 94.76 * span ** -0.748
+        lower = 80.0 / span if span <= 20 else 23.58 * span**-0.592
+        upper = 94.76 * span**-0.748
         f1 = 0.5 * (lower + upper)
         mass = 12000.0 + 800.0 * span  # kg/m, a deck growing with span
         ei = mass * (2 * math.pi * f1) ** 2 / (math.pi / span) ** 4
         zeta = (1.0 + 0.07 * (20 - span)) / 100 if span < 20 else 0.01
-        lines.append(f"L{k:04d},{span:.3f},{ei:.6g},{mass:.6g},{zeta:.5f},ballasted,300,"
-                     "HSLM-A1..A10")
+        lines.append(
+            f"L{k:04d},{span:.3f},{ei:.6g},{mass:.6g},{zeta:.5f},ballasted,300,HSLM-A1..A10"
+        )
     path.write_text("\n".join(lines) + "\n")
 
 
@@ -81,22 +82,32 @@ def main() -> int:
     make_inventory(inv_path, args.bridges)
     inv = load_inventory(inv_path)
     assert not inv.errors, inv.errors[:3]
-    print(f"{args.bridges} bridges, {inv.passages} passages "
-          f"({inv.passages // args.bridges} per bridge); cpu_count={os.cpu_count()}")
-    print(f"{'backend':<8} {'workers':>7} {'wall_s':>8} {'passages/s':>11} {'load before':>12} "
-          f"{'load after':>11}  results")
+    print(
+        f"{args.bridges} bridges, {inv.passages} passages "
+        f"({inv.passages // args.bridges} per bridge); cpu_count={os.cpu_count()}"
+    )
+    print(
+        f"{'backend':<8} {'workers':>7} {'wall_s':>8} {'passages/s':>11} {'load before':>12} "
+        f"{'load after':>11}  results"
+    )
     ref = None
     code0 = _code_digest()
     for name in args.backends.split(","):
         kind = {"pool": "process", "dask": "dask", "serial": "serial"}[name.rstrip("0123456789")]
-        workers = int(name[len(name.rstrip("0123456789")):] or 1)
+        workers = int(name[len(name.rstrip("0123456789")) :] or 1)
         spec = ExecutorSpec(kind, workers=workers if kind != "serial" else None)
         out = work / name
         load0 = os.getloadavg()[0]
         t0 = time.perf_counter()
         with open_executor(spec) as ex:  # start-up of workers/cluster is included
-            s = run_batch(inv, out, executor=ex, report_format=None, summary_pdf=False,
-                          backend=spec.describe())
+            s = run_batch(
+                inv,
+                out,
+                executor=ex,
+                report_format=None,
+                summary_pdf=False,
+                backend=spec.describe(),
+            )
         wall = time.perf_counter() - t0
         load1 = os.getloadavg()[0]
         bad = [o for o in s.outcomes if o.state != "checked"]
@@ -106,10 +117,14 @@ def main() -> int:
         same = "identical" if d == ref else "DIFFERENT"
         if _code_digest() != code0:
             same += " (sources changed during the benchmark: not comparable)"
-        print(f"{name:<8} {workers:>7} {wall:8.1f} {inv.passages / wall:11.1f} {load0:12.2f} "
-              f"{load1:11.2f}  {same}", flush=True)
+        print(
+            f"{name:<8} {workers:>7} {wall:8.1f} {inv.passages / wall:11.1f} {load0:12.2f} "
+            f"{load1:11.2f}  {same}",
+            flush=True,
+        )
     if not args.keep:
         import shutil
+
         shutil.rmtree(work, ignore_errors=True)
     return 0
 

@@ -24,38 +24,57 @@ import tracemalloc
 
 import numpy as np
 
+from bridgecheck.analysis.sweeps import envelope, speed_grid, sweep_many
 from bridgecheck.model.bridge import Bridge
+from bridgecheck.model.train import Train
 from bridgecheck.solvers import moving_load as ml
 from bridgecheck.solvers.base import SolverSettings
-from bridgecheck.analysis.sweeps import envelope, speed_grid, sweep_many
-from bridgecheck.model.train import Train
 
 HSLM_A = {  # EN 1991-2 Table E.1 (design-codes.md §1.1): N, D [m], d [m], P [kN]
-    1: (18, 18, 2.0, 170), 2: (17, 19, 3.5, 200), 3: (16, 20, 2.0, 180), 4: (15, 21, 3.0, 190),
-    5: (14, 22, 2.0, 170), 6: (13, 23, 2.0, 180), 7: (13, 24, 2.0, 190), 8: (12, 25, 2.5, 190),
-    9: (11, 26, 2.0, 210), 10: (11, 27, 2.0, 210)}
+    1: (18, 18, 2.0, 170),
+    2: (17, 19, 3.5, 200),
+    3: (16, 20, 2.0, 180),
+    4: (15, 21, 3.0, 190),
+    5: (14, 22, 2.0, 170),
+    6: (13, 23, 2.0, 180),
+    7: (13, 24, 2.0, 190),
+    8: (12, 25, 2.5, 190),
+    9: (11, 26, 2.0, 210),
+    10: (11, 27, 2.0, 210),
+}
 
 
 def hslm_a(i: int) -> Train:
     try:
         from bridgecheck.model.train_library import get_train
+
         return get_train(f"HSLM-A{i}")
     except ImportError:
         N, D, d, P = HSLM_A[i]
-        gaps = ([3, 11, 3, 3.525, d, D - 1.5 * d - 3.525 / 2] + [d, D - d] * N
-                + [d, D - 1.5 * d - 3.525 / 2, d, 3.525, 3, 11, 3])
+        gaps = (
+            [3, 11, 3, 3.525, d, D - 1.5 * d - 3.525 / 2]
+            + [d, D - d] * N
+            + [d, D - 1.5 * d - 3.525 / 2, d, 3.525, 3, 11, 3]
+        )
         pos = np.concatenate([[0.0], np.cumsum(gaps)])
         return Train.from_axles(f"HSLM-A{i}", pos, P * 1e3, characteristic_length_m=float(D))
 
 
 def paper_bridge() -> Bridge:
-    return Bridge.from_parameters(span_m=32.0, E_Pa=3.55e10, I_m4=11.092,
-                                  first_frequency_hz=4.898, damping_ratio=0.02, n_modes=10,
-                                  name="paper 32 m box girder")
+    return Bridge.from_parameters(
+        span_m=32.0,
+        E_Pa=3.55e10,
+        I_m4=11.092,
+        first_frequency_hz=4.898,
+        damping_ratio=0.02,
+        n_modes=10,
+        name="paper 32 m box girder",
+    )
 
 
-def newmark_reference(bridge: Bridge, train: Train, speed: float, dt: float = 1e-4
-                      ) -> tuple[float, float, float]:
+def newmark_reference(
+    bridge: Bridge, train: Train, speed: float, dt: float = 1e-4
+) -> tuple[float, float, float]:
     """Straightforward per-speed solution: modal Newmark (γ=1/2, β=1/4), Python time loop.
 
     Returns (max |y(L/2)| over all 10 modes, max |a(L/2)| over modes ≤ cutoff, simulated s).
@@ -77,15 +96,15 @@ def newmark_reference(bridge: Bridge, train: Train, speed: float, dt: float = 1e
 
     q = np.zeros_like(n)
     qd = np.zeros_like(n)
-    qdd = force(0.0) - 2 * z * w * qd - w ** 2 * q
-    keff = w ** 2 + 2 * z * w * 2 / dt + 4 / dt ** 2
+    qdd = force(0.0) - 2 * z * w * qd - w**2 * q
+    keff = w**2 + 2 * z * w * 2 / dt + 4 / dt**2
     ymax = amax = 0.0
     for k in range(1, steps + 1):
         f = force(k * dt)
-        rhs = f + (4 / dt ** 2 * q + 4 / dt * qd + qdd) + 2 * z * w * (2 / dt * q + qd)
+        rhs = f + (4 / dt**2 * q + 4 / dt * qd + qdd) + 2 * z * w * (2 / dt * q + qd)
         qn = rhs / keff
         qdn = 2 / dt * (qn - q) - qd
-        qddn = 4 / dt ** 2 * (qn - q) - 4 / dt * qd - qdd
+        qddn = 4 / dt**2 * (qn - q) - 4 / dt * qd - qdd
         q, qd, qdd = qn, qdn, qddn
         ymax = max(ymax, abs(float(phi @ q)))
         amax = max(amax, abs(float((phi * acc_mask) @ qdd)))
@@ -94,10 +113,18 @@ def newmark_reference(bridge: Bridge, train: Train, speed: float, dt: float = 1e
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
-    ap.add_argument("--reference-speeds", type=int, default=3,
-                    help="speeds per train for the Newmark reference (default 3; 0 = skip)")
-    ap.add_argument("--reference-trains", type=int, default=2,
-                    help="trains for the Newmark reference (default 2: A1 and A10)")
+    ap.add_argument(
+        "--reference-speeds",
+        type=int,
+        default=3,
+        help="speeds per train for the Newmark reference (default 3; 0 = skip)",
+    )
+    ap.add_argument(
+        "--reference-trains",
+        type=int,
+        default=2,
+        help="trains for the Newmark reference (default 2: A1 and A10)",
+    )
     ap.add_argument("--workers", type=int, default=None)
     ap.add_argument("--repeat", type=int, default=3, help="repeat the timed sweeps (best of)")
     args = ap.parse_args()
@@ -106,10 +133,14 @@ def main() -> None:
     trains = [hslm_a(i) for i in range(1, 11)]
     kmh = speed_grid(50, 500, 1)
     n_pass = len(trains) * kmh.size
-    print(f"machine: {platform.platform()}, {os.cpu_count()} cores, python {platform.python_version()}")
-    print(f"case: {len(trains)} trains x {kmh.size} speeds = {n_pass} passages, 32 m span, "
-          f"f1 = {bridge.first_frequency_hz:.3f} Hz, 10 modes (displacement), acceleration modes "
-          f"≤ {bridge.acceleration_cutoff_hz():.1f} Hz")
+    print(
+        f"machine: {platform.platform()}, {os.cpu_count()} cores, python {platform.python_version()}"
+    )
+    print(
+        f"case: {len(trains)} trains x {kmh.size} speeds = {n_pass} passages, 32 m span, "
+        f"f1 = {bridge.first_frequency_hz:.3f} Hz, 10 modes (displacement), acceleration modes "
+        f"≤ {bridge.acceleration_cutoff_hz():.1f} Hz"
+    )
 
     # warm-up (imports, caches) then timed runs
     sweep_many(bridge, trains[:1], kmh[:10], executor="serial")
@@ -131,25 +162,46 @@ def main() -> None:
     tracemalloc.stop()
     rss_self = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     rss_kids = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
-    print(f"\nsweep_many, process pool ({args.workers or os.cpu_count()} workers): "
-          f"{best_par:.3f} s wall (best of {args.repeat})  -> {n_pass / best_par:,.0f} passages/s")
+    print(
+        f"\nsweep_many, process pool ({args.workers or os.cpu_count()} workers): "
+        f"{best_par:.3f} s wall (best of {args.repeat})  -> {n_pass / best_par:,.0f} passages/s"
+    )
     print(f"sweep_many, serial:                       {best_ser:.3f} s wall, {best_cpu:.3f} s CPU")
-    print(f"load average during the run (1/5/15 min): {os.getloadavg()}  "
-          "(> cores means the machine was shared and wall times are inflated)")
+    print(
+        f"load average during the run (1/5/15 min): {os.getloadavg()}  "
+        "(> cores means the machine was shared and wall times are inflated)"
+    )
     print(f"serial == parallel DataFrame (bit for bit): {same}")
-    print(f"peak memory: tracemalloc one train x 451 speeds {peak_one / 2**20:.1f} MiB; "
-          f"max RSS parent {rss_self:.0f} MiB, largest worker {rss_kids:.0f} MiB")
+    print(
+        f"peak memory: tracemalloc one train x 451 speeds {peak_one / 2**20:.1f} MiB; "
+        f"max RSS parent {rss_self:.0f} MiB, largest worker {rss_kids:.0f} MiB"
+    )
     env = envelope(df)
     print("\nenvelope (moving load, no correction factor):")
-    print(env[["train", "max_displacement_mm", "speed_at_max_displacement_kmh", "max_daf",
-               "max_acceleration_ms2", "speed_at_max_acceleration_kmh"]].to_string(index=False))
+    print(
+        env[
+            [
+                "train",
+                "max_displacement_mm",
+                "speed_at_max_displacement_kmh",
+                "max_daf",
+                "max_acceleration_ms2",
+                "speed_at_max_acceleration_kmh",
+            ]
+        ].to_string(index=False)
+    )
 
     if args.reference_speeds <= 0:
         return
-    print(f"\nreference: modal Newmark dt = 0.1 ms, Python loop, {args.reference_speeds} speeds "
-          f"x {args.reference_trains} trains")
-    sel_trains = [trains[0], trains[-1]][:args.reference_trains] if args.reference_trains <= 2 \
-        else trains[:args.reference_trains]
+    print(
+        f"\nreference: modal Newmark dt = 0.1 ms, Python loop, {args.reference_speeds} speeds "
+        f"x {args.reference_trains} trains"
+    )
+    sel_trains = (
+        [trains[0], trains[-1]][: args.reference_trains]
+        if args.reference_trains <= 2
+        else trains[: args.reference_trains]
+    )
     ref_kmh = np.linspace(100, 480, args.reference_speeds).round()
     t_ref = sim_ref = 0.0
     worst_d = worst_a = 0.0
@@ -163,16 +215,26 @@ def main() -> None:
             dd = abs(mx.max_displacement_m[j] - yref) / yref
             da = abs(mx.max_acceleration_m_s2[j] - aref) / aref
             worst_d, worst_a = max(worst_d, dd), max(worst_a, da)
-            print(f"  {tr.name:9s} {vk:5.0f} km/h: y {yref * 1e3:.5f} mm vs {mx.max_displacement_m[j] * 1e3:.5f}"
-                  f" (Δ {dd:.1e}); a {aref:.4f} vs {mx.max_acceleration_m_s2[j]:.4f} m/s² (Δ {da:.1e})")
-    sim_all = float(sum(((tr.length_m + 32.0) / (kmh / 3.6)).sum() for tr in trains)
-                    + n_pass * 2.0 / bridge.first_frequency_hz)
+            print(
+                f"  {tr.name:9s} {vk:5.0f} km/h: y {yref * 1e3:.5f} mm vs {mx.max_displacement_m[j] * 1e3:.5f}"
+                f" (Δ {dd:.1e}); a {aref:.4f} vs {mx.max_acceleration_m_s2[j]:.4f} m/s² (Δ {da:.1e})"
+            )
+    sim_all = float(
+        sum(((tr.length_m + 32.0) / (kmh / 3.6)).sum() for tr in trains)
+        + n_pass * 2.0 / bridge.first_frequency_hz
+    )
     scaled = t_ref / sim_ref * sim_all
-    print(f"reference: {t_ref:.1f} s for {sim_ref:.1f} s simulated -> scaled to {n_pass} passages "
-          f"({sim_all:,.0f} s simulated): {scaled:,.0f} s = {scaled / 3600:.2f} h")
-    print(f"agreement: max relative difference displacement {worst_d:.1e}, acceleration {worst_a:.1e}")
-    print(f"time ratio reference / engine (serial): {scaled / best_ser:,.0f}x; "
-          f"(parallel): {scaled / best_par:,.0f}x")
+    print(
+        f"reference: {t_ref:.1f} s for {sim_ref:.1f} s simulated -> scaled to {n_pass} passages "
+        f"({sim_all:,.0f} s simulated): {scaled:,.0f} s = {scaled / 3600:.2f} h"
+    )
+    print(
+        f"agreement: max relative difference displacement {worst_d:.1e}, acceleration {worst_a:.1e}"
+    )
+    print(
+        f"time ratio reference / engine (serial): {scaled / best_ser:,.0f}x; "
+        f"(parallel): {scaled / best_par:,.0f}x"
+    )
 
 
 if __name__ == "__main__":

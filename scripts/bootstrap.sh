@@ -47,6 +47,6 @@ want="$(sha256sum pyproject.toml | cut -d' ' -f1)"
 if [ ! -f "$stamp" ] || [ "$(cat "$stamp")" != "$want" ]; then
   echo "bootstrap: installing bridgecheck and its dependencies into .venv"
   .venv/bin/python -m pip install -q --upgrade pip
-  .venv/bin/python -m pip install -q -e ".[test,dask]"
+  .venv/bin/python -m pip install -q -e ".[test,dask,lint]"
   echo "$want" > "$stamp"
 fi

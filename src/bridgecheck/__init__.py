@@ -48,7 +48,25 @@ _PUBLIC: dict[str, str] = {
     "StandardDataError": "bridgecheck.errors",
 }
 
-__all__ = sorted(_PUBLIC) + ["__version__"]
+__all__ = [
+    "Bridge",
+    "BridgecheckError",
+    "InputError",
+    "Project",
+    "RulePackError",
+    "SolverError",
+    "StandardDataError",
+    "Train",
+    "Vehicle",
+    "__version__",
+    "check",
+    "get_train",
+    "list_trains",
+    "load_project",
+    "solve",
+    "sweep",
+    "sweep_many",
+]
 
 if TYPE_CHECKING:
     from bridgecheck.analysis.pipeline import check

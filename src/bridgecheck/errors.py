@@ -11,9 +11,9 @@ from typing import Any
 __all__ = [
     "BridgecheckError",
     "InputError",
-    "StandardDataError",
     "RulePackError",
     "SolverError",
+    "StandardDataError",
 ]
 
 

@@ -20,8 +20,8 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from bridgecheck.errors import SolverError
 from bridgecheck.analysis.report import CheckReport
+from bridgecheck.errors import SolverError
 from bridgecheck.rules.results import CheckResult, ClauseRef
 
 CALLS_DIR_ENV = "BRIDGECHECK_TEST_CALLS_DIR"
@@ -30,8 +30,11 @@ CALLS_DIR_ENV = "BRIDGECHECK_TEST_CALLS_DIR"
 def _record_call(project: Any) -> None:
     d = os.environ.get(CALLS_DIR_ENV)
     if d:
-        Path(d, f"{project.meta.get('reference', project.name)}.{os.getpid()}."
-             f"{len(list(Path(d).iterdir()))}").touch()
+        Path(
+            d,
+            f"{project.meta.get('reference', project.name)}.{os.getpid()}."
+            f"{len(list(Path(d).iterdir()))}",
+        ).touch()
 
 
 def fake_check(project: Any, executor: Any = None, progress: Any = None) -> CheckReport:
@@ -56,25 +59,56 @@ def fake_check(project: Any, executor: Any = None, progress: Any = None) -> Chec
     for tr in project.trains:
         w, _ = b.max_static_deflection(tr)
         # a speed-dependent "DAF" that exercises vectorised floating point
-        daf = 1.0 + 0.3 * np.abs(np.sin(speeds / (10.0 * b.frequency_hz(1)))) / (1.0 + b.damping_ratio * 50)
+        daf = 1.0 + 0.3 * np.abs(np.sin(speeds / (10.0 * b.frequency_hz(1)))) / (
+            1.0 + b.damping_ratio * 50
+        )
         i = int(np.argmax(daf))
         d = float(w * daf[i])
-        rows.append({"train": tr.name, "speed_kmh": float(speeds[i]), "daf": float(daf[i]),
-                     "max_displacement_mm": d * 1e3, "static_mm": float(w) * 1e3})
+        rows.append(
+            {
+                "train": tr.name,
+                "speed_kmh": float(speeds[i]),
+                "daf": float(daf[i]),
+                "max_displacement_mm": d * 1e3,
+                "static_mm": float(w) * 1e3,
+            }
+        )
         if worst is None or d > worst[0]:
             worst = (d, tr.name, float(speeds[i]))
     assert worst is not None
-    results.append(CheckResult.from_demand_capacity(
-        rule_id="FAKE:deflection", clause=ClauseRef("EN 1990", "2002", "A2.4.4.2.3"),
-        title="midspan deflection (fake)", demand=worst[0], capacity=limit, unit="m",
-        governing={"train": worst[1], "speed_kmh": worst[2]}, pack="fake"))
-    results.append(CheckResult.from_demand_capacity(
-        rule_id="FAKE:frequency", clause=ClauseRef("EN 1991-2", "2003", "6.4.4"),
-        title="first frequency above 80/L (fake)", demand=float(b.frequency_hz(1)),
-        capacity=80.0 / b.span_m, unit="Hz", operator=">=", pack="fake"))
-    return CheckReport(project=project, results=tuple(results), sweeps=pd.DataFrame(rows),
-                       resonance=None, cross_check=None, governing=pd.DataFrame(rows),
-                       created="2026-01-01T00:00:00")
+    results.append(
+        CheckResult.from_demand_capacity(
+            rule_id="FAKE:deflection",
+            clause=ClauseRef("EN 1990", "2002", "A2.4.4.2.3"),
+            title="midspan deflection (fake)",
+            demand=worst[0],
+            capacity=limit,
+            unit="m",
+            governing={"train": worst[1], "speed_kmh": worst[2]},
+            pack="fake",
+        )
+    )
+    results.append(
+        CheckResult.from_demand_capacity(
+            rule_id="FAKE:frequency",
+            clause=ClauseRef("EN 1991-2", "2003", "6.4.4"),
+            title="first frequency above 80/L (fake)",
+            demand=float(b.frequency_hz(1)),
+            capacity=80.0 / b.span_m,
+            unit="Hz",
+            operator=">=",
+            pack="fake",
+        )
+    )
+    return CheckReport(
+        project=project,
+        results=tuple(results),
+        sweeps=pd.DataFrame(rows),
+        resonance=None,
+        cross_check=None,
+        governing=pd.DataFrame(rows),
+        created="2026-01-01T00:00:00",
+    )
 
 
 def fake_render(report: Any, path: Path, fmt: str = "pdf") -> Path:

@@ -1,11 +1,22 @@
 """Small valid projects that the tests change one field at a time (mapping and TOML)."""
 
 BASE = {
-    "bridge": {"name": "b", "span_m": 20.0, "E_Pa": 3.45e10, "I_m4": 0.80,
-               "mass_kg_per_m": 17000.0, "damping_ratio": 0.01, "track": "ballasted"},
+    "bridge": {
+        "name": "b",
+        "span_m": 20.0,
+        "E_Pa": 3.45e10,
+        "I_m4": 0.80,
+        "mass_kg_per_m": 17000.0,
+        "damping_ratio": 0.01,
+        "track": "ballasted",
+    },
     "trains": [{"name": "HSLM-A1"}],
-    "analysis": {"speeds_kmh": {"from": 200, "to": 220, "step": 10}, "max_line_speed_kmh": 200,
-                 "model": "moving_load", "standards": ["EN1991-2", "EN1990-A2"]},
+    "analysis": {
+        "speeds_kmh": {"from": 200, "to": 220, "step": 10},
+        "max_line_speed_kmh": 200,
+        "model": "moving_load",
+        "standards": ["EN1991-2", "EN1990-A2"],
+    },
     "solver": {"serial": True},
 }
 

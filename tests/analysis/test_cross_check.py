@@ -14,8 +14,12 @@ V1 = 3.6 * F1 * 26.3
 
 
 def _frames(speeds, daf_ml, daf_vbi):
-    ml = pd.DataFrame({"train": "T", "speed_kmh": speeds, "daf": daf_ml, "max_acceleration_ms2": 1.0})
-    vb = pd.DataFrame({"train": "T", "speed_kmh": speeds, "daf": daf_vbi, "max_acceleration_ms2": 0.8})
+    ml = pd.DataFrame(
+        {"train": "T", "speed_kmh": speeds, "daf": daf_ml, "max_acceleration_ms2": 1.0}
+    )
+    vb = pd.DataFrame(
+        {"train": "T", "speed_kmh": speeds, "daf": daf_vbi, "max_acceleration_ms2": 0.8}
+    )
     return ml, vb
 
 
@@ -24,14 +28,14 @@ def test_bands_inside_range_only():
     b = xc.bands(T, F1, (50.0, 500.0), s)
     inc = [x for x in b if x.included]
     assert [x.order for x in inc] == [1, 2, 3, 4]
-    assert inc[0].low_kmh == pytest.approx(0.8 * V1) and inc[0].high_kmh == 500.0   # clipped
+    assert inc[0].low_kmh == pytest.approx(0.8 * V1) and inc[0].high_kmh == 500.0  # clipped
     assert all(not x.included and "orders" in x.reason for x in b if x.order > 4)
     b2 = xc.bands(T, F1, (50.0, 300.0), s)
     assert not b2[0].included and "outside" in b2[0].reason
     sp = xc.plan_speeds(T, F1, (50.0, 500.0), s)
     assert sp.min() >= 0.8 * V1 / 4 - 1e-9 and sp.max() <= 500.0
-    assert np.isclose(sp, V1).any() and np.isclose(sp, V1 / 2).any()   # V_res,i included
-    assert np.isclose(sp, 400.0).any()                                    # multiples of step
+    assert np.isclose(sp, V1).any() and np.isclose(sp, V1 / 2).any()  # V_res,i included
+    assert np.isclose(sp, 400.0).any()  # multiples of step
 
 
 def test_enveloping_passes_and_deviation_rate():
@@ -40,7 +44,7 @@ def test_enveloping_passes_and_deviation_rate():
     ml, vb = _frames(speeds, [2.2, 3.2, 2.4], [2.0, 3.0, 2.4])
     tab = xc.compare(T, F1, ml, vb, s, (50.0, 500.0))
     assert tab["deviation_rate"].tolist() == pytest.approx([0.1, 0.2 / 3.0, 0.0], rel=1e-12)
-    assert tab["envelops"].tolist() == [True, True, True]      # equal values envelop
+    assert tab["envelops"].tolist() == [True, True, True]  # equal values envelop
     r = xc.result(tab, s)
     assert r.status is Status.PASS and r.utilisation == pytest.approx(1.0)
 

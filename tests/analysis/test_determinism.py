@@ -17,24 +17,42 @@ from bridgecheck.model.project import load_project
 
 from _support.projects import PROJECT_TOML
 
-TWO_TRAINS = PROJECT_TOML.replace('name = "HSLM-A1"', 'name = "HSLM-A1"\n[[trains]]\nname = "HSLM-A2"')
+TWO_TRAINS = PROJECT_TOML.replace(
+    'name = "HSLM-A1"', 'name = "HSLM-A1"\n[[trains]]\nname = "HSLM-A2"'
+)
 
 
-@pytest.fixture()
+@pytest.fixture
 def project_file(tmp_path):
     p = tmp_path / "p.toml"
     p.write_text(TWO_TRAINS)
     return p
 
 
-@pytest.mark.parametrize("model,speeds", [("moving_load", "150:250:0.5"),
-                                          ("moving_mass", "200:206:1")])
+@pytest.mark.parametrize(
+    "model,speeds", [("moving_load", "150:250:0.5"), ("moving_mass", "200:206:1")]
+)
 def test_sweep_csv_bit_identical_twice_and_serial_vs_pool(tmp_path, project_file, model, speeds):
     outs = []
     for k, extra in enumerate((["--serial"], ["--serial"], ["--workers", "2"])):
         out = tmp_path / f"s{k}.csv"
-        assert main(["sweep", str(project_file), "--model", model, "--speeds", speeds, "--quiet",
-                     "--out", str(out)] + extra) == 0
+        assert (
+            main(
+                [
+                    "sweep",
+                    str(project_file),
+                    "--model",
+                    model,
+                    "--speeds",
+                    speeds,
+                    "--quiet",
+                    "--out",
+                    str(out),
+                ]
+                + extra
+            )
+            == 0
+        )
         outs.append(out.read_bytes())
     assert outs[0] == outs[1]
     assert outs[0] == outs[2]
@@ -49,7 +67,7 @@ def test_check_json_bit_identical_twice(tmp_path, project_file, capsys):
         outs.append(out.read_bytes())
     assert outs[0] == outs[1]
     data = json.loads(outs[0])
-    assert "created" not in data and "timings" not in data       # run metadata left out
+    assert "created" not in data and "timings" not in data  # run metadata left out
     assert "executor" not in data["settings"]
 
 
@@ -74,5 +92,5 @@ def test_check_serial_vs_pool_json_and_html(tmp_path, project_file):
     write_report(pooled, hb, fmt="html")
     ta, tb = ha.read_text(encoding="utf-8"), hb.read_text(encoding="utf-8")
     na, nb = _normalise_html(ta), _normalise_html(tb)
-    assert na.count("DATE") == 1 and na.count('class="num">T<') >= 3   # normalised what differs
+    assert na.count("DATE") == 1 and na.count('class="num">T<') >= 3  # normalised what differs
     assert na == nb

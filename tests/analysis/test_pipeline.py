@@ -11,11 +11,21 @@ from bridgecheck.model.project import project_from_mapping
 from bridgecheck.rules.results import Status
 
 BASE = {
-    "bridge": {"span_m": 32.0, "E_Pa": 3.55e10, "I_m4": 11.092, "first_frequency_hz": 4.898,
-               "damping_ratio": 0.02, "track": "ballasted"},
+    "bridge": {
+        "span_m": 32.0,
+        "E_Pa": 3.55e10,
+        "I_m4": 11.092,
+        "first_frequency_hz": 4.898,
+        "damping_ratio": 0.02,
+        "track": "ballasted",
+    },
     "trains": [{"name": "CRH3", "cars": 8}],
-    "analysis": {"speeds_kmh": {"from": 300, "to": 500, "step": 5}, "max_line_speed_kmh": 350,
-                 "cross_check": "vbi", "standards": ["EN1991-2", "en 1990 a2", "UIC776-2", "TB10621"]},
+    "analysis": {
+        "speeds_kmh": {"from": 300, "to": 500, "step": 5},
+        "max_line_speed_kmh": 350,
+        "cross_check": "vbi",
+        "standards": ["EN1991-2", "en 1990 a2", "UIC776-2", "TB10621"],
+    },
     "cross_check": {"step_kmh": 20, "orders": 1},
     "solver": {"serial": True},
 }
@@ -40,13 +50,16 @@ def test_report_fields(report):
     inside = (corr["speed_kmh"] >= 0.9 * v1) & (corr["speed_kmh"] <= 1.05 * v1)
     assert (corr.loc[inside, "correction_factor"] == 1.10).all()
     assert (corr.loc[~inside, "correction_factor"] == 1.05).all()
-    np.testing.assert_allclose(corr["daf"].to_numpy(),
-                               corr["correction_factor"].to_numpy() * ml.loc[corr["speed_kmh"], "daf"].to_numpy(),
-                               rtol=1e-12)
+    np.testing.assert_allclose(
+        corr["daf"].to_numpy(),
+        corr["correction_factor"].to_numpy() * ml.loc[corr["speed_kmh"], "daf"].to_numpy(),
+        rtol=1e-12,
+    )
     xc = report.cross_check
     assert set(xc["order"]) == {1} and len(xc) > 5
-    np.testing.assert_allclose(xc["deviation_rate"], (xc["daf_corrected"] - xc["daf_vbi"]) / xc["daf_vbi"],
-                               rtol=1e-12)    # paper eq. (16)
+    np.testing.assert_allclose(
+        xc["deviation_rate"], (xc["daf_corrected"] - xc["daf_vbi"]) / xc["daf_vbi"], rtol=1e-12
+    )  # paper eq. (16)
     assert report.settings["corrected_model"]["factor_in_band"] == 1.10
     assert "paper" in report.settings["corrected_model"]["source"]
     assert {p.name for p in report.packs} >= {"en1991-2", "en1990-a2", "uic776-2", "tb10621"}
@@ -58,8 +71,13 @@ def test_report_fields(report):
 
 
 def test_hslm_cannot_be_cross_checked():
-    proj = project_from_mapping({**BASE, "trains": [{"name": "HSLM-A1"}],
-                                 "analysis": {**BASE["analysis"], "standards": ["EN1990-A2"]}})
+    proj = project_from_mapping(
+        {
+            **BASE,
+            "trains": [{"name": "HSLM-A1"}],
+            "analysis": {**BASE["analysis"], "standards": ["EN1990-A2"]},
+        }
+    )
     rep = bridgecheck.check(proj)
     xr = next(r for r in rep.results if r.rule_id == "paper:vbi-cross-check")
     assert xr.status is Status.NOT_APPLICABLE and "no vehicle data" in xr.note
@@ -90,7 +108,7 @@ serial = true
     code = main(["check", str(toml), "--json", str(out), "--quiet"])
     data = json.loads(out.read_text())
     dmp = next(r for r in data["results"] if r["rule_id"] == "en1991-2:6.4.6.3.1")
-    assert dmp["status"] == "fail"            # 2 % > Table 6.6 1.0 % for prestressed concrete
+    assert dmp["status"] == "fail"  # 2 % > Table 6.6 1.0 % for prestressed concrete
     assert code == 1
     bad = tmp_path / "bad.toml"
     bad.write_text(toml.read_text().replace('["EN1991-2"]', '["EN1991-3"]'))

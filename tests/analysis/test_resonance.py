@@ -3,9 +3,13 @@
 import numpy as np
 import pytest
 
+from bridgecheck.analysis.resonance import (
+    cancellation_speeds_kmh,
+    residual_free_vibration_factor,
+    resonance_cancellation_ratios,
+    resonance_speeds_kmh,
+)
 from bridgecheck.errors import InputError
-from bridgecheck.analysis.resonance import (cancellation_speeds_kmh, resonance_cancellation_ratios,
-                                   resonance_speeds_kmh, residual_free_vibration_factor)
 
 
 def test_paper_table3_exactly():
@@ -19,7 +23,7 @@ def test_cancellation_zero_residual():
     f1, L = 4.898, 32.0
     for i, v in enumerate(cancellation_speeds_kmh(f1, L, 4), start=2):
         K = (v / 3.6) / (2 * f1 * L)
-        assert K == pytest.approx(1 / (2 * i - 1), rel=1e-12)
+        assert pytest.approx(1 / (2 * i - 1), rel=1e-12) == K
         assert residual_free_vibration_factor(K) == pytest.approx(0.0, abs=1e-12)
 
 

@@ -12,10 +12,16 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
-from _support.batch_fakes import fake_check, fake_render
 
 from bridgecheck.batch.runner import run_batch
-from bridgecheck.runtime.executors import ExecutorSpec, SerialExecutor, dask_available, open_executor
+from bridgecheck.runtime.executors import (
+    ExecutorSpec,
+    SerialExecutor,
+    dask_available,
+    open_executor,
+)
+
+from _support.batch_fakes import fake_check, fake_render
 
 HEADER = "id,name,span_m,EI_Nm2,first_frequency_hz,damping_ratio,track,max_line_speed_kmh,trains"
 ROWS = [
@@ -28,8 +34,11 @@ ROWS = [
 
 
 def _files(out: Path) -> dict[str, bytes]:
-    return {str(p.relative_to(out)): p.read_bytes() for p in sorted(out.rglob("*"))
-            if p.is_file() and p.name in ("result.json", "summary.csv")}
+    return {
+        str(p.relative_to(out)): p.read_bytes()
+        for p in sorted(out.rglob("*"))
+        if p.is_file() and p.name in ("result.json", "summary.csv")
+    }
 
 
 @pytest.fixture(scope="module")
@@ -42,29 +51,49 @@ def inventory(tmp_path_factory: pytest.TempPathFactory) -> Path:
 @pytest.fixture(scope="module")
 def serial_files(inventory: Path, tmp_path_factory: pytest.TempPathFactory) -> dict[str, bytes]:
     out = tmp_path_factory.mktemp("serial")
-    run_batch(inventory, out, executor=SerialExecutor(), check_fn=fake_check,
-              render_fn=fake_render, summary_pdf=False)
+    run_batch(
+        inventory,
+        out,
+        executor=SerialExecutor(),
+        check_fn=fake_check,
+        render_fn=fake_render,
+        summary_pdf=False,
+    )
     files = _files(out)
     assert len(files) == 5  # 4 results + summary
     return files
 
 
-def test_process_pool_matches_serial_bit_for_bit(inventory: Path, tmp_path: Path,
-                                                 serial_files: dict[str, bytes]) -> None:
+def test_process_pool_matches_serial_bit_for_bit(
+    inventory: Path, tmp_path: Path, serial_files: dict[str, bytes]
+) -> None:
     with open_executor(ExecutorSpec("process", workers=2)) as ex:
-        s = run_batch(inventory, tmp_path, executor=ex, check_fn=fake_check,
-                      render_fn=fake_render, summary_pdf=False)
+        s = run_batch(
+            inventory,
+            tmp_path,
+            executor=ex,
+            check_fn=fake_check,
+            render_fn=fake_render,
+            summary_pdf=False,
+        )
     assert s.count("checked") == 4 and s.count("input_error") == 1
     assert _files(tmp_path) == serial_files
 
 
-def test_dask_local_cluster_matches_serial_bit_for_bit(inventory: Path, tmp_path: Path,
-                                                       serial_files: dict[str, bytes]) -> None:
+def test_dask_local_cluster_matches_serial_bit_for_bit(
+    inventory: Path, tmp_path: Path, serial_files: dict[str, bytes]
+) -> None:
     ok, why = dask_available()
     if not ok:
         pytest.skip(why)
     with open_executor(ExecutorSpec("dask", workers=2, dask_processes=True)) as ex:
-        s = run_batch(inventory, tmp_path, executor=ex, check_fn=fake_check,
-                      render_fn=fake_render, summary_pdf=False)
+        s = run_batch(
+            inventory,
+            tmp_path,
+            executor=ex,
+            check_fn=fake_check,
+            render_fn=fake_render,
+            summary_pdf=False,
+        )
     assert s.count("checked") == 4
     assert _files(tmp_path) == serial_files

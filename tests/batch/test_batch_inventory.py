@@ -9,20 +9,40 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from bridgecheck.batch.runner import load_inventory, parse_trains_cell
-from bridgecheck.model.bridge import Bridge
 from bridgecheck.errors import InputError
+from bridgecheck.model.bridge import Bridge
 
 EXAMPLE = Path(__file__).resolve().parents[2] / "examples" / "line_inventory.csv"
-HEADER = ("id,span_m,EI_Nm2,E_Pa,I_m4,mass_kg_per_m,first_frequency_hz,damping_ratio,track,"
-          "max_line_speed_kmh,trains,speeds_kmh,speed_step_kmh,model,cross_check,standards,"
-          "n_modes,type")
-GOOD = {"id": "B1", "span_m": "20", "EI_Nm2": "5e10", "E_Pa": "", "I_m4": "", "mass_kg_per_m": "",
-        "first_frequency_hz": "6", "damping_ratio": "0.01", "track": "ballasted",
-        "max_line_speed_kmh": "200", "trains": "HSLM-A1..A3", "speeds_kmh": "", "speed_step_kmh": "",
-        "model": "", "cross_check": "", "standards": "", "n_modes": "", "type": ""}
+HEADER = (
+    "id,span_m,EI_Nm2,E_Pa,I_m4,mass_kg_per_m,first_frequency_hz,damping_ratio,track,"
+    "max_line_speed_kmh,trains,speeds_kmh,speed_step_kmh,model,cross_check,standards,"
+    "n_modes,type"
+)
+GOOD = {
+    "id": "B1",
+    "span_m": "20",
+    "EI_Nm2": "5e10",
+    "E_Pa": "",
+    "I_m4": "",
+    "mass_kg_per_m": "",
+    "first_frequency_hz": "6",
+    "damping_ratio": "0.01",
+    "track": "ballasted",
+    "max_line_speed_kmh": "200",
+    "trains": "HSLM-A1..A3",
+    "speeds_kmh": "",
+    "speed_step_kmh": "",
+    "model": "",
+    "cross_check": "",
+    "standards": "",
+    "n_modes": "",
+    "type": "",
+}
 
 
-def _csv(tmp_path: Path, *rows: dict[str, str], header: str = HEADER, name: str = "inv.csv") -> Path:
+def _csv(
+    tmp_path: Path, *rows: dict[str, str], header: str = HEADER, name: str = "inv.csv"
+) -> Path:
     cols = header.split(",")
     lines = [header] + [",".join(_q(r.get(c, "")) for c in cols) for r in rows]
     p = tmp_path / name
@@ -57,11 +77,22 @@ def test_example_inventory_loads_every_row() -> None:
 def test_trains_cell_ranges_lists_and_cars() -> None:
     names = [t["name"] for t in parse_trains_cell("HSLM-A1..A10")]
     assert names == [f"HSLM-A{i}" for i in range(1, 11)]
-    assert [t["name"] for t in parse_trains_cell("HSLM-A3..HSLM-A5")] == ["HSLM-A3", "HSLM-A4",
-                                                                        "HSLM-A5"]
+    assert [t["name"] for t in parse_trains_cell("HSLM-A3..HSLM-A5")] == [
+        "HSLM-A3",
+        "HSLM-A4",
+        "HSLM-A5",
+    ]
     assert parse_trains_cell("CRH3:8; ICE2") == [{"name": "CRH3", "cars": 8}, {"name": "ICE2"}]
-    for bad in ("", "CRH3;;ICE2", "HSLM-A5..A3", "HSLM-A1..B3", "1..3", "CRH3:x", "CRH3:0",
-                "HSLM-A1..A200"):
+    for bad in (
+        "",
+        "CRH3;;ICE2",
+        "HSLM-A5..A3",
+        "HSLM-A1..B3",
+        "1..3",
+        "CRH3:x",
+        "CRH3:0",
+        "HSLM-A1..A200",
+    ):
         with pytest.raises(InputError):
             parse_trains_cell(bad)
 
@@ -82,10 +113,10 @@ BAD_CELLS = [
     ("span_m", "nan", "finite"),
     ("span_m", "inf", "finite"),
     ("EI_Nm2", "-1e10", "> 0"),
-    ("E_Pa", "35000", "MPa"),                # with I_m4 given: Young's modulus in Pa
+    ("E_Pa", "35000", "MPa"),  # with I_m4 given: Young's modulus in Pa
     ("first_frequency_hz", "0", "> 0"),
     ("first_frequency_hz", "600", "200"),
-    ("mass_kg_per_m", "20", "consistent"),   # with first_frequency_hz: must agree within 1 %
+    ("mass_kg_per_m", "20", "consistent"),  # with first_frequency_hz: must agree within 1 %
     ("damping_ratio", "2", "fraction of critical"),
     ("damping_ratio", "0.3", "[0, 0.2]"),
     ("damping_ratio", "", "required"),
@@ -112,10 +143,12 @@ BAD_CELLS = [
 ]
 
 
-@pytest.mark.parametrize(("column", "cell", "allowed"), BAD_CELLS,
-                         ids=[f"{c}={v!r}" for c, v, _ in BAD_CELLS])
+@pytest.mark.parametrize(
+    ("column", "cell", "allowed"), BAD_CELLS, ids=[f"{c}={v!r}" for c, v, _ in BAD_CELLS]
+)
 def test_every_bad_cell_names_row_column_value_and_what_is_allowed(
-        tmp_path: Path, column: str, cell: str, allowed: str) -> None:
+    tmp_path: Path, column: str, cell: str, allowed: str
+) -> None:
     bad = {**GOOD, "id": "BAD", column: cell}
     if column == "E_Pa":
         bad.update(EI_Nm2="", I_m4="1.4")
@@ -137,9 +170,9 @@ def test_every_bad_cell_names_row_column_value_and_what_is_allowed(
 
 def test_stiffness_and_mass_combinations(tmp_path: Path) -> None:
     rows = [
-        dict(GOOD, id="EI_AND_E", E_Pa="3.5e10", I_m4="1.4"),   # both ways: refused
-        dict(GOOD, id="E_NO_I", EI_Nm2="", E_Pa="3.5e10"),     # I missing
-        dict(GOOD, id="NO_MASS", first_frequency_hz=""),        # no mass, no frequency
+        dict(GOOD, id="EI_AND_E", E_Pa="3.5e10", I_m4="1.4"),  # both ways: refused
+        dict(GOOD, id="E_NO_I", EI_Nm2="", E_Pa="3.5e10"),  # I missing
+        dict(GOOD, id="NO_MASS", first_frequency_hz=""),  # no mass, no frequency
         dict(GOOD, id="E_AND_I", EI_Nm2="", E_Pa="3.5e10", I_m4="1.4"),  # fine
         dict(GOOD, id="MASS", first_frequency_hz="", mass_kg_per_m="20000"),  # fine
     ]
@@ -166,10 +199,12 @@ def test_duplicate_id_and_short_row(tmp_path: Path) -> None:
 
 
 def test_speeds_columns(tmp_path: Path) -> None:
-    rows = [dict(GOOD, id="R", speeds_kmh="100..110", speed_step_kmh="2.5"),
-            dict(GOOD, id="L", speeds_kmh="150;120;130"),
-            dict(GOOD, id="S", speed_step_kmh="10"),
-            dict(GOOD, id="BAD", speeds_kmh="150;120", speed_step_kmh="10")]
+    rows = [
+        dict(GOOD, id="R", speeds_kmh="100..110", speed_step_kmh="2.5"),
+        dict(GOOD, id="L", speeds_kmh="150;120;130"),
+        dict(GOOD, id="S", speed_step_kmh="10"),
+        dict(GOOD, id="BAD", speeds_kmh="150;120", speed_step_kmh="10"),
+    ]
     inv = load_inventory(_csv(tmp_path, *rows))
     sp = {r.id: r.project.analysis.speeds for r in inv.rows}
     assert sp["R"] == (100.0, 102.5, 105.0, 107.5, 110.0)
@@ -179,13 +214,19 @@ def test_speeds_columns(tmp_path: Path) -> None:
     assert inv.errors[0].column == "speed_step_kmh"
 
 
-@pytest.mark.parametrize(("header", "allowed"), [
-    (HEADER.replace("span_m", "span"), "did you mean 'span_m'"),
-    (HEADER.replace(",trains", ""), "missing: trains"),
-    (HEADER.replace("EI_Nm2,E_Pa,", ""), "EI_Nm2, or E_Pa and I_m4"),
-    (HEADER.replace("mass_kg_per_m,first_frequency_hz,", ""), "mass_kg_per_m or first_frequency"),
-    (HEADER + ",track", "each column once"),
-])
+@pytest.mark.parametrize(
+    ("header", "allowed"),
+    [
+        (HEADER.replace("span_m", "span"), "did you mean 'span_m'"),
+        (HEADER.replace(",trains", ""), "missing: trains"),
+        (HEADER.replace("EI_Nm2,E_Pa,", ""), "EI_Nm2, or E_Pa and I_m4"),
+        (
+            HEADER.replace("mass_kg_per_m,first_frequency_hz,", ""),
+            "mass_kg_per_m or first_frequency",
+        ),
+        (HEADER + ",track", "each column once"),
+    ],
+)
 def test_bad_header_stops_with_a_clear_error(tmp_path: Path, header: str, allowed: str) -> None:
     p = tmp_path / "inv.csv"
     p.write_text(header + "\n" + "x" * 3 + "\n")
@@ -225,35 +266,50 @@ def test_input_hash_follows_user_train_file(tmp_path: Path) -> None:
 
 
 @settings(max_examples=30, deadline=None)
-@given(span=st.floats(5.0, 60.0), ei=st.floats(1e9, 1e12), f1=st.floats(2.0, 20.0),
-       zeta=st.floats(0.005, 0.05))
-def test_numbers_round_trip_exactly_through_the_csv(tmp_path_factory: pytest.TempPathFactory,
-                                                    span: float, ei: float, f1: float,
-                                                    zeta: float) -> None:
+@given(
+    span=st.floats(5.0, 60.0),
+    ei=st.floats(1e9, 1e12),
+    f1=st.floats(2.0, 20.0),
+    zeta=st.floats(0.005, 0.05),
+)
+def test_numbers_round_trip_exactly_through_the_csv(
+    tmp_path_factory: pytest.TempPathFactory, span: float, ei: float, f1: float, zeta: float
+) -> None:
     """repr() of a float parses back to the same float: the CSV path builds the same Bridge as
     Bridge.from_parameters called with the numbers directly (compared with ==, no tolerance)."""
     d = tmp_path_factory.mktemp("rt")
-    row = dict(GOOD, span_m=repr(span), EI_Nm2=repr(ei), first_frequency_hz=repr(f1),
-               damping_ratio=repr(zeta))
+    row = dict(
+        GOOD,
+        span_m=repr(span),
+        EI_Nm2=repr(ei),
+        first_frequency_hz=repr(f1),
+        damping_ratio=repr(zeta),
+    )
     inv = load_inventory(_csv(d, row))
     try:
-        ref = Bridge.from_parameters(span_m=span, EI_Nm2=ei, first_frequency_hz=f1,
-                                     damping_ratio=zeta, track="ballasted")
+        ref = Bridge.from_parameters(
+            span_m=span, EI_Nm2=ei, first_frequency_hz=f1, damping_ratio=zeta, track="ballasted"
+        )
     except InputError:  # the bridge's own sanity limits refuse the draw: so must the CSV path
         assert len(inv.errors) == 1 and not inv.rows
         return
     assert inv.errors == ()
     b = inv.rows[0].project.bridge
     assert (b.span_m, b.ei_nm2, b.mass_kg_per_m, b.damping_ratio) == (
-        ref.span_m, ref.ei_nm2, ref.mass_kg_per_m, ref.damping_ratio)
+        ref.span_m,
+        ref.ei_nm2,
+        ref.mass_kg_per_m,
+        ref.damping_ratio,
+    )
 
 
 def test_defaults_file_applies_unless_the_row_overrides(tmp_path: Path) -> None:
     from bridgecheck.batch.runner import load_defaults
 
     d = tmp_path / "defaults.toml"
-    d.write_text('[analysis]\nmodel = "moving_load"\nstandards = ["EN1991-2"]\n'
-                 '[solver]\nn_modes = 3\n')
+    d.write_text(
+        '[analysis]\nmodel = "moving_load"\nstandards = ["EN1991-2"]\n[solver]\nn_modes = 3\n'
+    )
     rows = [dict(GOOD, id="D"), dict(GOOD, id="OVR", model="moving_mass")]
     inv = load_inventory(_csv(tmp_path, *rows), load_defaults(d))
     by = {r.id: r.project for r in inv.rows}

@@ -16,10 +16,17 @@ from pathlib import Path
 import pytest
 
 from bridgecheck.batch.runner import run_batch
-from bridgecheck.runtime.executors import ExecutorSpec, SerialExecutor, dask_available, open_executor
+from bridgecheck.runtime.executors import (
+    ExecutorSpec,
+    SerialExecutor,
+    dask_available,
+    open_executor,
+)
 
-HEADER = ("id,span_m,EI_Nm2,first_frequency_hz,damping_ratio,track,max_line_speed_kmh,trains,"
-          "speeds_kmh,speed_step_kmh,model,standards")
+HEADER = (
+    "id,span_m,EI_Nm2,first_frequency_hz,damping_ratio,track,max_line_speed_kmh,trains,"
+    "speeds_kmh,speed_step_kmh,model,standards"
+)
 ROWS = [
     "R12,12,1.5e10,10,0.015,ballasted,160,HSLM-A1;HSLM-A2,180..200,2,moving_load,EN1991-2;EN1990-A2",
     "R20,20,5e10,6,0.01,ballastless,160,HSLM-A4;CRH3:4,180..200,2,moving_load,",
@@ -34,15 +41,19 @@ def _inv(d: Path, rows: list[str]) -> Path:
 
 
 def _files(out: Path) -> dict[str, bytes]:
-    return {str(p.relative_to(out)): p.read_bytes() for p in sorted(out.rglob("*"))
-            if p.is_file() and p.name in ("result.json", "summary.csv")}
+    return {
+        str(p.relative_to(out)): p.read_bytes()
+        for p in sorted(out.rglob("*"))
+        if p.is_file() and p.name in ("result.json", "summary.csv")
+    }
 
 
 def test_real_check_is_bit_identical_on_every_backend(tmp_path: Path) -> None:
     inv = _inv(tmp_path, ROWS)
     runs: dict[str, dict[str, bytes]] = {}
-    s = run_batch(inv, tmp_path / "serial", executor=SerialExecutor(), report_format=None,
-                  summary_pdf=False)
+    s = run_batch(
+        inv, tmp_path / "serial", executor=SerialExecutor(), report_format=None, summary_pdf=False
+    )
     assert [o.state for o in s.outcomes] == ["checked"] * 3, [o.error for o in s.outcomes]
     runs["serial"] = _files(tmp_path / "serial")
     with open_executor(ExecutorSpec("process", workers=2)) as ex:
@@ -67,23 +78,29 @@ def test_result_summary_agrees_with_its_results(tmp_path: Path) -> None:
         doc = json.loads((tmp_path / rid / "result.json").read_text())
         res = doc["results"]
         assert res, "the real rule packs produced results"
-        util = [r for r in res if r["utilisation"] is not None
-                and r["status"] in ("pass", "fail", "warn")]
+        util = [
+            r
+            for r in res
+            if r["utilisation"] is not None and r["status"] in ("pass", "fail", "warn")
+        ]
         top = max(util, key=lambda r: r["utilisation"])
         assert doc["summary"]["governing_rule"] == top["rule_id"]
         assert doc["summary"]["governing_utilisation"] == top["utilisation"]
         if top["demand"] is not None and top["capacity"]:
             # utilisation = demand / capacity (or the inverse for '>=' checks): 1e-12 relative
             q = top["demand"] / top["capacity"]
-            assert top["utilisation"] == pytest.approx(q, rel=1e-12) or \
-                top["utilisation"] == pytest.approx(1.0 / q, rel=1e-12)
+            assert top["utilisation"] == pytest.approx(q, rel=1e-12) or top[
+                "utilisation"
+            ] == pytest.approx(1.0 / q, rel=1e-12)
         assert sorted(doc["summary"]["failing_rules"]) == sorted(
-            r["rule_id"] for r in res if r["status"] == "fail")
+            r["rule_id"] for r in res if r["status"] == "fail"
+        )
         worst = {"error": 4, "fail": 3, "warn": 2}
         expect = max((r["status"] for r in res), key=lambda s: worst.get(s, 0))
         assert doc["status"] == (expect if expect in worst else "pass")
         assert doc["n_speeds"] == 11 and doc["bridge"]["first_frequency_hz"] == pytest.approx(
-            float(ROWS[0 if rid == "R12" else 1].split(",")[3]), rel=1e-12)
+            float(ROWS[0 if rid == "R12" else 1].split(",")[3]), rel=1e-12
+        )
 
 
 @pytest.mark.pdf

@@ -10,19 +10,21 @@ import shutil
 from pathlib import Path
 
 import pytest
-from _support.batch_fakes import CALLS_DIR_ENV, fake_check, fake_render
 
 from bridgecheck.batch import runner as batch_mod
 from bridgecheck.batch.runner import TMP_PREFIX, atomic_write_bytes, canonical_json, run_batch
-from bridgecheck.runtime.executors import SerialExecutor
 from bridgecheck.cli.app import main
 from bridgecheck.cli.batch import ProgressLine
+from bridgecheck.runtime.executors import SerialExecutor
+
+from _support.batch_fakes import CALLS_DIR_ENV, fake_check, fake_render
 
 HEADER = "id,name,span_m,EI_Nm2,first_frequency_hz,damping_ratio,track,max_line_speed_kmh,trains"
 
 
-def _row(i: str, name: str = "", span: float = 20.0, trains: str = "HSLM-A1..A3",
-         f1: float = 6.0) -> str:
+def _row(
+    i: str, name: str = "", span: float = 20.0, trains: str = "HSLM-A1..A3", f1: float = 6.0
+) -> str:
     return f"{i},{name or 'bridge ' + i},{span},5e10,{f1},0.01,ballasted,200,{trains}"
 
 
@@ -32,7 +34,11 @@ def _inventory(tmp_path: Path, rows: list[str], name: str = "inv.csv") -> Path:
     return p
 
 
-ROWS = [_row("A", span=12.0, f1=9.0), _row("B"), _row("C", span=30.0, f1=4.0, trains="HSLM-A4;CRH3:8")]
+ROWS = [
+    _row("A", span=12.0, f1=9.0),
+    _row("B"),
+    _row("C", span=30.0, f1=4.0, trains="HSLM-A4;CRH3:8"),
+]
 
 
 def _run(inv: Path, out: Path, **kw):  # type: ignore[no-untyped-def]
@@ -48,7 +54,7 @@ def _no_temp_files(root: Path) -> bool:
     return not [p for p in root.rglob(f"{TMP_PREFIX}*")]
 
 
-@pytest.fixture()
+@pytest.fixture
 def calls(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
     d = tmp_path / "calls"
     d.mkdir()
@@ -104,8 +110,9 @@ def test_changed_row_and_deleted_or_corrupt_output_are_redone(tmp_path: Path, ca
     assert all(o.state == "checked" for o in s.outcomes)
 
 
-def test_full_disk_mid_write_leaves_no_partial_file(tmp_path: Path, calls: Path,
-                                                    monkeypatch: pytest.MonkeyPatch) -> None:
+def test_full_disk_mid_write_leaves_no_partial_file(
+    tmp_path: Path, calls: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
     inv, out = _inventory(tmp_path, ROWS), tmp_path / "out"
     _run(inv, out)
     before = {p: p.read_bytes() for p in out.rglob("*") if p.is_file()}
@@ -139,8 +146,9 @@ def test_full_disk_mid_write_leaves_no_partial_file(tmp_path: Path, calls: Path,
     assert _calls(calls) == ["B", "C"]
 
 
-def test_ctrl_c_mid_write_keeps_finished_bridges(tmp_path: Path, calls: Path,
-                                                 monkeypatch: pytest.MonkeyPatch) -> None:
+def test_ctrl_c_mid_write_keeps_finished_bridges(
+    tmp_path: Path, calls: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
     inv, out = _inventory(tmp_path, ROWS), tmp_path / "out"
     real_fsync = os.fsync
     n = {"calls": 0}
@@ -168,8 +176,9 @@ def test_ctrl_c_mid_write_keeps_finished_bridges(tmp_path: Path, calls: Path,
     assert _calls(calls) == ["B", "C"]
 
 
-def test_atomic_write_failure_keeps_old_content(tmp_path: Path,
-                                                monkeypatch: pytest.MonkeyPatch) -> None:
+def test_atomic_write_failure_keeps_old_content(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
     target = tmp_path / "f.json"
     atomic_write_bytes(target, b"old")
 
@@ -191,10 +200,15 @@ def test_atomic_write_failure_keeps_old_content(tmp_path: Path,
 
 
 def test_bad_rows_and_failing_bridges_do_not_stop_the_others(tmp_path: Path) -> None:
-    rows = [_row("OK1"), _row("BADSPAN", span=-3), _row("BOOM", name="boom here"),
-            _row("BUG", name="a bug"), _row("NOREPORT", name="badreport"),
-            _row("XSS", name="x").replace("ballasted", '"<img src=file:///etc/passwd>"'),
-            _row("OK2", span=8.0, f1=15.0)]
+    rows = [
+        _row("OK1"),
+        _row("BADSPAN", span=-3),
+        _row("BOOM", name="boom here"),
+        _row("BUG", name="a bug"),
+        _row("NOREPORT", name="badreport"),
+        _row("XSS", name="x").replace("ballasted", '"<img src=file:///etc/passwd>"'),
+        _row("OK2", span=8.0, f1=15.0),
+    ]
     out = tmp_path / "out"
     s = _run(_inventory(tmp_path, rows), out)
     by = {o.id: o for o in s.outcomes}
@@ -203,8 +217,8 @@ def test_bad_rows_and_failing_bridges_do_not_stop_the_others(tmp_path: Path) -> 
     assert by["BOOM"].state == "error" and "SolverError" in by["BOOM"].error
     assert by["BUG"].state == "error" and "ZeroDivisionError" in by["BUG"].error
     assert by["NOREPORT"].state == "error" and "fake renderer broke" in by["NOREPORT"].error
-    assert (out / "NOREPORT" / "result.json").exists()          # results kept ...
-    assert not (out / "NOREPORT" / "manifest.json").exists()    # ... but incomplete: redone next
+    assert (out / "NOREPORT" / "result.json").exists()  # results kept ...
+    assert not (out / "NOREPORT" / "manifest.json").exists()  # ... but incomplete: redone next
     assert by["XSS"].state == "input_error"
     assert s.exit_code == 1
     csv_text = (out / "summary.csv").read_text()
@@ -220,15 +234,22 @@ def test_bad_rows_and_failing_bridges_do_not_stop_the_others(tmp_path: Path) -> 
     assert "<img src=file:///etc/passwd>" in text.replace("\n", "")  # literal text, not markup
 
 
-def test_killed_worker_restarts_the_pool_and_finishes(tmp_path: Path, calls: Path,
-                                                      monkeypatch: pytest.MonkeyPatch) -> None:
+def test_killed_worker_restarts_the_pool_and_finishes(
+    tmp_path: Path, calls: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
     crash = tmp_path / "crash"
     crash.mkdir()
     monkeypatch.setenv("BRIDGECHECK_TEST_CRASH_DIR", str(crash))
     rows = [_row("A"), _row("DIES", name="crash-once"), _row("C")]
     out = tmp_path / "out"
-    s = run_batch(_inventory(tmp_path, rows), out, executor=None, check_fn=fake_check,
-                  render_fn=fake_render, summary_pdf=False)
+    s = run_batch(
+        _inventory(tmp_path, rows),
+        out,
+        executor=None,
+        check_fn=fake_check,
+        render_fn=fake_render,
+        summary_pdf=False,
+    )
     assert (crash / "DIES").exists()  # the worker really died once
     assert [o.state for o in s.outcomes] == ["checked"] * 3
     assert _no_temp_files(out)
@@ -239,12 +260,22 @@ def test_bridge_that_always_kills_its_worker_is_isolated(tmp_path: Path) -> None
     worker alone is reported, every other bridge is checked."""
     rows = [_row("A"), _row("POISON", name="crash-always"), _row("C"), _row("D"), _row("E")]
     out = tmp_path / "out"
-    s = run_batch(_inventory(tmp_path, rows), out, executor=None, check_fn=fake_check,
-                  render_fn=fake_render, summary_pdf=False)
+    s = run_batch(
+        _inventory(tmp_path, rows),
+        out,
+        executor=None,
+        check_fn=fake_check,
+        render_fn=fake_render,
+        summary_pdf=False,
+    )
     by = {o.id: o for o in s.outcomes}
-    assert {i: o.state for i, o in by.items()} == {"A": "checked", "POISON": "error",
-                                                   "C": "checked", "D": "checked",
-                                                   "E": "checked"}
+    assert {i: o.state for i, o in by.items()} == {
+        "A": "checked",
+        "POISON": "error",
+        "C": "checked",
+        "D": "checked",
+        "E": "checked",
+    }
     assert "died while checking this bridge alone" in by["POISON"].error
     assert not (out / "POISON").exists() and _no_temp_files(out)
 
@@ -280,14 +311,14 @@ def test_progress_line_only_on_a_tty() -> None:
     assert "500/1000" in out and "50.0 passages/s" in out and "left 00:10" in out
 
 
-def test_cli_batch_exit_codes(tmp_path: Path, capsys: pytest.CaptureFixture[str],
-                              monkeypatch: pytest.MonkeyPatch) -> None:
+def test_cli_batch_exit_codes(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
     monkeypatch.setattr(batch_mod, "_default_check", fake_check)
     monkeypatch.setattr(batch_mod, "_default_render", fake_render)
     inv = _inventory(tmp_path, ROWS)
     out = tmp_path / "cli_out"
-    assert main(["batch", str(inv), "-o", str(out), "--serial", "--quiet",
-                 "--no-summary-pdf"]) == 0
+    assert main(["batch", str(inv), "-o", str(out), "--serial", "--quiet", "--no-summary-pdf"]) == 0
     assert "3 checked" in capsys.readouterr().out
     assert main(["batch", str(inv), "-o", str(out), "--serial", "--no-summary-pdf"]) == 0
     assert "3 unchanged" in capsys.readouterr().out
@@ -304,9 +335,17 @@ def test_cli_batch_exit_codes(tmp_path: Path, capsys: pytest.CaptureFixture[str]
 def test_canonical_json_is_stable() -> None:
     import numpy as np
 
-    a = canonical_json({"b": np.float64(0.1) + np.float64(0.2), "a": [np.int64(3), float("nan")],
-                        "c": {2: np.bool_(True)}})
-    assert a == '{\n "a": [\n  3,\n  null\n ],\n "b": 0.30000000000000004,\n "c": {\n  "2": true\n }\n}\n'
+    a = canonical_json(
+        {
+            "b": np.float64(0.1) + np.float64(0.2),
+            "a": [np.int64(3), float("nan")],
+            "c": {2: np.bool_(True)},
+        }
+    )
+    assert (
+        a
+        == '{\n "a": [\n  3,\n  null\n ],\n "b": 0.30000000000000004,\n "c": {\n  "2": true\n }\n}\n'
+    )
 
 
 def test_example_inventory_with_the_fake_check(tmp_path: Path) -> None:

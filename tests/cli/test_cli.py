@@ -9,11 +9,18 @@ from bridgecheck.cli.app import main
 
 
 def run(*args):
-    return subprocess.run([sys.executable, "-m", "bridgecheck.cli", *args], capture_output=True, text=True)
+    return subprocess.run(
+        [sys.executable, "-m", "bridgecheck.cli", *args], capture_output=True, text=True
+    )
 
 
 def test_help_everywhere(capsys):
-    for args in (["--help"], ["trains", "--help"], ["trains", "show", "--help"], ["resonance", "--help"]):
+    for args in (
+        ["--help"],
+        ["trains", "--help"],
+        ["trains", "show", "--help"],
+        ["resonance", "--help"],
+    ):
         with pytest.raises(SystemExit) as e:
             main(args)
         assert e.value.code == 0
@@ -39,13 +46,16 @@ def test_resonance_table3(capsys):
         assert s in out
 
 
-@pytest.mark.parametrize("args,needle", [
-    (["resonance", "--frequency", "-1", "--spacing", "26.3"], "--frequency"),
-    (["resonance", "--frequency", "x", "--spacing", "26.3"], "invalid float"),
-    (["trains", "show", "NOPE"], "trains.name"),
-    (["trains", "show", "CRH3", "--cars", "0"], "--cars"),
-    (["trains", "show", "HSLM-B"], "n_forces"),
-])
+@pytest.mark.parametrize(
+    "args,needle",
+    [
+        (["resonance", "--frequency", "-1", "--spacing", "26.3"], "--frequency"),
+        (["resonance", "--frequency", "x", "--spacing", "26.3"], "invalid float"),
+        (["trains", "show", "NOPE"], "trains.name"),
+        (["trains", "show", "CRH3", "--cars", "0"], "--cars"),
+        (["trains", "show", "HSLM-B"], "n_forces"),
+    ],
+)
 def test_bad_input_exit_2_one_line(args, needle):
     r = run(*args)
     assert r.returncode == 2

@@ -10,9 +10,10 @@ import io
 import subprocess
 import sys
 import traceback
-from pathlib import Path  # noqa: F401
+from pathlib import Path
 
-from hypothesis import HealthCheck, event, given, settings, strategies as st
+from hypothesis import HealthCheck, event, given, settings
+from hypothesis import strategies as st
 
 from bridgecheck.cli.app import main
 
@@ -21,8 +22,9 @@ from _support.projects import PROJECT_TOML
 TINY = PROJECT_TOML.replace("{ from = 200, to = 220, step = 10 }", "[200, 210]")
 VARIANTS = {
     "ok.toml": TINY,
-    "vbi.toml": TINY.replace('name = "HSLM-A1"', 'name = "CRH3"\ncars = 1')
-                    .replace('model = "moving_load"', 'model = "corrected_moving_load"'),
+    "vbi.toml": TINY.replace('name = "HSLM-A1"', 'name = "CRH3"\ncars = 1').replace(
+        'model = "moving_load"', 'model = "corrected_moving_load"'
+    ),
     "bad_damping.toml": TINY.replace("damping_ratio = 0.01", "damping_ratio = 1.5"),
     "bad_toml.toml": TINY.replace("[bridge]", "[bridge"),
     "unknown_key.toml": TINY.replace("span_m = 20.0", "span_m = 20.0\nspan_mm = 3"),
@@ -30,16 +32,33 @@ VARIANTS = {
     "bad_dt.toml": TINY + "time_step_s = 0.5\n",
 }
 
-numbers = st.one_of(st.sampled_from(["0", "-1", "nan", "inf", "1e308", "4.898", "26.3", "3",
-                                     "1e-300", "x", "", "97000"]),
-                    st.floats(allow_nan=True, allow_infinity=True).map(repr),
-                    st.integers(-10, 10**6).map(str))
-speeds = st.one_of(st.sampled_from(["200:210:10", "200:200:1", "205:215:5", "0:1:1", "210:200:5",
-                                    "a:b:c", "200:210", "nan:1:1", "1:900:0.0001",
-                                    "200:210:inf"]),
-                   st.tuples(numbers, numbers, numbers).map(":".join))
-train_names = st.sampled_from(["CRH3", "HSLM-A1", "HSLM-A10", "HSLM-B", "crh3", "NOPE", "",
-                               "x.csv", "x.toml", "../x.toml"])
+numbers = st.one_of(
+    st.sampled_from(
+        ["0", "-1", "nan", "inf", "1e308", "4.898", "26.3", "3", "1e-300", "x", "", "97000"]
+    ),
+    st.floats(allow_nan=True, allow_infinity=True).map(repr),
+    st.integers(-10, 10**6).map(str),
+)
+speeds = st.one_of(
+    st.sampled_from(
+        [
+            "200:210:10",
+            "200:200:1",
+            "205:215:5",
+            "0:1:1",
+            "210:200:5",
+            "a:b:c",
+            "200:210",
+            "nan:1:1",
+            "1:900:0.0001",
+            "200:210:inf",
+        ]
+    ),
+    st.tuples(numbers, numbers, numbers).map(":".join),
+)
+train_names = st.sampled_from(
+    ["CRH3", "HSLM-A1", "HSLM-A10", "HSLM-B", "crh3", "NOPE", "", "x.csv", "x.toml", "../x.toml"]
+)
 
 
 def _flatten(parts) -> list[str]:
@@ -65,49 +84,110 @@ def run_in_process(argv: list[str]) -> tuple[int, str]:
     with contextlib.redirect_stderr(err), contextlib.redirect_stdout(out):
         try:
             code = main(argv)
-        except SystemExit as exc:        # argparse: --help or a usage error
+        except SystemExit as exc:  # argparse: --help or a usage error
             code = exc.code if isinstance(exc.code, int) else 2
-        except BaseException:            # any other escape is a defect
+        except BaseException:  # any other escape is a defect
             return -1, traceback.format_exc()
     return code, err.getvalue()
 
 
-@settings(max_examples=int(__import__("os").environ.get("BC_FUZZ_N", "120")), deadline=None,
-          suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
+@settings(
+    max_examples=int(__import__("os").environ.get("BC_FUZZ_N", "120")),
+    deadline=None,
+    suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow],
+)
 @given(data=st.data())
 def test_cli_fuzz_in_process(tmp_path_factory, data):
     tmp = tmp_path_factory.mktemp("cli")
     _setup(tmp)
-    projects = st.sampled_from(["ok.toml"] * 6 + ["vbi.toml"] * 2 + sorted(VARIANTS)
-                               + ["missing.toml"]).map(lambda n: str(tmp / n))
+    projects = st.sampled_from(
+        ["ok.toml"] * 6 + ["vbi.toml"] * 2 + sorted(VARIANTS) + ["missing.toml"]
+    ).map(lambda n: str(tmp / n))
     good_numbers = st.one_of(st.sampled_from(["4.898", "26.3", "3", "5", "32"]), numbers)
-    argv = _flatten(data.draw(st.one_of(
-        st.tuples(st.just("trains"), st.just("show"), train_names,
-                  st.lists(st.sampled_from([("--cars", "2"), ("--cars", "0"), ("--cars", "x"),
-                                            ("--n-forces", "10"), ("--spacing", "3.5"),
-                                            ("--spacing", "nan"), ("--format", "csv"),
-                                            ("--format", "xml"), ("--bogus",)]), max_size=2)),
-        st.tuples(st.just("resonance"), st.just("--frequency"), good_numbers,
-                  st.just("--spacing"), good_numbers,
-                  st.lists(st.tuples(st.sampled_from(["--orders", "--span", "--frequency"]),
-                                     good_numbers), max_size=2)),
-        st.tuples(st.just("sweep"), projects, st.just("--out"),
-                  st.sampled_from([str(tmp / "out.csv")] * 4 + [str(tmp),
-                                                                str(tmp / "no" / "o.csv")]),
-                  st.lists(st.one_of(speeds.map(lambda s: ("--speeds", s)),
-                                     st.sampled_from([("--model", "moving_load"),
-                                                      ("--model", "moving_mass"),
-                                                      ("--model", "vbi"), ("--model", "fe"),
-                                                      ("--workers", "0"), ("--quiet",)])),
-                           max_size=2)),
-        st.tuples(st.just("check"), projects, st.just("--quiet"),
-                  st.lists(st.sampled_from([("--json", str(tmp / "o.json")), ("--json", "-"),
-                                            ("--json", str(tmp)),
-                                            ("--html", str(tmp / "no" / "o.html")),
-                                            ("--bogus",)]), max_size=2)),
-    ), label="argv"))
+    argv = _flatten(
+        data.draw(
+            st.one_of(
+                st.tuples(
+                    st.just("trains"),
+                    st.just("show"),
+                    train_names,
+                    st.lists(
+                        st.sampled_from(
+                            [
+                                ("--cars", "2"),
+                                ("--cars", "0"),
+                                ("--cars", "x"),
+                                ("--n-forces", "10"),
+                                ("--spacing", "3.5"),
+                                ("--spacing", "nan"),
+                                ("--format", "csv"),
+                                ("--format", "xml"),
+                                ("--bogus",),
+                            ]
+                        ),
+                        max_size=2,
+                    ),
+                ),
+                st.tuples(
+                    st.just("resonance"),
+                    st.just("--frequency"),
+                    good_numbers,
+                    st.just("--spacing"),
+                    good_numbers,
+                    st.lists(
+                        st.tuples(
+                            st.sampled_from(["--orders", "--span", "--frequency"]), good_numbers
+                        ),
+                        max_size=2,
+                    ),
+                ),
+                st.tuples(
+                    st.just("sweep"),
+                    projects,
+                    st.just("--out"),
+                    st.sampled_from(
+                        [str(tmp / "out.csv")] * 4 + [str(tmp), str(tmp / "no" / "o.csv")]
+                    ),
+                    st.lists(
+                        st.one_of(
+                            speeds.map(lambda s: ("--speeds", s)),
+                            st.sampled_from(
+                                [
+                                    ("--model", "moving_load"),
+                                    ("--model", "moving_mass"),
+                                    ("--model", "vbi"),
+                                    ("--model", "fe"),
+                                    ("--workers", "0"),
+                                    ("--quiet",),
+                                ]
+                            ),
+                        ),
+                        max_size=2,
+                    ),
+                ),
+                st.tuples(
+                    st.just("check"),
+                    projects,
+                    st.just("--quiet"),
+                    st.lists(
+                        st.sampled_from(
+                            [
+                                ("--json", str(tmp / "o.json")),
+                                ("--json", "-"),
+                                ("--json", str(tmp)),
+                                ("--html", str(tmp / "no" / "o.html")),
+                                ("--bogus",),
+                            ]
+                        ),
+                        max_size=2,
+                    ),
+                ),
+            ),
+            label="argv",
+        )
+    )
     if argv[0] == "sweep" and "--serial" not in argv:
-        argv.append("--serial")       # tiny solves: no process pool per example
+        argv.append("--serial")  # tiny solves: no process pool per example
     code, err = run_in_process(argv)
     event(f"{argv[0]} exit {code}")
     assert code in (0, 1, 2), (argv, err)
@@ -122,11 +202,29 @@ def test_cli_subprocess_smoke(tmp_path):
     exe = [sys.executable, "-m", "bridgecheck.cli"]
     cases = [
         (["resonance", "--frequency", "4.898", "--spacing", "26.3"], {0}),
-        (["sweep", str(tmp_path / "ok.toml"), "--serial", "--quiet", "--out",
-          str(tmp_path / "s.csv")], {0}),
+        (
+            [
+                "sweep",
+                str(tmp_path / "ok.toml"),
+                "--serial",
+                "--quiet",
+                "--out",
+                str(tmp_path / "s.csv"),
+            ],
+            {0},
+        ),
         (["check", str(tmp_path / "bad_damping.toml"), "--quiet"], {2}),
-        (["sweep", str(tmp_path / "ok.toml"), "--speeds", "nan:1:1", "--out",
-          str(tmp_path / "t.csv")], {2}),
+        (
+            [
+                "sweep",
+                str(tmp_path / "ok.toml"),
+                "--speeds",
+                "nan:1:1",
+                "--out",
+                str(tmp_path / "t.csv"),
+            ],
+            {2},
+        ),
     ]
     for argv, codes in cases:
         r = subprocess.run(exe + argv, capture_output=True, text=True, timeout=120)

@@ -4,10 +4,11 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
-from bridgecheck.model.bridge import Bridge
 from bridgecheck.errors import InputError
+from bridgecheck.model.bridge import Bridge
 from bridgecheck.model.train import Train
 
 PAPER = dict(span_m=32.0, E_Pa=3.55e10, I_m4=11.092, first_frequency_hz=4.898, damping_ratio=0.02)
@@ -21,9 +22,12 @@ def test_mass_from_frequency_round_trips():
     b = paper_bridge()
     # m = EI (π/L)^4 / ω1² — hand value 38 622.5 kg/m (EI = 3.93766e11 N m²)
     assert b.ei_nm2 == pytest.approx(3.55e10 * 11.092, rel=1e-15)
-    assert b.mass_kg_per_m == pytest.approx(3.93766e11 * (math.pi / 32) ** 4 / (2 * math.pi * 4.898) ** 2,
-                                            rel=1e-12)
-    assert b.first_frequency_hz == pytest.approx(4.898, rel=1e-12)  # round trip, float rounding only
+    assert b.mass_kg_per_m == pytest.approx(
+        3.93766e11 * (math.pi / 32) ** 4 / (2 * math.pi * 4.898) ** 2, rel=1e-12
+    )
+    assert b.first_frequency_hz == pytest.approx(
+        4.898, rel=1e-12
+    )  # round trip, float rounding only
 
 
 def test_modal_frequencies_scale_with_n_squared():
@@ -43,14 +47,18 @@ def test_acceleration_cutoff_en1990_a2():
 def test_midspan_point_load_is_pl3_over_48ei():
     b = paper_bridge()
     P = 142_245.0
-    assert b.static_deflection(16.0, [16.0], [P]) == pytest.approx(P * 32**3 / (48 * b.ei_nm2), rel=1e-13)
+    assert b.static_deflection(16.0, [16.0], [P]) == pytest.approx(
+        P * 32**3 / (48 * b.ei_nm2), rel=1e-13
+    )
 
 
 def test_quarter_point_load_closed_form():
     b = paper_bridge()
     # load at a = L/4 deflection at midspan: P b x (L²−b²−x²)/(6EIL), x = L/2 ≤ a? no: x > a,
     # mirrored formula → 11 P L³ / (768 EI)
-    assert b.static_deflection(16.0, [8.0], [1.0]) == pytest.approx(11 * 32**3 / (768 * b.ei_nm2), rel=1e-13)
+    assert b.static_deflection(16.0, [8.0], [1.0]) == pytest.approx(
+        11 * 32**3 / (768 * b.ei_nm2), rel=1e-13
+    )
 
 
 def test_maxwell_reciprocity():
@@ -58,13 +66,17 @@ def test_maxwell_reciprocity():
     xs = np.linspace(0.5, 31.5, 9)
     for x in xs:
         for a in xs:
-            assert b.influence_deflection(x, [a])[0] == pytest.approx(b.influence_deflection(a, [x])[0], rel=1e-12)
+            assert b.influence_deflection(x, [a])[0] == pytest.approx(
+                b.influence_deflection(a, [x])[0], rel=1e-12
+            )
 
 
 def test_udl_full_span_is_5ql4_over_384ei():
     b = paper_bridge()
     q = 80e3
-    assert b.static_deflection_udl(16.0, q, 0.0, 32.0) == pytest.approx(5 * q * 32**4 / (384 * b.ei_nm2), rel=1e-12)
+    assert b.static_deflection_udl(16.0, q, 0.0, 32.0) == pytest.approx(
+        5 * q * 32**4 / (384 * b.ei_nm2), rel=1e-12
+    )
     # partial loads add up (Gauss rule exact on each cubic piece)
     parts = b.static_deflection_udl(16.0, q, 0, 10) + b.static_deflection_udl(16.0, q, 10, 32)
     assert parts == pytest.approx(5 * q * 32**4 / (384 * b.ei_nm2), rel=1e-12)
@@ -100,18 +112,21 @@ def test_max_static_moment_single_load():
     assert b.max_static_moment(t)[0] == pytest.approx(1e5 * 32 / 4, rel=1e-12)
 
 
-@pytest.mark.parametrize("kw,field", [
-    (dict(PAPER, span_m=-32.0), "bridge.span_m"),
-    (dict(PAPER, span_m=32000.0), "bridge.span_m"),
-    (dict(PAPER, E_Pa=35500.0), "bridge.E_Pa"),
-    (dict(PAPER, damping_ratio=2.0), "bridge.damping_ratio"),
-    (dict(PAPER, damping_ratio=0.5), "bridge.damping_ratio"),
-    (dict(PAPER, first_frequency_hz=float("nan")), "bridge.first_frequency_hz"),
-    (dict(PAPER, mass_kg_per_m=10000.0), "bridge.mass_kg_per_m"),
-    ({k: x for k, x in PAPER.items() if k != "I_m4"}, "bridge.I_m4"),
-    ({k: x for k, x in PAPER.items() if k != "first_frequency_hz"}, "bridge.mass_kg_per_m"),
-    (dict(PAPER, EI_Nm2=1e11), "bridge.EI_Nm2"),
-])
+@pytest.mark.parametrize(
+    "kw,field",
+    [
+        (dict(PAPER, span_m=-32.0), "bridge.span_m"),
+        (dict(PAPER, span_m=32000.0), "bridge.span_m"),
+        (dict(PAPER, E_Pa=35500.0), "bridge.E_Pa"),
+        (dict(PAPER, damping_ratio=2.0), "bridge.damping_ratio"),
+        (dict(PAPER, damping_ratio=0.5), "bridge.damping_ratio"),
+        (dict(PAPER, first_frequency_hz=float("nan")), "bridge.first_frequency_hz"),
+        (dict(PAPER, mass_kg_per_m=10000.0), "bridge.mass_kg_per_m"),
+        ({k: x for k, x in PAPER.items() if k != "I_m4"}, "bridge.I_m4"),
+        ({k: x for k, x in PAPER.items() if k != "first_frequency_hz"}, "bridge.mass_kg_per_m"),
+        (dict(PAPER, EI_Nm2=1e11), "bridge.EI_Nm2"),
+    ],
+)
 def test_bad_bridge_inputs_name_the_field(kw, field):
     with pytest.raises(InputError) as e:
         Bridge.from_parameters(**kw)
@@ -124,8 +139,12 @@ def test_consistent_mass_and_frequency_accepted():
     assert b2.mass_kg_per_m == pytest.approx(b.mass_kg_per_m * 1.005)
 
 
-axle_lists = st.lists(st.tuples(st.floats(0.5, 30.0), st.floats(1e3, 3e5)), min_size=1, max_size=12,
-                      unique_by=lambda t: round(t[0], 3))
+axle_lists = st.lists(
+    st.tuples(st.floats(0.5, 30.0), st.floats(1e3, 3e5)),
+    min_size=1,
+    max_size=12,
+    unique_by=lambda t: round(t[0], 3),
+)
 
 
 @settings(max_examples=60)
@@ -141,11 +160,15 @@ def test_static_deflection_is_linear_in_loads(axles, scale):
 
 
 @settings(max_examples=60)
-@given(gaps=st.lists(st.floats(0.5, 20.0), min_size=0, max_size=10),
-       loads=st.lists(st.floats(1e3, 3e5), min_size=11, max_size=11))
+@given(
+    gaps=st.lists(st.floats(0.5, 20.0), min_size=0, max_size=10),
+    loads=st.lists(st.floats(1e3, 3e5), min_size=11, max_size=11),
+)
 def test_max_static_deflection_unchanged_when_train_mirrored(gaps, loads):
     b = paper_bridge()
     pos = np.concatenate([[0.0], np.cumsum(gaps)])
     t = Train.from_axles("t", pos, loads[: len(pos)])
     # symmetric span: running the train backwards mirrors the response history → same maximum
-    assert b.max_static_deflection(t.mirrored())[0] == pytest.approx(b.max_static_deflection(t)[0], rel=1e-10)
+    assert b.max_static_deflection(t.mirrored())[0] == pytest.approx(
+        b.max_static_deflection(t)[0], rel=1e-10
+    )

@@ -5,25 +5,41 @@ import math
 import tomllib
 
 import pytest
-from hypothesis import HealthCheck, given, settings, strategies as st
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 from bridgecheck.errors import BridgecheckError
 from bridgecheck.model.project import project_from_mapping
 from bridgecheck.model.train_library import load_train_file, train_from_mapping
 
 BASE = {
-    "bridge": {"name": "b", "span_m": 32.0, "E_Pa": 3.55e10, "I_m4": 11.092,
-               "first_frequency_hz": 4.898, "damping_ratio": 0.02, "track": "ballasted"},
+    "bridge": {
+        "name": "b",
+        "span_m": 32.0,
+        "E_Pa": 3.55e10,
+        "I_m4": 11.092,
+        "first_frequency_hz": 4.898,
+        "damping_ratio": 0.02,
+        "track": "ballasted",
+    },
     "trains": [{"name": "HSLM-A1"}],
-    "analysis": {"speeds_kmh": {"from": 150, "to": 200, "step": 5}, "max_line_speed_kmh": 300,
-                 "model": "moving_load", "standards": ["EN1991-2"]},
+    "analysis": {
+        "speeds_kmh": {"from": 150, "to": 200, "step": 5},
+        "max_line_speed_kmh": 300,
+        "model": "moving_load",
+        "standards": ["EN1991-2"],
+    },
     "solver": {"n_modes": 3},
 }
 
 scalars = st.one_of(
-    st.none(), st.booleans(), st.integers(-10**12, 10**12),
-    st.floats(allow_nan=True, allow_infinity=True), st.text(max_size=12),
-    st.lists(st.floats(allow_nan=True), max_size=4), st.dictionaries(st.text(max_size=5), st.integers(), max_size=3),
+    st.none(),
+    st.booleans(),
+    st.integers(-(10**12), 10**12),
+    st.floats(allow_nan=True, allow_infinity=True),
+    st.text(max_size=12),
+    st.lists(st.floats(allow_nan=True), max_size=4),
+    st.dictionaries(st.text(max_size=5), st.integers(), max_size=3),
 )
 
 
@@ -87,7 +103,11 @@ def test_project_toml_text_never_crashes(text):
         pass
 
 
-TRAIN_BASE = {"schema": 1, "train": {"name": "x"}, "axles": {"positions_m": [0.0, 3.0], "loads_kn": [200, 200]}}
+TRAIN_BASE = {
+    "schema": 1,
+    "train": {"name": "x"},
+    "axles": {"positions_m": [0.0, 3.0], "loads_kn": [200, 200]},
+}
 TRAIN_PATHS = list(_paths(TRAIN_BASE))
 
 

@@ -12,12 +12,23 @@ ROOT = Path(__file__).resolve().parents[2]
 
 def base() -> dict:
     return {
-        "bridge": {"name": "b", "span_m": 32.0, "E_Pa": 3.55e10, "I_m4": 11.092,
-                   "first_frequency_hz": 4.898, "damping_ratio": 0.02, "track": "ballasted"},
+        "bridge": {
+            "name": "b",
+            "span_m": 32.0,
+            "E_Pa": 3.55e10,
+            "I_m4": 11.092,
+            "first_frequency_hz": 4.898,
+            "damping_ratio": 0.02,
+            "track": "ballasted",
+        },
         "trains": [{"name": "CRH3", "cars": 8}],
-        "analysis": {"speeds_kmh": {"from": 50, "to": 500, "step": 1}, "max_line_speed_kmh": 350,
-                     "model": "corrected_moving_load", "cross_check": "vbi",
-                     "standards": ["EN1991-2", "EN1990-A2"]},
+        "analysis": {
+            "speeds_kmh": {"from": 50, "to": 500, "step": 1},
+            "max_line_speed_kmh": 350,
+            "model": "corrected_moving_load",
+            "cross_check": "vbi",
+            "standards": ["EN1991-2", "EN1990-A2"],
+        },
     }
 
 

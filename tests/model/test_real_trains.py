@@ -85,16 +85,20 @@ def _ttb_axles(le_front, le_back, body_l, bogie_l):
     for k in range(len(le_front)):
         if k > 0:
             first += bogie_l / 2 + body_l + le_back[k - 1] + le_front[k] - bogie_l / 2
-        pos += [first, first + bogie_l, first + bogie_l / 2 + body_l - bogie_l / 2,
-                first + bogie_l / 2 + body_l + bogie_l / 2]
+        pos += [
+            first,
+            first + bogie_l,
+            first + bogie_l / 2 + body_l - bogie_l / 2,
+            first + bogie_l / 2 + body_l + bogie_l / 2,
+        ]
     return np.array(pos)
 
 
 def test_ave_axle_count_and_positions_follow_the_ttb_geometry() -> None:
     r = ref("AVE-S103")
     t = get_train("AVE-S103")
-    assert t.n_axles == r["axles"] == 32          # [TTB] 8 files x Wheels.num = 4
-    assert len(t.vehicles) == r["cars"] == 8      # [TTB] A01_Train.m: 8-coach configuration
+    assert t.n_axles == r["axles"] == 32  # [TTB] 8 files x Wheels.num = 4
+    assert len(t.vehicles) == r["cars"] == 8  # [TTB] A01_Train.m: 8-coach configuration
     expected = _ttb_axles(r["body_Le_front_m"], r["body_Le_back_m"], r["body_L_m"], r["bogie_L_m"])
     np.testing.assert_allclose(t.positions_m, expected, rtol=0, atol=EXACT)
     # [TTB] TL = b/2 + L + sum_{k>=2}(Le_back + Le_front + L) + b/2 = 2.5 + 8*17.375 + 7*7.4
@@ -110,14 +114,15 @@ def test_ave_car_lengths_against_ttb_and_wikipedia() -> None:
         lk = r["body_Le_front_m"][k] + r["body_L_m"] + r["body_Le_back_m"][k]
         assert math.isclose(veh.length_m, lk, abs_tol=EXACT)
         assert math.isclose(veh.bogie_spacing_m, 17.375, abs_tol=EXACT)  # [DW103] 17 375 mm
-        assert math.isclose(veh.wheelbase_m, 2.5, abs_tol=EXACT)         # [DW103] 2500 mm
+        assert math.isclose(veh.wheelbase_m, 2.5, abs_tol=EXACT)  # [DW103] 2500 mm
         # nose-to-first-axle = Le_front - b/2 (Le is measured from the bogie pivot, [TTB] B43)
-        assert math.isclose(veh.overhang_m, r["body_Le_front_m"][k] - r["bogie_L_m"] / 2,
-                            abs_tol=EXACT)
+        assert math.isclose(
+            veh.overhang_m, r["body_Le_front_m"][k] - r["bogie_L_m"] / 2, abs_tol=EXACT
+        )
     lengths = [veh.length_m for veh in t.vehicles]
     assert lengths[0] == lengths[-1] == pytest.approx(r["end_car_length_m"], abs=EXACT)  # 25 835 mm
     for x in lengths[1:-1]:
-        assert x == pytest.approx(r["middle_car_length_m"], abs=EXACT)                  # 24 775 mm
+        assert x == pytest.approx(r["middle_car_length_m"], abs=EXACT)  # 24 775 mm
     # [DW103] "ca. 200,3 m" is printed to 0.1 m: tolerance half a digit
     assert abs(sum(lengths) - r["length_over_couplers_m"]) <= 0.05
     assert sum(lengths) == pytest.approx(200.32, abs=EXACT)
@@ -127,11 +132,11 @@ def test_ave_vehicle_data_equal_the_ttb_files() -> None:
     r = ref("AVE-S103")
     t = get_train("AVE-S103")
     for k, veh in enumerate(t.vehicles):
-        assert veh.body_mass_kg == r["body_m_kg"][k]             # [TTB] Body.m 47800 / 41200
+        assert veh.body_mass_kg == r["body_m_kg"][k]  # [TTB] Body.m 47800 / 41200
         assert veh.body_pitch_inertia_kgm2 == r["body_I_kgm2"][k]  # [TTB] Body.I 1957888 / 1687552
-        assert veh.bogie_mass_kg == r["bogie_m_kg"] == 3500      # [TTB] Bogie.m
+        assert veh.bogie_mass_kg == r["bogie_m_kg"] == 3500  # [TTB] Bogie.m
         assert veh.bogie_pitch_inertia_kgm2 == r["bogie_I_kgm2"][k]  # [TTB] Bogie.I 1715 / 1372
-        assert veh.wheelset_mass_kg == r["wheel_m_kg"] == 1800   # [TTB] Wheels.m
+        assert veh.wheelset_mass_kg == r["wheel_m_kg"] == 1800  # [TTB] Wheels.m
         # planar values: the loader doubles the per-side values; [TTB] doubles Goicolea's 3-D
         # values (1200e3*2, 10e3*2, 350e3*2, 20e3*2). Both must agree exactly.
         assert veh.primary_stiffness_n_per_m == r["prim_k_planar_n_per_m"] == 1200e3 * 2
@@ -171,7 +176,7 @@ def test_ave_static_axle_loads_and_train_mass() -> None:
         m = r["body_m_kg"][k] + 2 * r["bogie_m_kg"] + 4 * r["wheel_m_kg"]
         assert loads_kn[0] == pytest.approx(m * GRAVITY_M_S2 / 4 / 1e3, rel=1e-12)
     mass_t = sum(v.total_mass_kg for v in t.vehicles) / 1e3
-    assert abs(mass_t - r["train_mass_t"]) <= 0.05          # [DC6] 482.8 t printed to 0.1 t
+    assert abs(mass_t - r["train_mass_t"]) <= 0.05  # [DC6] 482.8 t printed to 0.1 t
     assert mass_t == pytest.approx(6 * 62.0 + 2 * 55.4, abs=EXACT)
     assert t.total_load_n == pytest.approx(482800 * GRAVITY_M_S2, rel=1e-12)
 
@@ -181,7 +186,7 @@ def test_ave_source_consistency_checks() -> None:
     and 1715 = 3500 * 0.70^2 (bogie radius of gyration 0.70 m)."""
     for veh in get_train("AVE-S103").vehicles:
         assert veh.body_pitch_inertia_kgm2 == pytest.approx(veh.body_mass_kg * 6.4**2, rel=1e-12)
-    assert 3500 * 0.7**2 == pytest.approx(1715, rel=1e-12)
+    assert pytest.approx(1715, rel=1e-12) == 3500 * 0.7**2
 
 
 def test_ave_is_symmetric_end_to_end() -> None:
@@ -197,8 +202,8 @@ def test_ave_has_vehicle_data_for_sprung_mass_and_vbi() -> None:
     t = get_train("AVE-S103")
     assert t.has_vehicle_data
     s = t.suspension()
-    assert np.all(s.unsprung_kg == 1800)                  # [TTB] Wheels.m
-    assert np.all(s.stiffness_n_per_m == 2.4e6)           # [TTB] Prim.k = 1200e3*2
+    assert np.all(s.unsprung_kg == 1800)  # [TTB] Wheels.m
+    assert np.all(s.stiffness_n_per_m == 2.4e6)  # [TTB] Prim.k = 1200e3*2
     # sprung share per axle = car mass / 4 - wheelset: (62 000 / 4 - 1800) = 13 700 kg, cars 1-3
     assert s.sprung_kg[0] == pytest.approx(62000 / 4 - 1800, abs=EXACT)
     assert s.sprung_kg[12] == pytest.approx(55400 / 4 - 1800, abs=EXACT)  # car 4, axle 13
@@ -214,18 +219,18 @@ def test_ice2_against_the_source_list() -> None:
     r = ref("ICE2")
     t = get_train("ICE2")
     p, q = t.positions_m, t.loads_n / 1e3
-    assert t.n_axles == r["axles"] == 56                          # [XC] 56 pairs
+    assert t.n_axles == r["axles"] == 56  # [XC] 56 pairs
     assert np.count_nonzero(q == 195.0) == r["axles_195kn"] == 8  # [XC] 195e3 entries
     assert np.count_nonzero(q == 112.0) == r["axles_112kn"] == 48  # [XC] 112e3 entries
     assert np.all(q[:4] == 195.0) and np.all(q[-4:] == 195.0)
-    assert t.length_m == r["first_to_last_axle_m"] == 350.52      # [XC] last entry
+    assert t.length_m == r["first_to_last_axle_m"] == 350.52  # [XC] last entry
     assert t.total_load_n / 1e3 == pytest.approx(r["total_load_kn"], abs=1e-6)  # 8*195 + 48*112
     # single entries of [XC] cargasTrenICE2 (1-based entry numbers)
-    assert p[4] == 19.31 == r["coach_first_axle_m"]               # entry 5
-    assert p[28] == 177.71                                        # entry 29
-    assert p[51] == 331.21 == r["last_coach_last_axle_m"]         # entry 52
-    assert p[52] == 336.06 == r["last_power_car_first_axle_m"]    # entry 53
-    assert list(p[:4]) == [0.0, 3.0, 11.46, 14.46]                # entries 1-4 (power car)
+    assert p[4] == 19.31 == r["coach_first_axle_m"]  # entry 5
+    assert p[28] == 177.71  # entry 29
+    assert p[51] == 331.21 == r["last_coach_last_axle_m"]  # entry 52
+    assert p[52] == 336.06 == r["last_power_car_first_axle_m"]  # entry 53
+    assert list(p[:4]) == [0.0, 3.0, 11.46, 14.46]  # entries 1-4 (power car)
 
 
 def test_ice2_geometry_is_periodic_and_symmetric() -> None:
@@ -258,13 +263,13 @@ def test_talgo_against_the_source_list() -> None:
     r = ref("Talgo-350")
     t = get_train("Talgo-350")
     p, q = t.positions_m, t.loads_n / 1e3
-    assert t.n_axles == r["axles"] == 40                 # [XC] 40 pairs
-    assert np.all(q == r["axle_load_kn"]) and r["axle_load_kn"] == 170.0   # [XC] all 170e3
-    assert t.length_m == r["first_to_last_axle_m"] == 356.05                # [XC] last entry
+    assert t.n_axles == r["axles"] == 40  # [XC] 40 pairs
+    assert np.all(q == r["axle_load_kn"]) and r["axle_load_kn"] == 170.0  # [XC] all 170e3
+    assert t.length_m == r["first_to_last_axle_m"] == 356.05  # [XC] last entry
     assert t.total_load_n / 1e3 == pytest.approx(r["total_load_kn"], abs=1e-6)
-    assert p[20] == r["unit_2_first_axle_m"] == 181.60   # [XC] entry 21
+    assert p[20] == r["unit_2_first_axle_m"] == 181.60  # [XC] entry 21
     assert list(p[:6]) == [0.0, 2.65, 11.0, 13.65, 19.13, 28.10]  # [XC] entries 1-6
-    assert p[15] == 155.33 and p[35] == 336.93           # [XC] entries 16, 36
+    assert p[15] == 155.33 and p[35] == 336.93  # [XC] entries 16, 36
 
 
 def test_talgo_geometry() -> None:
@@ -279,27 +284,28 @@ def test_talgo_geometry() -> None:
     # power car against [DW102]: wheelbase 2650 mm, pivot spacing 11 000 mm
     assert u1[1] - u1[0] == pytest.approx(r["power_car_wheelbase_m"], abs=0.005)
     assert (u1[2] + u1[3]) / 2 - (u1[0] + u1[1]) / 2 == pytest.approx(
-        r["power_car_pivot_spacing_m"], abs=0.005)
+        r["power_car_pivot_spacing_m"], abs=0.005
+    )
     # each unit is symmetric only to 0.01 m in the table (5.48/8.97 m front, 8.97/5.47 m rear)
     np.testing.assert_allclose(u1 + u1[::-1], u1[-1], atol=0.0100001)
-    assert np.max(np.abs(u1 + u1[::-1] - u1[-1])) > 0.005   # the documented 0.01 m asymmetry
+    assert np.max(np.abs(u1 + u1[::-1] - u1[-1])) > 0.005  # the documented 0.01 m asymmetry
 
 
 # ------------------------------------------------------------------ Shinkansen S300 ([TTB])
 def test_s300_vehicle_against_ttb() -> None:
     r = ref("Shinkansen-S300")
     t = get_train("Shinkansen-S300")
-    assert len(t.vehicles) == 16 and t.n_axles == 64      # default_cars = 16 (assumption, noted)
+    assert len(t.vehicles) == 16 and t.n_axles == 64  # default_cars = 16 (assumption, noted)
     veh = t.vehicles[0]
-    assert veh.length_m == r["car_length_m"] == 25.0                   # [TTB] Body.Le uses 25
+    assert veh.length_m == r["car_length_m"] == 25.0  # [TTB] Body.Le uses 25
     assert veh.length_m == pytest.approx(r["body_L_m"] + 2 * r["body_Le_m"], abs=EXACT)
-    assert veh.bogie_spacing_m == r["body_L_m"] == 17.5                # [TTB] Body.L
-    assert veh.wheelbase_m == r["bogie_L_m"] == 2.5                    # [TTB] Bogie.L
-    assert veh.body_mass_kg == r["body_m_kg"] == 41750                 # [TTB] Body.m
-    assert veh.body_pitch_inertia_kgm2 == r["body_I_kgm2"] == 2.08e6   # [TTB] Body.I
-    assert veh.bogie_mass_kg == r["bogie_m_kg"] == 3040                # [TTB] Bogie.m
-    assert veh.bogie_pitch_inertia_kgm2 == r["bogie_I_kgm2"] == 3930   # [TTB] Bogie.I
-    assert veh.wheelset_mass_kg == r["wheel_m_kg"] == 1780             # [TTB] Wheels.m
+    assert veh.bogie_spacing_m == r["body_L_m"] == 17.5  # [TTB] Body.L
+    assert veh.wheelbase_m == r["bogie_L_m"] == 2.5  # [TTB] Bogie.L
+    assert veh.body_mass_kg == r["body_m_kg"] == 41750  # [TTB] Body.m
+    assert veh.body_pitch_inertia_kgm2 == r["body_I_kgm2"] == 2.08e6  # [TTB] Body.I
+    assert veh.bogie_mass_kg == r["bogie_m_kg"] == 3040  # [TTB] Bogie.m
+    assert veh.bogie_pitch_inertia_kgm2 == r["bogie_I_kgm2"] == 3930  # [TTB] Bogie.I
+    assert veh.wheelset_mass_kg == r["wheel_m_kg"] == 1780  # [TTB] Wheels.m
     # [TTB] uses these directly as planar values (no x2 note); loader doubles the halves back
     assert veh.primary_stiffness_n_per_m == pytest.approx(r["prim_k_planar_n_per_m"], rel=1e-12)
     assert veh.primary_damping_ns_per_m == pytest.approx(r["prim_c_planar_ns_per_m"], rel=1e-12)

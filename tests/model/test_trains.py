@@ -41,7 +41,9 @@ def test_hslm_a_against_table(name):
 def test_hslm_a1_first_axles_match_caldintav():
     # design-codes.md §1.2: 0, 3, 14, 17, 20.525, 22.525, 35.7625, 37.7625, 53.7625 (CALDINTAV a01.def)
     p = get_train("HSLM-A1").positions_m[:9]
-    np.testing.assert_allclose(p, [0, 3, 14, 17, 20.525, 22.525, 35.7625, 37.7625, 53.7625], atol=1e-9)
+    np.testing.assert_allclose(
+        p, [0, 3, 14, 17, 20.525, 22.525, 35.7625, 37.7625, 53.7625], atol=1e-9
+    )
 
 
 def test_hslm_b():
@@ -67,7 +69,9 @@ def test_crh3_paper_vehicle_table2():
     assert v.total_mass_kg == 58000
     np.testing.assert_allclose(t.loads_n, 58000 * GRAVITY_M_S2 / 4)
     # geometry: first car axles at 0, 2.5, 18, 20.5; next car starts 26.3 m later
-    np.testing.assert_allclose(t.positions_m[:8], [0, 2.5, 18, 20.5, 26.3, 28.8, 44.3, 46.8], atol=1e-12)
+    np.testing.assert_allclose(
+        t.positions_m[:8], [0, 2.5, 18, 20.5, 26.3, 28.8, 44.3, 46.8], atol=1e-12
+    )
     assert t.length_m == pytest.approx(7 * 26.3 + 20.5)
     assert t.characteristic_length_m == 26.3
     assert "paper" in t.notes.lower()
@@ -166,16 +170,35 @@ BAD_TOML = [
     ("[train]\nname='x'\n", "exactly one of"),
     ("[train]\nname='x'\n[axles]\npositions_m=[0, 1]\nloads_kn=[1]\n", "axles.loads_kn"),
     ("[train]\nname='x'\n[axles]\npositons_m=[0]\nloads_kn=[1]\n", "did you mean 'positions_m'"),
-    ("[train]\nname='x'\nconfidence='Z'\n[axles]\npositions_m=[0]\nloads_kn=[1]\n", "train.confidence"),
+    (
+        "[train]\nname='x'\nconfidence='Z'\n[axles]\npositions_m=[0]\nloads_kn=[1]\n",
+        "train.confidence",
+    ),
     ("[train]\nname='x'\n[axles]\npositions_m=[]\nloads_kn=[]\n", "positions_m"),
     ("[train\nname='x'\n", "invalid TOML"),
     ("[train]\nname='x'\n[vehicles.a]\nlength_m=25\n[formation]\nrepeat='a'\n", "bogie_spacing_m"),
-    ("[train]\nname='x'\n[vehicles.a]\n" + "\n".join(f"{k}={x}" for k, x in dict(
-        length_m=25, bogie_spacing_m=17.5, wheelbase_m=2.5, body_mass_kg=4e4, body_pitch_inertia_kgm2=2e6,
-        bogie_mass_kg=3e3, bogie_pitch_inertia_kgm2=2e3, wheelset_mass_kg=1.8e3,
-        primary_stiffness_per_side_n_per_m=1e6, primary_damping_per_side_ns_per_m=1e4,
-        secondary_stiffness_per_side_n_per_m=3e5, secondary_damping_per_side_ns_per_m=2e4).items())
-     + "\n[formation]\nrepeat='b'\n", "formation.repeat"),
+    (
+        "[train]\nname='x'\n[vehicles.a]\n"
+        + "\n".join(
+            f"{k}={x}"
+            for k, x in dict(
+                length_m=25,
+                bogie_spacing_m=17.5,
+                wheelbase_m=2.5,
+                body_mass_kg=4e4,
+                body_pitch_inertia_kgm2=2e6,
+                bogie_mass_kg=3e3,
+                bogie_pitch_inertia_kgm2=2e3,
+                wheelset_mass_kg=1.8e3,
+                primary_stiffness_per_side_n_per_m=1e6,
+                primary_damping_per_side_ns_per_m=1e4,
+                secondary_stiffness_per_side_n_per_m=3e5,
+                secondary_damping_per_side_ns_per_m=2e4,
+            ).items()
+        )
+        + "\n[formation]\nrepeat='b'\n",
+        "formation.repeat",
+    ),
 ]
 
 

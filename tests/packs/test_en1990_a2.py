@@ -14,9 +14,16 @@ COM = "en1990-a2:A2.4.4.3.1"
 
 
 def _vbi(body):
-    return pd.DataFrame({"train": "T", "speed_kmh": [400.0 + i for i in range(len(body))],
-                         "daf": 2.0, "max_acceleration_ms2": 1.0,
-                         "max_body_acceleration_ms2": body, "max_wheel_unloading": 0.1})
+    return pd.DataFrame(
+        {
+            "train": "T",
+            "speed_kmh": [400.0 + i for i in range(len(body))],
+            "daf": 2.0,
+            "max_acceleration_ms2": 1.0,
+            "max_body_acceleration_ms2": body,
+            "max_wheel_unloading": 0.1,
+        }
+    )
 
 
 def test_deck_acceleration_worked_limit_ballastless_na():
@@ -24,22 +31,34 @@ def test_deck_acceleration_worked_limit_ballastless_na():
     assert r.status is Status.PASS and r.demand == 1.75 and r.capacity == 3.5
     assert r.utilisation == pytest.approx(0.5) and r.governing["speed_kmh"] == 460
     at = run(PACK, ACC, make_context(design=design_frame("T", [460], [2.0], [3.5])))
-    assert at.status is Status.PASS and at.utilisation == 1.0           # exactly at the limit
+    assert at.status is Status.PASS and at.utilisation == 1.0  # exactly at the limit
     over = run(PACK, ACC, make_context(design=design_frame("T", [460], [2.0], [3.5000001])))
     assert over.status is Status.FAIL
-    bl = run(PACK, ACC, make_context(bridge=paper_bridge(track="ballastless"),
-                                     design=design_frame("T", [460], [2.0], [4.0])))
+    bl = run(
+        PACK,
+        ACC,
+        make_context(
+            bridge=paper_bridge(track="ballastless"), design=design_frame("T", [460], [2.0], [4.0])
+        ),
+    )
     assert bl.status is Status.PASS and bl.capacity == 5.0
     assert run(PACK, ACC, make_context()).status is Status.NOT_APPLICABLE
 
 
 def test_deck_acceleration_cutoff_too_low_warns_and_bad_data():
     # required: max(30, 1.5·4.898, 9·4.898 = 44.08) Hz; computed with 30 Hz → WARN
-    r = run(PACK, ACC, make_context(design=design_frame("T", [460], [2.0], [1.0]),
-                                    acceleration_cutoff_hz=30.0))
+    r = run(
+        PACK,
+        ACC,
+        make_context(design=design_frame("T", [460], [2.0], [1.0]), acceleration_cutoff_hz=30.0),
+    )
     assert r.status is Status.WARN and r.inputs["required_cutoff_hz"] == pytest.approx(9 * 4.898)
-    bad = run(PACK, ACC, make_context(design=design_frame("T", [460], [2.0], [1.0])),
-              overrides={"en1990-a2/deck_acceleration.ballasted": 0.0})
+    bad = run(
+        PACK,
+        ACC,
+        make_context(design=design_frame("T", [460], [2.0], [1.0])),
+        overrides={"en1990-a2/deck_acceleration.ballasted": 0.0},
+    )
     assert bad.status is Status.ERROR
 
 
@@ -59,8 +78,8 @@ def test_deflection_worked_limit_bad():
 def test_deflection_lm71_udl_sanity():
     # full-span UDL only (no axles) must equal 5qL⁴/(384EI) exactly
     b = paper_bridge()
-    eff = F.load_model_effects(b, 0.0, 1, 0.0, 80e3, 0.0)   # UDL on both sides of a dummy axle
-    assert eff["deflection_m"] == pytest.approx(5 * 80e3 * 32 ** 4 / (384 * b.ei_nm2), rel=1e-9)
+    eff = F.load_model_effects(b, 0.0, 1, 0.0, 80e3, 0.0)  # UDL on both sides of a dummy axle
+    assert eff["deflection_m"] == pytest.approx(5 * 80e3 * 32**4 / (384 * b.ei_nm2), rel=1e-9)
 
 
 def test_comfort_worked_limit_level_na_bad():

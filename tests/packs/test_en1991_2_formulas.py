@@ -6,8 +6,8 @@ import math
 import pytest
 
 from bridgecheck.errors import InputError, StandardDataError
-from bridgecheck.packs.en1991_2 import formulas as F
 from bridgecheck.packs.en1990_a2.clause_a2_4_4_2_1 import required_cutoff_hz
+from bridgecheck.packs.en1991_2 import formulas as F
 
 # L, Φ2, Φ3, n0_up, n0_lo, Δζ [%], ζ PSC [%]   (design-codes.md §7)
 VECTORS = [
@@ -22,10 +22,10 @@ VECTORS = [
 
 @pytest.mark.parametrize("L, p2, p3, up, lo, dz, z", VECTORS)
 def test_vectors(L, p2, p3, up, lo, dz, z):
-    assert F.phi2(L) == pytest.approx(p2, abs=5e-5)          # 4 printed decimals
+    assert F.phi2(L) == pytest.approx(p2, abs=5e-5)  # 4 printed decimals
     assert F.phi3(L) == pytest.approx(p3, abs=5e-5)
     low, upp = F.frequency_limits_hz(L)
-    assert upp == pytest.approx(up, abs=5e-4)                 # 3 printed decimals
+    assert upp == pytest.approx(up, abs=5e-4)  # 3 printed decimals
     assert low == pytest.approx(lo, abs=5e-4)
     # Δζ: the table prints 0.111 / 0.297 where the formula gives 0.11050 / 0.29648 — one unit of
     # the last printed digit (rounding in the source table), hence abs = 1e-3
@@ -36,9 +36,9 @@ def test_vectors(L, p2, p3, up, lo, dz, z):
 def test_caps_at_short_span():
     # L = 3.61 m: Φ2 = 1.6671 → capped 1.67? printed "1.6671→1.67 cap": 1.6671 < 1.67, so no cap
     assert F.phi2(3.61) == pytest.approx(1.6671, abs=5e-5)
-    assert F.phi3(3.61) == 2.0                                # raw 2.27 capped to 2.00
+    assert F.phi3(3.61) == 2.0  # raw 2.27 capped to 2.00
     assert F.phi2(1.0) == 1.67 and F.phi3(1.0) == 2.0
-    assert F.phi2(1e4) == 1.0                                 # lower cap
+    assert F.phi2(1e4) == 1.0  # lower cap
     assert 100 * F.additional_damping(3.61) == pytest.approx(0.074, abs=5e-4)
     assert 100 * F.damping_lower_bound(3.61, 0.01, 0.0007) == pytest.approx(2.147, abs=5e-4)
 
@@ -55,14 +55,16 @@ def test_annex_c_vectors():
     assert F.annex_c_phi2(100 / 3.6, 10, 10) == pytest.approx(0.3034, abs=5e-5)
     assert F.annex_c_phi1(0.76) == 1.325 and F.annex_c_phi1(0.7599) < 1.325 + 0.5
     # α = v/22 below 22 m/s: φ″ scales linearly with v there
-    assert F.annex_c_phi2(11.0, 10, 10) == pytest.approx(0.5 * F.annex_c_phi2(22.0, 10, 10), rel=1e-12)
+    assert F.annex_c_phi2(11.0, 10, 10) == pytest.approx(
+        0.5 * F.annex_c_phi2(22.0, 10, 10), rel=1e-12
+    )
 
 
 def test_damping_table_rows():
     # Table 6.6 at L = 10 m: steel 0.5 + 0.125·10 = 1.75 %, RC 1.5 + 0.07·10 = 2.2 %
     assert 100 * F.damping_lower_bound(10, 0.005, 0.00125) == pytest.approx(1.75, abs=1e-12)
     assert 100 * F.damping_lower_bound(10, 0.015, 0.0007) == pytest.approx(2.2, abs=1e-12)
-    assert F.damping_lower_bound(20, 0.01, 0.0007) == 0.01   # continuous at the break
+    assert F.damping_lower_bound(20, 0.01, 0.0007) == 0.01  # continuous at the break
 
 
 def test_delta_zeta_tends_to_zero_near_30m():
@@ -75,7 +77,7 @@ def test_bad_inputs():
     with pytest.raises(InputError):
         F.phi2(-1.0)
     with pytest.raises(InputError):
-        F.phi2(0.03)            # √LΦ − 0.2 < 0
+        F.phi2(0.03)  # √LΦ − 0.2 < 0
     with pytest.raises(InputError):
         F.frequency_limits_hz(3.0)
     with pytest.raises(StandardDataError):
@@ -98,15 +100,18 @@ def test_lm71_midspan_closed_form():
     import numpy as np
 
     from bridgecheck.rules.testing import paper_bridge
+
     b = paper_bridge()
     L = 32.0
     eta = lambda a: np.where(a <= L / 2, a / 2, (L - a) / 2) * ((a >= 0) & (a <= L))
-    def udl(lo, hi):   # ∫ η over [lo, hi] ∩ [0, L], piecewise-linear → exact with fine trapezoid
+
+    def udl(lo, hi):  # ∫ η over [lo, hi] ∩ [0, L], piecewise-linear → exact with fine trapezoid
         lo, hi = max(lo, 0.0), min(hi, L)
         if hi <= lo:
             return 0.0
         xs = np.unique(np.r_[np.linspace(lo, hi, 3), [L / 2] if lo < L / 2 < hi else []])
         return float(np.trapezoid(eta(xs), xs))
+
     best = 0.0
     for s0 in np.arange(10.0, 18.0, 0.001):
         axles = s0 + 1.6 * np.arange(4)
@@ -120,5 +125,5 @@ def test_lm71_midspan_closed_form():
     xs = np.linspace(0, 12.8, 20001)
     udl_d = 2 * 80e3 * np.trapezoid(b.influence_deflection(16.0, xs), xs)
     pts = b.static_deflection(16.0, [13.6, 15.2, 16.8, 18.4], [250e3] * 4)
-    assert eff["deflection_m"] == pytest.approx(pts + udl_d, rel=1e-6)   # trapezoid error ~1e-9
+    assert eff["deflection_m"] == pytest.approx(pts + udl_d, rel=1e-6)  # trapezoid error ~1e-9
     assert eff["deflection_m"] * 1e3 == pytest.approx(3.606, abs=5e-3)  # 4.0595 mm / Φ3 1.1258

@@ -12,11 +12,21 @@ from bridgecheck.rules.testing import design_frame, make_context, paper_bridge, 
 
 
 def _vbi(body, unload):
-    return pd.DataFrame({"train": "T", "speed_kmh": [450.0], "daf": 2.0, "max_acceleration_ms2": 1.0,
-                         "max_body_acceleration_ms2": [body], "max_wheel_unloading": [unload]})
+    return pd.DataFrame(
+        {
+            "train": "T",
+            "speed_kmh": [450.0],
+            "daf": 2.0,
+            "max_acceleration_ms2": 1.0,
+            "max_body_acceleration_ms2": [body],
+            "max_wheel_unloading": [unload],
+        }
+    )
 
 
-@pytest.mark.parametrize("pack, rid", [(TB, "tb10621:deck-acceleration"), (UIC, "uic776-2:deck-acceleration")])
+@pytest.mark.parametrize(
+    "pack, rid", [(TB, "tb10621:deck-acceleration"), (UIC, "uic776-2:deck-acceleration")]
+)
 def test_deck_acceleration(pack, rid):
     r = run(pack, rid, make_context(design=design_frame("T", [460], [2.0], [1.4])))
     assert r.status is Status.PASS and r.utilisation == pytest.approx(0.4)
@@ -24,19 +34,28 @@ def test_deck_acceleration(pack, rid):
     at = run(pack, rid, make_context(design=design_frame("T", [460], [2.0], [3.5])))
     assert at.status is Status.PASS and at.utilisation == 1.0
     assert run(pack, rid, make_context()).status is Status.NOT_APPLICABLE
-    bad = run(pack, rid, make_context(design=design_frame("T", [460], [2.0], [1.0])),
-              overrides={f"{pack.name}/deck_acceleration.ballasted": -3.5})
+    bad = run(
+        pack,
+        rid,
+        make_context(design=design_frame("T", [460], [2.0], [1.0])),
+        overrides={f"{pack.name}/deck_acceleration.ballasted": -3.5},
+    )
     assert bad.status is Status.ERROR
 
 
-@pytest.mark.parametrize("rid, key, col, limit", [
-    ("tb10621:car-body-acceleration", "tb10621/car_body.vertical_acceleration", 0, 1.3),
-    ("tb10621:wheel-unloading", "tb10621/wheel_unloading.ratio_limit", 1, 0.6),
-])
+@pytest.mark.parametrize(
+    "rid, key, col, limit",
+    [
+        ("tb10621:car-body-acceleration", "tb10621/car_body.vertical_acceleration", 0, 1.3),
+        ("tb10621:wheel-unloading", "tb10621/wheel_unloading.ratio_limit", 1, 0.6),
+    ],
+)
 def test_vbi_limits(rid, key, col, limit):
     vals = [0.5, 0.3]
     r = run(TB, rid, make_context(vbi=_vbi(*vals)))
-    assert r.status is Status.PASS and r.demand == vals[col] and r.capacity == limit and r.unverified
+    assert (
+        r.status is Status.PASS and r.demand == vals[col] and r.capacity == limit and r.unverified
+    )
     at_vals = list(vals)
     at_vals[col] = limit
     assert run(TB, rid, make_context(vbi=_vbi(*at_vals))).utilisation == pytest.approx(1.0)
@@ -54,11 +73,18 @@ def test_tb_deflection_worked_limit_na():
     d_lm = F.load_model_effects(ctx.bridge, 250e3, 4, 1.6, 80e3, 0.8)["deflection_m"]
     assert r.demand == pytest.approx(0.8 * d_lm * 1e3, rel=1e-9)
     assert r.capacity == pytest.approx(32 / 1600 * 1e3) and r.status is Status.PASS and r.unverified
-    assert run(TB, "tb10621:deflection", make_context(max_line_speed_kmh=400)).status is Status.NOT_APPLICABLE
+    assert (
+        run(TB, "tb10621:deflection", make_context(max_line_speed_kmh=400)).status
+        is Status.NOT_APPLICABLE
+    )
     ratios = ((1400.0, 1400.0, 1000.0), (1500.0, 1600.0, 1100.0), (1600.0, 1900.0, 1500.0))
     n_at = 32e3 / r.demand
-    at = run(TB, "tb10621:deflection", ctx, overrides={"tb10621/deflection.span_ratios":
-                                                        ((0, 0, 0), (0, 0, 0), (n_at, 0, 0))})
+    at = run(
+        TB,
+        "tb10621:deflection",
+        ctx,
+        overrides={"tb10621/deflection.span_ratios": ((0, 0, 0), (0, 0, 0), (n_at, 0, 0))},
+    )
     assert at.status is Status.PASS and at.utilisation == pytest.approx(1.0, abs=1e-12)
     assert deflection_ratio(300, 40.0, (250, 300, 350), (40, 80), ratios) == 1500
     assert deflection_ratio(260, 60.0, (250, 300, 350), (40, 80), ratios) == 1600
@@ -69,7 +95,9 @@ def test_tb_deflection_worked_limit_na():
 def test_tb_frequency_worked_limit_warn_na():
     r = run(TB, "tb10621:frequency", make_context())
     assert r.status is Status.PASS and r.capacity == pytest.approx(150 / 32) and r.unverified
-    at = run(TB, "tb10621:frequency", make_context(bridge=paper_bridge(first_frequency_hz=150 / 32)))
+    at = run(
+        TB, "tb10621:frequency", make_context(bridge=paper_bridge(first_frequency_hz=150 / 32))
+    )
     assert at.status is Status.PASS and at.utilisation == pytest.approx(1.0, abs=1e-12)
     low = run(TB, "tb10621:frequency", make_context(bridge=paper_bridge(first_frequency_hz=4.0)))
     assert low.status is Status.WARN and "coupling analysis" in low.note
@@ -80,9 +108,17 @@ def test_tb_frequency_worked_limit_warn_na():
 def test_uic_frequency():
     r = run(UIC, "uic776-2:frequency-limits", make_context())
     assert r.status is Status.PASS and r.unverified
-    assert r.capacity == pytest.approx(94.76 * 32 ** -0.748)
-    na = run(UIC, "uic776-2:frequency-limits", make_context(bridge=paper_bridge(span_m=150.0, I_m4=900.0)))
+    assert r.capacity == pytest.approx(94.76 * 32**-0.748)
+    na = run(
+        UIC,
+        "uic776-2:frequency-limits",
+        make_context(bridge=paper_bridge(span_m=150.0, I_m4=900.0)),
+    )
     assert na.status is Status.NOT_APPLICABLE
-    bad = run(UIC, "uic776-2:frequency-limits", make_context(),
-              overrides={"uic776-2/frequency_limits.lower_long_coefficient": 1e6})
+    bad = run(
+        UIC,
+        "uic776-2:frequency-limits",
+        make_context(),
+        overrides={"uic776-2/frequency_limits.lower_long_coefficient": 1e6},
+    )
     assert bad.status is Status.ERROR

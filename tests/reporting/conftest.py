@@ -26,12 +26,14 @@ def crh3_report(crh3_project: Any) -> CheckReport:
 @pytest.fixture(scope="session")
 def crh3_html(crh3_report: CheckReport) -> str:
     from bridgecheck.reporting import render_html
+
     return render_html(crh3_report)
 
 
 @pytest.fixture(scope="session")
 def crh3_pdf(crh3_report: CheckReport, tmp_path_factory: pytest.TempPathFactory) -> Path:
     from bridgecheck.reporting import write_report
+
     out = tmp_path_factory.mktemp("pdf") / "crh3.pdf"
     write_report(crh3_report, out)
     return out

@@ -22,11 +22,25 @@ def _parse(s: str) -> float:
     return float(s)
 
 
-@pytest.mark.parametrize(("value", "text"), [
-    (1.485, "1.485"), (464.0, "464"), (0.02, "0.02"), (0.025, "0.025"), (3.5, "3.5"),
-    (3.937660e11, "3.938 × 10¹¹"), (4.0e-4, "4 × 10⁻⁴"), (-0.07, "−0.07"), (0, "0"),
-    (12, "12"), (None, "–"), (float("nan"), "–"), (99999.4, "99999"), (9.99996, "10"),
-])
+@pytest.mark.parametrize(
+    ("value", "text"),
+    [
+        (1.485, "1.485"),
+        (464.0, "464"),
+        (0.02, "0.02"),
+        (0.025, "0.025"),
+        (3.5, "3.5"),
+        (3.937660e11, "3.938 × 10¹¹"),
+        (4.0e-4, "4 × 10⁻⁴"),
+        (-0.07, "−0.07"),
+        (0, "0"),
+        (12, "12"),
+        (None, "–"),
+        (float("nan"), "–"),
+        (99999.4, "99999"),
+        (9.99996, "10"),
+    ],
+)
 def test_fmt_num_examples(value, text):
     # hand-written expectations: 4 significant digits, trailing zeros dropped, unicode minus
     assert fmt_num(value) == text
@@ -77,7 +91,8 @@ def test_context_lists_every_rule_and_sub_rule(crh3_report):
     assert ids == expected
     # details: exactly the failing / warning / error top-level rules
     assert [d["rule_id"] for d in ctx["details"]] == [
-        r.rule_id for r in crh3_report.results if str(r.status) in ("fail", "warn", "error")]
+        r.rule_id for r in crh3_report.results if str(r.status) in ("fail", "warn", "error")
+    ]
     unverified = {c["rule_id"] for c in ctx["checks_flat"] if c["unverified"]}
     assert unverified == {r.rule_id for r in crh3_report.results if r.unverified}
 
@@ -99,7 +114,11 @@ def test_governing_values_come_from_the_sweep_table(crh3_report):
 def test_method_states_the_corrected_factors_and_band(crh3_report):
     m = build_context(crh3_report, figures=False)["method"]
     assert (m["factor_in_band"], m["factor_elsewhere"], m["band_low"], m["band_high"]) == (
-        "1.1", "1.05", "0.9", "1.05")
+        "1.1",
+        "1.05",
+        "0.9",
+        "1.05",
+    )
     assert "paper §3.3" in m["source"]
     # resonance table: eq. (15) V = 3.6 f1 L_V / i, recomputed here from the bridge and train
     p = crh3_report.project

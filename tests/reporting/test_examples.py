@@ -35,6 +35,7 @@ def _reduced(name: str, step_kmh: float):
 @pytest.mark.parametrize(("name", "step"), [("crh3_32m.toml", 10.0), ("hslm_a_20m.toml", 4.0)])
 def test_example_renders_from_the_real_check(name, step, tmp_path):
     from bridgecheck import check
+
     project = _reduced(name, step)
     report = check(project, executor="serial")
     out = tmp_path / "report.pdf"

@@ -10,7 +10,6 @@ from pathlib import Path
 import pypdf
 import pytest
 
-from bridgecheck.runtime.resources import templates_dir
 from bridgecheck.errors import BridgecheckError, InputError
 from bridgecheck.reporting import (
     SafeURLFetcher,
@@ -23,6 +22,7 @@ from bridgecheck.reporting import (
     write_report,
 )
 from bridgecheck.reporting import render as render_mod
+from bridgecheck.runtime.resources import templates_dir
 
 from _support.synthetic_report import evil_report
 
@@ -41,8 +41,16 @@ def _pdf_text(path: Path) -> str:
 # ---------------------------------------------------------------------------------- HTML
 def test_html_renders_every_section_with_strict_undefined(crh3_html, crh3_report):
     html = crh3_html
-    for anchor in ("inputs", "method", "results", "summary", "details", "cross-check",
-                   "appendix-software", "appendix-data"):
+    for anchor in (
+        "inputs",
+        "method",
+        "results",
+        "summary",
+        "details",
+        "cross-check",
+        "appendix-software",
+        "appendix-data",
+    ):
         assert f'id="{anchor}"' in html
     for r in crh3_report.results:
         assert r.rule_id in html
@@ -74,10 +82,15 @@ def test_url_fetcher_serves_only_templates_and_data(tmp_path):
     assert f("data:text/plain;base64,aGk=").read() == b"hi"
     outside = tmp_path / "secret.txt"
     outside.write_text("secret")
-    bad = ["file:///etc/passwd", outside.as_uri(), "http://example.com/x.png",
-           "https://example.com/a.css", "ftp://example.com/f",
-           (templates_dir() / ".." / ".." / "etc" / "passwd").as_uri(),
-           "file://otherhost/etc/passwd"]
+    bad = [
+        "file:///etc/passwd",
+        outside.as_uri(),
+        "http://example.com/x.png",
+        "https://example.com/a.css",
+        "ftp://example.com/f",
+        (templates_dir() / ".." / ".." / "etc" / "passwd").as_uri(),
+        "file://otherhost/etc/passwd",
+    ]
     for url in bad:
         with pytest.raises(ValueError, match="refused"):
             f(url)
@@ -202,6 +215,7 @@ def test_write_rejects_bad_format_and_folder(crh3_report, tmp_path):
 
 def test_missing_weasyprint_names_the_system_libraries(crh3_report, tmp_path, monkeypatch):
     import sys
+
     render_mod._weasyprint.cache_clear()
     monkeypatch.setitem(sys.modules, "weasyprint", None)  # import now raises ImportError
     try:
@@ -214,8 +228,17 @@ def test_missing_weasyprint_names_the_system_libraries(crh3_report, tmp_path, mo
 
 
 # ---------------------------------------------------------------------------------- templates
-@pytest.mark.parametrize("name", ["nope.html", "../pyproject.toml", "/etc/passwd", "partials/../../x",
-                                  "report.css", "C:/x.html"])
+@pytest.mark.parametrize(
+    "name",
+    [
+        "nope.html",
+        "../pyproject.toml",
+        "/etc/passwd",
+        "partials/../../x",
+        "report.css",
+        "C:/x.html",
+    ],
+)
 def test_unknown_or_escaping_template_is_an_input_error(name):
     with pytest.raises(InputError, match="report.template") as e:
         resolve_template(name)
@@ -229,9 +252,11 @@ def test_project_can_select_a_template_folder(crh3_report, tmp_path):
     (root / "brief" / "base.html").write_text(
         "<html><style>{% include stylesheet %}</style><body><h1>{{ ctx.meta.project }}</h1>"
         "{% for c in ctx.checks %}<p>{{ c.rule_id }}: {{ c.status_label }}</p>{% endfor %}"
-        "</body></html>")
+        "</body></html>"
+    )
     (root / "brief" / "report.css").write_text("h1 { color: red; }")
     from dataclasses import replace
+
     rep = replace(crh3_report, project=replace(crh3_report.project, report={"template": "brief"}))
     html = render_html(rep, root=root)
     assert "color: red" in html and "<h1>Paper case: 32 m box girder, CRH3</h1>" in html
@@ -239,11 +264,28 @@ def test_project_can_select_a_template_folder(crh3_report, tmp_path):
 
 
 # ---------------------------------------------------------------------------------- preview
-@pytest.mark.skipif(shutil.which("pdftoppm") is None, reason="pdftoppm (poppler-utils) not installed")
+@pytest.mark.skipif(
+    shutil.which("pdftoppm") is None, reason="pdftoppm (poppler-utils) not installed"
+)
 def test_first_page_renders_to_png(crh3_pdf, tmp_path):
     prefix = tmp_path / "page"
-    subprocess.run(["pdftoppm", "-png", "-r", "40", "-f", "1", "-l", "1", "-singlefile",
-                    str(crh3_pdf), str(prefix)], check=True, timeout=60)
+    subprocess.run(
+        [
+            "pdftoppm",
+            "-png",
+            "-r",
+            "40",
+            "-f",
+            "1",
+            "-l",
+            "1",
+            "-singlefile",
+            str(crh3_pdf),
+            str(prefix),
+        ],
+        check=True,
+        timeout=60,
+    )
     png = prefix.with_suffix(".png")
     data = png.read_bytes()
     assert data[:8] == b"\x89PNG\r\n\x1a\n"

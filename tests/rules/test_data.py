@@ -5,12 +5,11 @@ import textwrap
 import pytest
 
 from bridgecheck.analysis import corrected_model as corrected
-
 from bridgecheck.analysis import cross_check as crosscheck
-from bridgecheck.runtime.resources import standards_dir
 from bridgecheck.errors import InputError, StandardDataError
 from bridgecheck.rules.data import apply_overlay, load_document, load_standards
 from bridgecheck.rules.registry import discover
+from bridgecheck.runtime.resources import standards_dir
 
 BUILTIN = ("en1991-2", "en1990-a2", "uic776-2", "tb10621")
 
@@ -80,18 +79,21 @@ b = { value = 2.0, unit = "mm", confidence = "L" }
 """
 
 
-@pytest.mark.parametrize("bad, match", [
-    (GOOD.replace("schema = 1", "schema = 2"), "schema"),
-    (GOOD.replace('unit = "mm"', 'unit = "furlong"'), "unknown unit"),
-    (GOOD.replace(', confidence = "L"', ""), "confidence"),
-    (GOOD.replace('confidence = "L"', 'confidence = "X"'), "confidence"),
-    (GOOD.replace("value = 2.0", "value = true"), "boolean"),
-    (GOOD.replace('na_overridable = ["a"]', 'na_overridable = ["zz"]'), "na_overridable"),
-    (GOOD.replace("[document]", "[doc]"), "document"),
-    (GOOD + "\nc = 5\n", "must be a table"),
-    (GOOD.replace('source = "test"', ""), "no source"),
-    ("not toml = = =", "not valid TOML"),
-])
+@pytest.mark.parametrize(
+    "bad, match",
+    [
+        (GOOD.replace("schema = 1", "schema = 2"), "schema"),
+        (GOOD.replace('unit = "mm"', 'unit = "furlong"'), "unknown unit"),
+        (GOOD.replace(', confidence = "L"', ""), "confidence"),
+        (GOOD.replace('confidence = "L"', 'confidence = "X"'), "confidence"),
+        (GOOD.replace("value = 2.0", "value = true"), "boolean"),
+        (GOOD.replace('na_overridable = ["a"]', 'na_overridable = ["zz"]'), "na_overridable"),
+        (GOOD.replace("[document]", "[doc]"), "document"),
+        (GOOD + "\nc = 5\n", "must be a table"),
+        (GOOD.replace('source = "test"', ""), "no source"),
+        ("not toml = = =", "not valid TOML"),
+    ],
+)
 def test_schema_errors(tmp_path, bad, match):
     p = _write(tmp_path, "demo/x.toml", bad)
     with pytest.raises(StandardDataError, match=match):
@@ -100,7 +102,10 @@ def test_schema_errors(tmp_path, bad, match):
 
 def test_na_overlay_allowed_and_refused(tmp_path):
     base = _write(tmp_path, "demo/x.toml", GOOD)
-    _write(tmp_path, "demo/na/zz.toml", """
+    _write(
+        tmp_path,
+        "demo/na/zz.toml",
+        """
         [document]
         base = "demo"
         national_annex = "ZZ"
@@ -108,27 +113,36 @@ def test_na_overlay_allowed_and_refused(tmp_path):
         source = "ZZ National Annex (test)"
         [grp]
         a = { value = 3.0, unit = "m/s2", confidence = "M" }
-        """)
+        """,
+    )
     data = load_standards({"demo": base}, national_annex="zz")
     a = data.get("demo/grp.a")
     assert a.si == 3.0 and a.overridden_by.startswith("NA ZZ") and a.confidence == "M"
     assert data.get("demo/grp.b").si == pytest.approx(2e-3)
-    bad = _write(tmp_path, "demo/na/yy.toml", """
+    bad = _write(
+        tmp_path,
+        "demo/na/yy.toml",
+        """
         [document]
         base = "demo"
         schema = 1
         [grp]
         b = { value = 1.0, unit = "mm", confidence = "M" }
-        """)
+        """,
+    )
     with pytest.raises(StandardDataError, match="may not be changed"):
         apply_overlay(load_document(base), bad)
-    wrong_unit = _write(tmp_path, "demo/na/ww.toml", """
+    wrong_unit = _write(
+        tmp_path,
+        "demo/na/ww.toml",
+        """
         [document]
         base = "demo"
         schema = 1
         [grp]
         a = { value = 1.0, unit = "mm", confidence = "M" }
-        """)
+        """,
+    )
     with pytest.raises(StandardDataError, match="not compatible"):
         apply_overlay(load_document(base), wrong_unit)
     with pytest.raises(InputError, match="national_annex"):

@@ -6,15 +6,16 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
-from bridgecheck.model.bridge import Bridge
-from bridgecheck.solvers.discretisation import fe_basis, fe_beam, make_basis, modal_basis
-from bridgecheck.solvers.base import SolverSettings
-from bridgecheck.solvers.newmark import integrate, newmark_linear, VehicleSystem
 from bridgecheck.errors import InputError
-from _support.paper_case import paper_bridge  # noqa: E402
+from bridgecheck.model.bridge import Bridge
+from bridgecheck.solvers.base import SolverSettings
+from bridgecheck.solvers.discretisation import fe_basis, fe_beam, make_basis, modal_basis
+from bridgecheck.solvers.newmark import VehicleSystem, integrate, newmark_linear
 
+from _support.paper_case import paper_bridge
 
 
 def test_fe_frequencies_match_closed_form():
@@ -37,16 +38,16 @@ def test_static_midspan_deflection_pl3_48ei(h):
     P = 1.0e5
     f = beam.load_vector(b.span_m / 2, P)
     w = np.linalg.solve(beam.stiffness, f)
-    mid = 2 * (beam.n_elements // 2) - 1   # free-DOF index of the midspan w (node n_el/2)
+    mid = 2 * (beam.n_elements // 2) - 1  # free-DOF index of the midspan w (node n_el/2)
     # Hermite elements reproduce the exact Euler–Bernoulli nodal deflection of point loads,
     # whatever the mesh: only round-off (1e-10) separates them from PL³/48EI
-    assert w[mid] == pytest.approx(P * b.span_m ** 3 / (48 * b.ei_nm2), rel=1e-10)
+    assert w[mid] == pytest.approx(P * b.span_m**3 / (48 * b.ei_nm2), rel=1e-10)
 
 
 def test_static_deflection_load_between_nodes_exact_at_nodes():
     b = paper_bridge()
     beam = fe_beam(b, 4.0)
-    a = 9.3   # inside element 2
+    a = 9.3  # inside element 2
     w = np.linalg.solve(beam.stiffness, beam.load_vector(a, 1.0))
     mid = 2 * (beam.n_elements // 2) - 1
     # exact nodal values also for a load inside an element (consistent load vector): 1e-10
@@ -120,4 +121,4 @@ def test_fe_first_frequency_upper_bound_property(span, n_el):
     rel = beam.frequencies_hz[0] / b.first_frequency_hz - 1
     # Rayleigh–Ritz: never below the exact value; fourth-order convergence: the error of the
     # first mode is ≈ 0.066/n_el⁴ (measured at 4 elements: 2.6e-4), bound 0.08/n_el⁴
-    assert -1e-10 <= rel < 0.08 / n_el ** 4
+    assert -1e-10 <= rel < 0.08 / n_el**4

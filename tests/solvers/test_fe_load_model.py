@@ -3,11 +3,11 @@
 import numpy as np
 import pytest
 
-from bridgecheck.study.element_size import element_size_study
 from bridgecheck.errors import InputError
-from bridgecheck.study.paper import paper_bridge, paper_train
-from bridgecheck.solvers.discretisation import fe_basis
 from bridgecheck.solvers.base import SolverSettings
+from bridgecheck.solvers.discretisation import fe_basis
+from bridgecheck.study.element_size import element_size_study
+from bridgecheck.study.paper import paper_bridge, paper_train
 
 
 def test_nodal_shape_is_linear_between_nodes():
@@ -25,8 +25,11 @@ def test_nodal_error_grows_with_element_size_and_consistent_does_not():
     speeds = (200.0, 300.0, 460.0)
     cons = element_size_study(b, t, speeds, (1.0, 8.0), load_model="consistent")
     nod = element_size_study(b, t, speeds, (1.0, 8.0), load_model="nodal")
-    e = {(lm, h): df[df.element_size_m == h].error_pct.abs().max()
-         for lm, df in (("c", cons), ("n", nod)) for h in (1.0, 8.0)}
+    e = {
+        (lm, h): df[df.element_size_m == h].error_pct.abs().max()
+        for lm, df in (("c", cons), ("n", nod))
+        for h in (1.0, 8.0)
+    }
     # consistent load vectors are exact for point loads: < 0.5 % even with 4 elements (measured 0.34 %)
     assert e[("c", 8.0)] < 0.5 and e[("c", 1.0)] < 1e-3
     # nodal splitting: the error grows with the element (measured 1 m ~0.09 %, 8 m ~13 %)
@@ -36,10 +39,18 @@ def test_nodal_error_grows_with_element_size_and_consistent_does_not():
 def test_nodal_refuses_convective_terms():
     from bridgecheck.errors import SolverError
     from bridgecheck.solvers import solve
-    st = SolverSettings(discretisation="fe", fe_load_model="nodal", convective_terms=True, n_modes=10)
+
+    st = SolverSettings(
+        discretisation="fe", fe_load_model="nodal", convective_terms=True, n_modes=10
+    )
     with pytest.raises(SolverError, match="convective"):
-        solve(paper_bridge(), paper_train().__class__.from_axles("one", [0.0], 1e5), 50.0,
-              "moving_mass", st)
+        solve(
+            paper_bridge(),
+            paper_train().__class__.from_axles("one", [0.0], 1e5),
+            50.0,
+            "moving_mass",
+            st,
+        )
 
 
 def test_bad_load_model():

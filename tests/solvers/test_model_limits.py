@@ -9,19 +9,15 @@ from __future__ import annotations
 from dataclasses import replace
 
 import numpy as np
-import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
-from bridgecheck.model.bridge import Bridge
+from bridgecheck.model.train import Train
 from bridgecheck.solvers import moving_load_fe, moving_mass, sprung_mass, vbi
 from bridgecheck.solvers.base import SolverSettings
 from bridgecheck.solvers.sprung_mass import SprungMassParameters
-from bridgecheck.model.train import Train, Vehicle
-from _support.paper_case import paper_bridge, crh3_car, crh3  # noqa: E402
 
-
-
-
+from _support.paper_case import crh3, crh3_car, paper_bridge
 
 ST = SolverSettings(n_modes=5, time_step_s=1e-3, free_vibration_s=0.2)
 SPEEDS = np.array([150.0, 300.0, 460.0]) / 3.6
@@ -32,8 +28,10 @@ def _disp(rs):
 
 
 def _hist_err(a, b):
-    return max(np.max(np.abs(x.displacement_m - y.displacement_m)) / np.abs(y.displacement_m).max()
-               for x, y in zip(a, b))
+    return max(
+        np.max(np.abs(x.displacement_m - y.displacement_m)) / np.abs(y.displacement_m).max()
+        for x, y in zip(a, b)
+    )
 
 
 def test_moving_mass_to_moving_load_as_mass_vanishes():
@@ -76,8 +74,9 @@ def test_sprung_mass_to_moving_mass_as_spring_stiffens():
 def test_sprung_mass_to_moving_load_as_masses_vanish():
     b, tr = paper_bridge(), crh3(2)
     ml = moving_load_fe.solve_many(b, tr, SPEEDS, replace(ST, discretisation="modal"))
-    sm = sprung_mass.solve_many(b, tr, SPEEDS, ST, SprungMassParameters(
-        unsprung_kg=0.0, sprung_kg=1e-3))
+    sm = sprung_mass.solve_many(
+        b, tr, SPEEDS, ST, SprungMassParameters(unsprung_kg=0.0, sprung_kg=1e-3)
+    )
     # residual inertia 1e-3 kg per axle on a 1.2e6 kg bridge: round-off level (< 1e-8)
     assert _hist_err(sm, ml) < 1e-8
 
@@ -87,8 +86,9 @@ def test_vbi_light_stiff_car_to_moving_load():
     heavy = crh3(2)
     light_car = crh3_car(primary_stiffness_n_per_m=1e9, secondary_stiffness_n_per_m=1e9)
     light_car = light_car.scaled_mass(1e-5)
-    light = replace(Train.from_vehicles("light", [light_car] * 2),
-                    axle_loads_n=heavy.axle_loads_n)       # keep the gravity loads
+    light = replace(
+        Train.from_vehicles("light", [light_car] * 2), axle_loads_n=heavy.axle_loads_n
+    )  # keep the gravity loads
     ml = moving_load_fe.solve_many(b, heavy, SPEEDS, replace(ST, discretisation="modal"))
     vb = vbi.solve_many(b, light, SPEEDS, ST)
     # masses 1e-5 of a real car: inertia effect ≈ 1e-5 · (mass effect ≈ 5 %) → < 1e-5

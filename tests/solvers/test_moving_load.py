@@ -13,12 +13,12 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from bridgecheck.model.bridge import Bridge
 from bridgecheck.errors import InputError
+from bridgecheck.model.bridge import Bridge
+from bridgecheck.model.train import Train
 from bridgecheck.solvers import moving_load as ml
 from bridgecheck.solvers import solve as dispatch_solve
 from bridgecheck.solvers.base import SolverSettings
-from bridgecheck.model.train import Train
 
 P = 100e3
 SPAN = 20.0
@@ -27,8 +27,9 @@ F1 = 3.0
 
 
 def fryba_bridge(zeta: float, n_modes: int) -> Bridge:
-    return Bridge.from_parameters(span_m=SPAN, EI_Nm2=EI, first_frequency_hz=F1,
-                                  damping_ratio=zeta, n_modes=n_modes)
+    return Bridge.from_parameters(
+        span_m=SPAN, EI_Nm2=EI, first_frequency_hz=F1, damping_ratio=zeta, n_modes=n_modes
+    )
 
 
 def closed_form_midspan(bridge: Bridge, speed: float, t: np.ndarray, n_modes: int) -> np.ndarray:
@@ -50,6 +51,7 @@ def closed_form_midspan(bridge: Bridge, speed: float, t: np.ndarray, n_modes: in
         wd = w * math.sqrt(1 - z * z)
 
         if z == 0.0 and abs(W - w) < 1e-12 * w:
+
             def q(tt: np.ndarray) -> np.ndarray:
                 return F0 / (2 * w * w) * (np.sin(w * tt) - w * tt * np.cos(w * tt))
 
@@ -63,18 +65,29 @@ def closed_form_midspan(bridge: Bridge, speed: float, t: np.ndarray, n_modes: in
             C1 = (z * w * C2 - A * W) / wd
 
             def q(tt: np.ndarray) -> np.ndarray:
-                return (A * np.sin(W * tt) + B * np.cos(W * tt)
-                        + np.exp(-z * w * tt) * (C1 * np.sin(wd * tt) + C2 * np.cos(wd * tt)))
+                return (
+                    A * np.sin(W * tt)
+                    + B * np.cos(W * tt)
+                    + np.exp(-z * w * tt) * (C1 * np.sin(wd * tt) + C2 * np.cos(wd * tt))
+                )
 
             def qd(tt: np.ndarray) -> np.ndarray:
                 e = np.exp(-z * w * tt)
-                return (A * W * np.cos(W * tt) - B * W * np.sin(W * tt)
-                        + e * ((-z * w * C1 - wd * C2) * np.sin(wd * tt)
-                               + (-z * w * C2 + wd * C1) * np.cos(wd * tt)))
+                return (
+                    A * W * np.cos(W * tt)
+                    - B * W * np.sin(W * tt)
+                    + e
+                    * (
+                        (-z * w * C1 - wd * C2) * np.sin(wd * tt)
+                        + (-z * w * C2 + wd * C1) * np.cos(wd * tt)
+                    )
+                )
+
         qT, vT = float(q(np.array([T]))[0]), float(qd(np.array([T]))[0])
         tau = np.maximum(t - T, 0.0)
-        free = np.exp(-z * w * tau) * (qT * np.cos(wd * tau)
-                                       + (vT + z * w * qT) / wd * np.sin(wd * tau))
+        free = np.exp(-z * w * tau) * (
+            qT * np.cos(wd * tau) + (vT + z * w * qT) / wd * np.sin(wd * tau)
+        )
         qn = np.where(t <= T, q(np.clip(t, 0.0, T)), free)
         y += math.sin(n * math.pi / 2) * qn
     return np.where(t < 0, 0.0, y)
@@ -109,7 +122,7 @@ def test_fryba_single_force_dynamic_coefficient(zeta: float, n_modes: int, alpha
     tol = 1e-6 if (alpha == 1.0 and zeta == 0.0) else 1e-7
     assert r.max_displacement_m == pytest.approx(ref, rel=tol)
     # the exact static reference PL³/48EI (bridge statics, not modal-truncated)
-    assert r.static_displacement_m == pytest.approx(P * SPAN ** 3 / (48 * EI), rel=1e-12)
+    assert r.static_displacement_m == pytest.approx(P * SPAN**3 / (48 * EI), rel=1e-12)
 
 
 def test_fryba_literature_value_one_mode_undamped() -> None:
@@ -118,8 +131,9 @@ def test_fryba_literature_value_one_mode_undamped() -> None:
     tolerance 1e-3 on δ and 0.01 on α (grid step 0.0025)."""
     bridge = fryba_bridge(0.0, 1)
     alphas = np.arange(0.58, 0.66, 0.0025)
-    mx = ml.maxima_many(bridge, Train.from_axles("P", [0.0], P), alphas * 2 * F1 * SPAN,
-                        SolverSettings(n_modes=1))
+    mx = ml.maxima_many(
+        bridge, Train.from_axles("P", [0.0], P), alphas * 2 * F1 * SPAN, SolverSettings(n_modes=1)
+    )
     daf = mx.max_displacement_m / mx.static_displacement_m
     k = int(np.argmax(daf))
     assert daf[k] == pytest.approx(1.743, abs=1e-3)
@@ -129,8 +143,9 @@ def test_fryba_literature_value_one_mode_undamped() -> None:
 def test_history_matches_solve_ivp_multi_axle() -> None:
     """Histories (5 modes, 6 axles, damped) against solve_ivp (DOP853, rtol 1e-11), integrated
     piecewise between axle events. Tolerance 1e-8 of the peak: the integrator's error."""
-    bridge = Bridge.from_parameters(span_m=32.0, E_Pa=3.55e10, I_m4=11.092,
-                                    first_frequency_hz=4.898, n_modes=5)
+    bridge = Bridge.from_parameters(
+        span_m=32.0, E_Pa=3.55e10, I_m4=11.092, first_frequency_hz=4.898, n_modes=5
+    )
     train = Train.from_axles("t", [0, 2.5, 18, 20.5, 26.3, 28.8], 150e3)
     speed = 60.0
     st = SolverSettings(n_modes=5)
@@ -143,8 +158,12 @@ def test_history_matches_solve_ivp_multi_axle() -> None:
     def rhs(t: float, u: np.ndarray) -> np.ndarray:
         x = speed * t - p
         on = (x >= 0) & (x <= L)
-        F = 2 / (m * L) * (loads[on][None, :] * np.sin(ns[:, None] * np.pi * x[on][None, :] / L)).sum(1)
-        return np.concatenate([u[5:], F - 2 * z * w * u[5:] - w ** 2 * u[:5]])
+        F = (
+            2
+            / (m * L)
+            * (loads[on][None, :] * np.sin(ns[:, None] * np.pi * x[on][None, :] / L)).sum(1)
+        )
+        return np.concatenate([u[5:], F - 2 * z * w * u[5:] - w**2 * u[:5]])
 
     ts = r.time_s
     ev = np.sort(np.concatenate([p, p + L])) / speed
@@ -153,9 +172,16 @@ def test_history_matches_solve_ivp_multi_axle() -> None:
     Q = np.zeros((ts.size, 5))
     for a, b in zip(bounds[:-1], bounds[1:]):
         sel = (ts >= a) & (ts <= b)
-        sol = solve_ivp(rhs, (a, b), u, t_eval=np.unique(np.append(ts[sel], b)), rtol=1e-11,
-                        atol=1e-16, method="DOP853")
-        Q[sel] = sol.y[:5, :int(sel.sum())].T
+        sol = solve_ivp(
+            rhs,
+            (a, b),
+            u,
+            t_eval=np.unique(np.append(ts[sel], b)),
+            rtol=1e-11,
+            atol=1e-16,
+            method="DOP853",
+        )
+        Q[sel] = sol.y[:5, : int(sel.sum())].T
         u = sol.y[:, -1]
     yref = Q @ np.sin(ns * np.pi / 2)
     peak = np.abs(yref).max()
@@ -175,10 +201,11 @@ def test_speed_to_zero_gives_statics() -> None:
     """
     bridge = fryba_bridge(0.02, 10)
     speed = 0.02
-    r = ml.solve(bridge, Train.from_axles("P", [0.0], P), speed,
-                 SolverSettings(keep_histories=False))
-    exact = P * SPAN ** 3 / (48 * EI)
-    modal = sum(2 * P * SPAN ** 3 / (EI * math.pi ** 4 * n ** 4) for n in range(1, 10, 2))
+    r = ml.solve(
+        bridge, Train.from_axles("P", [0.0], P), speed, SolverSettings(keep_histories=False)
+    )
+    exact = P * SPAN**3 / (48 * EI)
+    modal = sum(2 * P * SPAN**3 / (EI * math.pi**4 * n**4) for n in range(1, 10, 2))
     trunc = 1 - modal / exact
     assert trunc == pytest.approx(1.61e-4, rel=0.01)
     assert r.max_displacement_m == pytest.approx(exact, rel=4e-4)
@@ -191,15 +218,16 @@ def test_sweep_peaks_at_resonance_speeds() -> None:
 
     Tolerance 1.5 % on the speed: the peak of a damped resonance of a finite train lies within
     ~ζ-order of f1·d (damped frequency, finite-train build-up) plus the 0.25 km/h grid step."""
-    bridge = Bridge.from_parameters(span_m=20.0, EI_Nm2=5e10, first_frequency_hz=4.0,
-                                    damping_ratio=0.02, n_modes=5)
+    bridge = Bridge.from_parameters(
+        span_m=20.0, EI_Nm2=5e10, first_frequency_hz=4.0, damping_ratio=0.02, n_modes=5
+    )
     d = 10.0
     train = Train.from_axles("regular", np.arange(24) * d, 150e3)
     speeds_kmh = np.arange(60.0, 170.0, 0.25)
     mx = ml.maxima_many(bridge, train, speeds_kmh / 3.6, SolverSettings())
     daf = mx.max_displacement_m / mx.static_displacement_m
-    v1 = 3.6 * 4.0 * d          # 144 km/h
-    v2 = v1 / 2                 # 72 km/h
+    v1 = 3.6 * 4.0 * d  # 144 km/h
+    v2 = v1 / 2  # 72 km/h
     k = int(np.argmax(daf))
     assert speeds_kmh[k] == pytest.approx(v1, rel=0.015)
     band = (speeds_kmh > 0.8 * v2) & (speeds_kmh < 1.2 * v2)
@@ -217,18 +245,21 @@ def test_convergence_in_modes_reported() -> None:
     mode 1's, times a dynamic factor < 2 since α_n = α/n ≪ 1), and by < 1e-4 from 9 to 11
     modes: the default 10 modes are converged for displacement to ~1e-5. Measured (printed):
     5.5e-3, 1.4e-4, 2.9e-4, 8.0e-6, 9.7e-6 for n = 3, 5, 7, 9, 11."""
-    bridge = Bridge.from_parameters(span_m=32.0, E_Pa=3.55e10, I_m4=11.092,
-                                    first_frequency_hz=4.898, n_modes=11)
+    bridge = Bridge.from_parameters(
+        span_m=32.0, E_Pa=3.55e10, I_m4=11.092, first_frequency_hz=4.898, n_modes=11
+    )
     train = Train.from_axles("bogies", [0, 2.5, 18, 20.5], 170e3)
     vals = []
     for n in (1, 3, 5, 7, 9, 11):
-        vals.append(ml.solve(bridge, train, 80.0, SolverSettings(n_modes=n,
-                                                                 keep_histories=False)
-                             ).max_displacement_m)
+        vals.append(
+            ml.solve(
+                bridge, train, 80.0, SolverSettings(n_modes=n, keep_histories=False)
+            ).max_displacement_m
+        )
     diffs = np.abs(np.diff(vals)) / vals[-1]
     print("relative change per added odd mode:", diffs)
     n_added = np.array([3, 5, 7, 9, 11], dtype=float)
-    assert np.all(diffs < 2.0 * n_added ** -4)
+    assert np.all(diffs < 2.0 * n_added**-4)
     assert diffs[-1] < 1e-4
 
 
@@ -239,15 +270,17 @@ def test_sampling_step_does_not_change_the_maximum() -> None:
     maxima (1e-7 / 1e-6 relative), and a brute-force 5 µs evaluation of the exact solution
     agrees (1e-7: its own sampling error is (π·f·5 µs)² < 1e-6 for the 44 Hz mode, far less for
     the displacement peak)."""
-    bridge = Bridge.from_parameters(span_m=32.0, E_Pa=3.55e10, I_m4=11.092,
-                                    first_frequency_hz=4.898, n_modes=10)
+    bridge = Bridge.from_parameters(
+        span_m=32.0, E_Pa=3.55e10, I_m4=11.092, first_frequency_hz=4.898, n_modes=10
+    )
     train = Train.from_axles("t", [0, 2.5, 18, 20.5, 26.3, 28.8, 44.3, 46.8], 170e3)
     speed = 95.0
     base = ml.solve(bridge, train, speed, SolverSettings(keep_histories=False))
     dt0 = base.info["coarse_time_step_s"]
     for frac in (1 / 32, 1 / 4, 2.0, 7.3, 23.0):
-        r = ml.solve(bridge, train, speed, SolverSettings(time_step_s=dt0 * frac,
-                                                          keep_histories=False))
+        r = ml.solve(
+            bridge, train, speed, SolverSettings(time_step_s=dt0 * frac, keep_histories=False)
+        )
         assert r.max_displacement_m == pytest.approx(base.max_displacement_m, rel=1e-7)
         assert r.max_acceleration_m_s2 == pytest.approx(base.max_acceleration_m_s2, rel=1e-6)
     t = np.arange(0.0, (train.length_m + 32.0) / speed + 2 / 4.898, 5e-6)
@@ -276,8 +309,9 @@ def test_acceleration_uses_modes_below_cutoff() -> None:
     1-mode acceleration (1e-12), and histories at other x use the same rule."""
     bridge = fryba_bridge(0.02, 6)
     train = Train.from_axles("t", [0, 3, 17, 20], 120e3)
-    r_cut = ml.solve(bridge, train, 40.0, SolverSettings(acceleration_cutoff_hz=F1 * 1.01,
-                                                         keep_histories=False))
+    r_cut = ml.solve(
+        bridge, train, 40.0, SolverSettings(acceleration_cutoff_hz=F1 * 1.01, keep_histories=False)
+    )
     r_one = ml.solve(bridge, train, 40.0, SolverSettings(n_modes=1, keep_histories=False))
     assert r_cut.max_acceleration_m_s2 == pytest.approx(r_one.max_acceleration_m_s2, rel=1e-12)
     assert r_cut.max_displacement_m != pytest.approx(r_one.max_displacement_m, rel=1e-6)
@@ -311,17 +345,18 @@ def test_staged_candidates_equal_all_mode_coarse_pass(monkeypatch) -> None:
     sampling every mode instead must give the same maxima (1e-12: same exact refinement, the
     bounds only decide where to look). Low and resonant speeds of a long regular train, where
     many near-equal peaks compete."""
-    bridge = Bridge.from_parameters(span_m=32.0, E_Pa=3.55e10, I_m4=11.092,
-                                    first_frequency_hz=4.898, n_modes=10)
+    bridge = Bridge.from_parameters(
+        span_m=32.0, E_Pa=3.55e10, I_m4=11.092, first_frequency_hz=4.898, n_modes=10
+    )
     pos = np.concatenate([[0.0, 3.0], np.arange(1, 16) * 18.0, np.arange(1, 16) * 18.0 + 2.0])
     train = Train.from_axles("regular", np.sort(pos), 170e3)
     speeds = np.array([15.0, 22.0, 41.0, 65.0, 88.2, 120.0])
-    for st in (SolverSettings(), SolverSettings(time_step_s=0.03)):   # default and very coarse
+    for st in (SolverSettings(), SolverSettings(time_step_s=0.03)):  # default and very coarse
         monkeypatch.setattr(ml, "_COARSE_ALL_MODES", False)
         staged = ml.maxima_many(bridge, train, speeds, st)
         monkeypatch.setattr(ml, "_COARSE_ALL_MODES", True)
         full = ml.maxima_many(bridge, train, speeds, st)
-        np.testing.assert_allclose(staged.max_displacement_m, full.max_displacement_m,
-                                   rtol=1e-12)
-        np.testing.assert_allclose(staged.max_acceleration_m_s2, full.max_acceleration_m_s2,
-                                   rtol=1e-12)
+        np.testing.assert_allclose(staged.max_displacement_m, full.max_displacement_m, rtol=1e-12)
+        np.testing.assert_allclose(
+            staged.max_acceleration_m_s2, full.max_acceleration_m_s2, rtol=1e-12
+        )

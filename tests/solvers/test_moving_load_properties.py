@@ -14,11 +14,11 @@ import pandas as pd
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
+from bridgecheck.analysis.sweeps import sweep_many
+from bridgecheck.model.train import Train
 from bridgecheck.solvers import moving_load as ml
 from bridgecheck.solvers.base import SolverSettings
-from bridgecheck.analysis.sweeps import sweep_many
 from bridgecheck.testing.strategies import bridges, speeds_m_s, trains
-from bridgecheck.model.train import Train
 
 NOHIST = SolverSettings(keep_histories=False)
 
@@ -35,16 +35,16 @@ def test_linear_in_axle_load(bridge, train, speed, factor) -> None:
     r1 = ml.solve(bridge, train, speed, NOHIST)
     r2 = ml.solve(bridge, train.scaled_loads(factor), speed, NOHIST)
     assert math.isclose(r2.max_displacement_m, factor * r1.max_displacement_m, rel_tol=1e-9)
-    assert math.isclose(r2.max_acceleration_m_s2, factor * r1.max_acceleration_m_s2,
-                        rel_tol=1e-9, abs_tol=1e-15)
+    assert math.isclose(
+        r2.max_acceleration_m_s2, factor * r1.max_acceleration_m_s2, rel_tol=1e-9, abs_tol=1e-15
+    )
     t = _times(bridge, train, speed)
     y1 = ml.evaluate_history(bridge, train, speed, t)[0]
     y2 = ml.evaluate_history(bridge, train.scaled_loads(factor), speed, t)[0]
     assert np.allclose(y2, factor * y1, rtol=1e-9, atol=1e-12 * np.abs(y2).max())
 
 
-@given(bridges(), trains(max_axles=4), trains(max_axles=4), speeds_m_s(),
-       st.floats(0.5, 60.0))
+@given(bridges(), trains(max_axles=4), trains(max_axles=4), speeds_m_s(), st.floats(0.5, 60.0))
 def test_superposition_of_two_trains(bridge, a, b, speed, gap) -> None:
     """The response to train A followed (gap metres behind its first axle) by train B equals
     y_A(t) + y_B(t − gap/v): linear superposition with B's clock shifted. 1e-9 of the peak: the
@@ -96,7 +96,7 @@ def test_mirror_symmetry_undamped_residual_vibration(bridge, train, speed) -> No
         amps.append(np.hypot(y[:, 0], v[:, 0] / w))
     stat = bridge.max_static_deflection(train)[0]
     assert np.allclose(amps[0], amps[1], rtol=1e-8, atol=1e-6 * stat)
-    assert np.allclose(amps[0][0], amps[0][1], rtol=1e-9, atol=1e-9 * stat)   # undamped: constant
+    assert np.allclose(amps[0][0], amps[0][1], rtol=1e-9, atol=1e-9 * stat)  # undamped: constant
     assert math.isclose(bridge.max_static_deflection(mir)[0], stat, rel_tol=1e-12)
 
 
@@ -125,9 +125,11 @@ def test_reported_maximum_bounds_dense_samples(bridge, train, speed) -> None:
     ymax = np.abs(y).max()
     assert r.max_displacement_m >= ymax * (1 - 1e-12)
     f_top = bridge.frequency_hz(bridge.n_modes)
-    sampling = (math.pi * f_top * 2e-5) ** 2      # relative error of a sampled sine peak
-    assert r.max_displacement_m <= ymax * (1 + sampling + 1e-9) + r.info[
-        "max_displacement_error_bound_m"]
+    sampling = (math.pi * f_top * 2e-5) ** 2  # relative error of a sampled sine peak
+    assert (
+        r.max_displacement_m
+        <= ymax * (1 + sampling + 1e-9) + r.info["max_displacement_error_bound_m"]
+    )
 
 
 @settings(max_examples=3)

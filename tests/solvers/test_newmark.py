@@ -7,17 +7,21 @@ import math
 import numpy as np
 import pytest
 
+from bridgecheck.errors import InputError
 from bridgecheck.model.bridge import Bridge
+from bridgecheck.model.train import Train
 from bridgecheck.solvers import moving_load_fe, vbi
 from bridgecheck.solvers.base import SolverSettings
 from bridgecheck.solvers.discretisation import modal_basis
-from bridgecheck.solvers.newmark import (MAX_TIME_STEP_S, VehicleSystem, auto_time_step,
-                                         integrate, newmark_linear)
-from bridgecheck.model.train import Train, Vehicle
-from bridgecheck.errors import InputError
-from _support.paper_case import paper_bridge, crh3_car  # noqa: E402
+from bridgecheck.solvers.newmark import (
+    MAX_TIME_STEP_S,
+    VehicleSystem,
+    auto_time_step,
+    integrate,
+    newmark_linear,
+)
 
-
+from _support.paper_case import crh3_car, paper_bridge
 
 
 def _sdof_free_error(dt: float) -> float:
@@ -61,14 +65,16 @@ def test_sdof_damped_harmonic_vs_closed_form():
 def test_core_energy_conserved_undamped_free_vibration():
     b = Bridge(span_m=32.0, ei_nm2=3.55e10 * 11.092, mass_kg_per_m=38622.5, damping_ratio=0.0)
     B = modal_basis(b, 5)
-    sysm = VehicleSystem(axle_positions_m=np.array([0.0]), static_loads_n=np.array([1.0]),
-                         wheel_mass_kg=np.zeros(1))
+    sysm = VehicleSystem(
+        axle_positions_m=np.array([0.0]), static_loads_n=np.array([1.0]), wheel_mass_kg=np.zeros(1)
+    )
     q0 = np.array([1e-3, 0, 2e-4, 0, 1e-5])
     # the axle stays off the bridge (front at −1e4 m at speed ~0)
-    ps = integrate(B, sysm, [1e-9], 1e-3, 2000, x_out_m=[16.0], front_x0_m=-1e4,
-                   keep_states=True, q0=q0)[0]
+    ps = integrate(
+        B, sysm, [1e-9], 1e-3, 2000, x_out_m=[16.0], front_x0_m=-1e4, keep_states=True, q0=q0
+    )[0]
     q, qd = ps.states["q"], ps.states["qd"]
-    E = 0.5 * (qd ** 2 * B.mass).sum(1) + 0.5 * (q ** 2 * B.stiffness).sum(1)
+    E = 0.5 * (qd**2 * B.mass).sum(1) + 0.5 * (q**2 * B.stiffness).sum(1)
     # average acceleration conserves the quadratic energy of an undamped LTI system exactly:
     # drift only from round-off (1e-12 relative over 2000 steps)
     assert np.max(np.abs(E / E[0] - 1)) < 1e-12
@@ -101,8 +107,12 @@ def test_batch_equals_single_speed_runs():
         one = vbi.solve(b, tr, v, st)
         assert r.speed_m_s == v
         # identical arithmetic per speed; batching only changes BLAS blocking (1e-12)
-        assert np.allclose(r.displacement_m, one.displacement_m, rtol=0,
-                           atol=1e-12 * np.abs(one.displacement_m).max())
+        assert np.allclose(
+            r.displacement_m,
+            one.displacement_m,
+            rtol=0,
+            atol=1e-12 * np.abs(one.displacement_m).max(),
+        )
         assert r.max_displacement_m == pytest.approx(one.max_displacement_m, rel=1e-12)
         assert np.allclose(r.vehicle.contact_force_n, one.vehicle.contact_force_n, rtol=1e-12)
 
@@ -115,8 +125,9 @@ def test_auto_time_step_rule():
     assert dt <= MAX_TIME_STEP_S
     assert dt <= 1 / (20 * 44.08) + 1e-15
     assert auto_time_step(B, [100.0]) == pytest.approx(1 / 2000)
-    r = moving_load_fe.solve(b, Train.from_axles("one", [0.0], [1e5]), 50.0,
-                             SolverSettings(discretisation="modal"))
+    r = moving_load_fe.solve(
+        b, Train.from_axles("one", [0.0], [1e5]), 50.0, SolverSettings(discretisation="modal")
+    )
     assert r.info["time_step_s"] == dt
 
 

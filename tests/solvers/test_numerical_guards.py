@@ -9,25 +9,26 @@ import importlib
 import numpy as np
 import pytest
 
-from bridgecheck.model.bridge import Bridge
 from bridgecheck.analysis.pipeline import check
 from bridgecheck.cli.app import main
 from bridgecheck.errors import InputError, SolverError
+from bridgecheck.model.bridge import Bridge
 from bridgecheck.model.project import project_from_mapping
+from bridgecheck.model.train import Train
 from bridgecheck.rules.results import Status
 from bridgecheck.solvers import moving_load, solve
 from bridgecheck.solvers.base import SolverSettings
 from bridgecheck.solvers.newmark import MIN_STEPS_PER_PERIOD, fastest_frequency_hz
-from bridgecheck.model.train import Train
 
 from _support.projects import BASE, PROJECT_TOML
 
-check_mod = importlib.import_module("bridgecheck.analysis.pipeline")   # the module 
+check_mod = importlib.import_module("bridgecheck.analysis.pipeline")  # the module
 
 
 def paper_bridge(**kw) -> Bridge:
-    return Bridge.from_parameters(span_m=32.0, E_Pa=3.55e10, I_m4=11.092,
-                                  first_frequency_hz=4.898, **kw)
+    return Bridge.from_parameters(
+        span_m=32.0, E_Pa=3.55e10, I_m4=11.092, first_frequency_hz=4.898, **kw
+    )
 
 
 def test_fastest_frequency_axle_passing_governs():
@@ -65,9 +66,11 @@ def test_project_time_step_axle_passing_frequency():
     d["trains"] = [{"name": "close.csv"}]
     import pathlib
     import tempfile
+
     with tempfile.TemporaryDirectory() as tmp:
         pathlib.Path(tmp, "close.csv").write_text(
-            "position_m,load_kn\n" + "".join(f"{x},100\n" for x in pos))
+            "position_m,load_kn\n" + "".join(f"{x},100\n" for x in pos)
+        )
         with pytest.raises(InputError) as e:
             project_from_mapping(d, base_dir=tmp)
     assert "axle passing frequency" in str(e.value)
@@ -113,7 +116,7 @@ def test_too_few_modes_for_the_acceleration_cutoff_warns():
     rep = check(_project(n_modes=2), executor="serial")
     r = _rule(rep, "en1990-a2:A2.4.4.2.1")
     full = _rule(check(_project(), executor="serial"), "en1990-a2:A2.4.4.2.1")
-    assert full.status is Status.PASS          # this small case passes with every mode kept
+    assert full.status is Status.PASS  # this small case passes with every mode kept
     assert r.status is Status.WARN
     assert "n_modes = 2" in r.note and "45.03 Hz" in r.note
 
@@ -124,6 +127,7 @@ def _nan_maxima(real):
         bad = mx.max_acceleration_m_s2.copy()
         bad[-1] = np.nan
         return moving_load.ModalMaxima(**{**mx.__dict__, "max_acceleration_m_s2": bad})
+
     return fake
 
 
@@ -143,6 +147,7 @@ def test_design_guard_behind_the_sweep_guard(monkeypatch):
         d = real(*a, **k)
         d.loc[0, "daf"] = np.nan
         return d
+
     monkeypatch.setattr(check_mod, "_design", nan_design)
     with pytest.raises(SolverError, match="design daf is not a finite number"):
         check(_project(), executor="serial")
@@ -162,13 +167,16 @@ def test_cli_exits_non_zero_on_a_nan_solve(monkeypatch, tmp_path, capsys):
 def test_newmark_divergence_is_a_solver_error(monkeypatch):
     """A NaN in the time integration is caught (per step) and reported as SolverError."""
     from bridgecheck.solvers import newmark
+
     b, tr = paper_bridge(), Train.from_axles("t", [0.0, 3.0], 170e3)
     real = newmark._integrate_batch
 
     def poisoned(basis, *a, **k):
         import dataclasses
+
         bad = dataclasses.replace(basis, stiffness=basis.stiffness * np.nan)
         return real(bad, *a, **k)
+
     monkeypatch.setattr(newmark, "_integrate_batch", poisoned)
     with pytest.raises(SolverError):
         solve(b, tr, 50.0, "moving_mass", SolverSettings(n_modes=2))

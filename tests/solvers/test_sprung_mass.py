@@ -5,15 +5,13 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from bridgecheck.model.bridge import Bridge
 from bridgecheck.errors import InputError
+from bridgecheck.model.train import Train
 from bridgecheck.solvers import sprung_mass
 from bridgecheck.solvers.base import SolverSettings
 from bridgecheck.solvers.sprung_mass import SprungMassParameters
-from bridgecheck.model.train import Train, Vehicle
-from _support.paper_case import paper_bridge, crh3  # noqa: E402
 
-
+from _support.paper_case import crh3, paper_bridge
 
 
 def test_defaults_from_vehicle():
@@ -29,11 +27,12 @@ def test_defaults_from_vehicle():
 
 def test_overrides_and_validation():
     tr = crh3(1)
-    sysm = sprung_mass.system(tr, SprungMassParameters(stiffness_n_per_m=[1e6, 2e6, 3e6, 4e6],
-                                                       sprung_kg=5000.0))
+    sysm = sprung_mass.system(
+        tr, SprungMassParameters(stiffness_n_per_m=[1e6, 2e6, 3e6, 4e6], sprung_kg=5000.0)
+    )
     assert list(sysm.k_uu[:, 0, 0]) == [1e6, 2e6, 3e6, 4e6]
     assert np.all(sysm.m_uu[:, 0, 0] == 5000.0)
-    assert np.all(sysm.wheel_mass_kg == 2200.0)          # not overridden → default
+    assert np.all(sysm.wheel_mass_kg == 2200.0)  # not overridden → default
     with pytest.raises(InputError, match="stiffness_n_per_m"):
         sprung_mass.system(tr, SprungMassParameters(stiffness_n_per_m=-1.0))
     with pytest.raises(InputError, match="sprung_kg"):
@@ -42,8 +41,9 @@ def test_overrides_and_validation():
     bare = Train.from_axles("axles", [0.0, 3.0], 1.7e5)
     with pytest.raises(InputError, match="vehicles"):
         sprung_mass.system(bare)
-    full = SprungMassParameters(unsprung_kg=2000.0, sprung_kg=15000.0,
-                                stiffness_n_per_m=2e6, damping_ns_per_m=5e4)
+    full = SprungMassParameters(
+        unsprung_kg=2000.0, sprung_kg=15000.0, stiffness_n_per_m=2e6, damping_ns_per_m=5e4
+    )
     assert sprung_mass.system(bare, full).n_units == 2
 
 

@@ -4,20 +4,19 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
-from bridgecheck.model.bridge import Bridge
 from bridgecheck.errors import InputError
+from bridgecheck.model.bridge import Bridge
+from bridgecheck.model.train import Train
 from bridgecheck.solvers import vbi
 from bridgecheck.solvers.base import SolverSettings
 from bridgecheck.solvers.discretisation import modal_basis
 from bridgecheck.solvers.newmark import VehicleSystem, integrate
-from bridgecheck.model.train import Train, Vehicle
 from bridgecheck.units import GRAVITY_M_S2
-from _support.paper_case import paper_bridge, crh3_car, crh3  # noqa: E402
 
-
-
+from _support.paper_case import crh3, crh3_car, paper_bridge
 
 
 def test_car_matrices_symmetric_and_static_reactions():
@@ -67,19 +66,24 @@ def test_energy_conserved_coupled_undamped_parked_car():
     sysm = vbi.system(tr)
     sysm = VehicleSystem(**{**sysm.__dict__, "static_loads_n": np.zeros(4)})
     B = modal_basis(b, 4)
-    x0 = 0.5 * b.span_m + 10.0          # car centred on midspan
+    x0 = 0.5 * b.span_m + 10.0  # car centred on midspan
     qd0 = np.array([2e-3, 1e-3, 5e-4, 1e-4])
-    ps = integrate(B, sysm, [0.0], 1e-3, 3000, x_out_m=[16.0], front_x0_m=x0,
-                   keep_states=True, qd0=qd0)[0]
+    ps = integrate(
+        B, sysm, [0.0], 1e-3, 3000, x_out_m=[16.0], front_x0_m=x0, keep_states=True, qd0=qd0
+    )[0]
     q, qd, u, ud = ps.states["q"], ps.states["qd"], ps.states["u"][:, 0], ps.states["ud"][:, 0]
-    G = B.shape(x0 - sysm.axle_positions_m)           # (4, nb)
+    G = B.shape(x0 - sysm.axle_positions_m)  # (4, nb)
     w, wd = q @ G.T, qd @ G.T
     M, _, K = vbi.car_matrices(car)
     X = np.concatenate([u, w], axis=1)
     Xd = np.concatenate([ud, wd], axis=1)
-    E = (0.5 * (qd ** 2 * B.mass).sum(1) + 0.5 * (q ** 2 * B.stiffness).sum(1)
-         + 0.5 * np.einsum("ti,ij,tj->t", Xd, M, Xd) + 0.5 * np.einsum("ti,ij,tj->t", X, K, X))
-    assert np.ptp(u[:, 0]) > 0       # the car really moves
+    E = (
+        0.5 * (qd**2 * B.mass).sum(1)
+        + 0.5 * (q**2 * B.stiffness).sum(1)
+        + 0.5 * np.einsum("ti,ij,tj->t", Xd, M, Xd)
+        + 0.5 * np.einsum("ti,ij,tj->t", X, K, X)
+    )
+    assert np.ptp(u[:, 0]) > 0  # the car really moves
     # exact quadratic invariant of the average-acceleration rule: round-off drift only
     assert np.max(np.abs(E / E[0] - 1)) < 1e-10
 
@@ -94,8 +98,10 @@ def test_vbi_fe_matches_modal():
     # acceleration uses the modes ≤ 44 Hz in both: within 2 % (FE mode shapes ≈ sines)
     assert rf.max_acceleration_m_s2 == pytest.approx(rm.max_acceleration_m_s2, rel=2e-2)
     # contact forces agree to 1 % of the static load
-    assert np.max(np.abs(rf.vehicle.contact_force_n - rm.vehicle.contact_force_n)) < \
-        1e-2 * tr.loads_n.max()
+    assert (
+        np.max(np.abs(rf.vehicle.contact_force_n - rm.vehicle.contact_force_n))
+        < 1e-2 * tr.loads_n.max()
+    )
 
 
 def test_vehicle_outputs_shapes_and_summary_without_histories():
@@ -105,13 +111,16 @@ def test_vehicle_outputs_shapes_and_summary_without_histories():
     assert r.vehicle.body_acceleration_m_s2.shape == (r.time_s.size, 2)
     assert r.vehicle.contact_force_n.shape == (r.time_s.size, 8)
     # the max-only path reports the same extremes as the histories (same arithmetic)
-    r2 = vbi.solve(b, tr, 250 / 3.6, SolverSettings(n_modes=3, free_vibration_s=0.2,
-                                                    keep_histories=False))
+    r2 = vbi.solve(
+        b, tr, 250 / 3.6, SolverSettings(n_modes=3, free_vibration_s=0.2, keep_histories=False)
+    )
     assert r2.vehicle is None and r2.time_s is None
-    assert np.allclose(r2.info["max_body_acceleration_m_s2"],
-                       np.abs(r.vehicle.body_acceleration_m_s2).max(0), rtol=1e-12)
-    assert np.allclose(r2.info["min_contact_force_n"], r.vehicle.contact_force_n.min(0),
-                       rtol=1e-12)
+    assert np.allclose(
+        r2.info["max_body_acceleration_m_s2"],
+        np.abs(r.vehicle.body_acceleration_m_s2).max(0),
+        rtol=1e-12,
+    )
+    assert np.allclose(r2.info["min_contact_force_n"], r.vehicle.contact_force_n.min(0), rtol=1e-12)
     assert r2.max_displacement_m == r.max_displacement_m
     # plausibility: body acceleration of a CRH3 at 250 km/h on a smooth stiff bridge < 0.5 m/s²
     assert 0 < r2.info["max_body_acceleration_m_s2"].max() < 0.5

@@ -11,8 +11,19 @@ ROOT = Path(__file__).resolve().parents[2]
 
 def test_element_study_cli(tmp_path):
     out = tmp_path / "es.csv"
-    rc = main(["sweep", str(ROOT / "examples" / "crh3_32m.toml"), "--speeds", "200:300:100",
-               "--element-sizes", "1,8", "--out", str(out), "--quiet"])
+    rc = main(
+        [
+            "sweep",
+            str(ROOT / "examples" / "crh3_32m.toml"),
+            "--speeds",
+            "200:300:100",
+            "--element-sizes",
+            "1,8",
+            "--out",
+            str(out),
+            "--quiet",
+        ]
+    )
     assert rc == 0
     df = pd.read_csv(out)
     assert set(df.element_size_m) == {1.0, 8.0} and len(df) == 4
@@ -26,7 +37,17 @@ def test_element_study_cli(tmp_path):
 
 def test_element_study_bad_size(tmp_path, capsys):
     out = tmp_path / "es.csv"
-    rc = main(["sweep", str(ROOT / "examples" / "crh3_32m.toml"), "--speeds", "200:300:100",
-               "--element-sizes", "1,-2", "--out", str(out)])
+    rc = main(
+        [
+            "sweep",
+            str(ROOT / "examples" / "crh3_32m.toml"),
+            "--speeds",
+            "200:300:100",
+            "--element-sizes",
+            "1,-2",
+            "--out",
+            str(out),
+        ]
+    )
     assert rc == 2 and not out.exists()
     assert "--element-sizes" in capsys.readouterr().err

@@ -5,15 +5,29 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from bridgecheck.study.paper import (PAPER_TABLE3_KMH, StudyConfig, mass_factor_for_ratio,
-                                     paper_bridge, paper_train, run_paper_study, scaled_train)
+from bridgecheck.study.paper import (
+    PAPER_TABLE3_KMH,
+    StudyConfig,
+    mass_factor_for_ratio,
+    paper_bridge,
+    paper_train,
+    run_paper_study,
+    scaled_train,
+)
 
 
 @pytest.fixture(scope="module")
 def study():
-    cfg = replace(StudyConfig.quick(), step_kmh=25.0, coarse_step_kmh=50.0, fine_step_kmh=20.0,
-                  mass_ratios=(1 / 5, 1 / 50), stiffness_factors=(1.0, 10.0),
-                  element_study_step_kmh=150.0, n_modes_time_stepping=2)
+    cfg = replace(
+        StudyConfig.quick(),
+        step_kmh=25.0,
+        coarse_step_kmh=50.0,
+        fine_step_kmh=20.0,
+        mass_ratios=(1 / 5, 1 / 50),
+        stiffness_factors=(1.0, 10.0),
+        element_study_step_kmh=150.0,
+        n_modes_time_stepping=2,
+    )
     return run_paper_study(cfg, executor="serial")
 
 
@@ -40,7 +54,16 @@ def test_mass_ratio_scaling():
 
 def test_claims_cover_abstract_and_conclusions(study):
     refs = " ".join(study.claims.ref)
-    for needle in ("Table 3", "Fig. 5", "Fig. 8", "Fig. 12", "Fig. 13", "Fig. 18", "Fig. 19", "Concl. (2)"):
+    for needle in (
+        "Table 3",
+        "Fig. 5",
+        "Fig. 8",
+        "Fig. 12",
+        "Fig. 13",
+        "Fig. 18",
+        "Fig. 19",
+        "Concl. (2)",
+    ):
         assert needle in refs
     assert set(study.claims.verdict) <= {"agree", "partly", "disagree"}
 
@@ -55,6 +78,7 @@ def test_corrected_factors_applied(study):
 
 def test_report_renders(study, tmp_path):
     from bridgecheck.reporting.study import build_study_context, write_study_report
+
     ctx = build_study_context(study)
     assert all(svg.startswith("<svg") for svg in ctx["figs"].values())
     out = write_study_report(study, tmp_path / "study.html", fmt="html")

@@ -23,8 +23,8 @@ import pandas as pd
 from numpy.typing import ArrayLike, NDArray
 
 from bridgecheck.errors import InputError
-from bridgecheck.rules.data import StandardsData, StandardValue
 from bridgecheck.model.train import Train
+from bridgecheck.rules.data import StandardsData, StandardValue
 
 DATA_KEYS = {
     "factor_in_band": "paper/corrected_model.factor_in_band",
@@ -53,12 +53,19 @@ class CorrectedModel:
             if not (isinstance(val, (int, float)) and 1.0 <= val <= 2.0):
                 raise InputError(f"corrected_model.{name}", val, "a number in [1, 2]")
         if not 0.0 < self.band_low < self.band_high:
-            raise InputError("corrected_model.band_high", self.band_high,
-                             f"greater than band_low = {self.band_low}")
+            raise InputError(
+                "corrected_model.band_high",
+                self.band_high,
+                f"greater than band_low = {self.band_low}",
+            )
 
     @classmethod
-    def from_data(cls, data: StandardsData, overrides: Mapping[str, Any] | None = None,
-                  override_label: str = "project [corrected_model]") -> CorrectedModel:
+    def from_data(
+        cls,
+        data: StandardsData,
+        overrides: Mapping[str, Any] | None = None,
+        override_label: str = "project [corrected_model]",
+    ) -> CorrectedModel:
         """Values from the standards data, replaced by ``overrides`` where given."""
         ov = dict(overrides or {})
         vals: dict[str, float] = {}
@@ -74,6 +81,7 @@ class CorrectedModel:
                 sources[name] = f"{sv.source} [{key}, {sv.confidence}]"
                 confs.append(sv.confidence)
         from bridgecheck.rules.data import weakest
+
         return cls(**vals, sources=sources, confidence=weakest(confs))
 
     def band_kmh(self, v_res1_kmh: float) -> tuple[float, float]:
@@ -97,9 +105,14 @@ class CorrectedModel:
         return (s >= lo - tol) & (s <= hi + tol)
 
     def as_dict(self) -> dict[str, Any]:
-        return {"factor_in_band": self.factor_in_band, "factor_elsewhere": self.factor_elsewhere,
-                "band_low": self.band_low, "band_high": self.band_high,
-                "sources": dict(self.sources), "confidence": self.confidence}
+        return {
+            "factor_in_band": self.factor_in_band,
+            "factor_elsewhere": self.factor_elsewhere,
+            "band_low": self.band_low,
+            "band_high": self.band_high,
+            "sources": dict(self.sources),
+            "confidence": self.confidence,
+        }
 
 
 def first_resonance_kmh(train: Train, first_frequency_hz: float) -> float | None:
@@ -120,8 +133,11 @@ def apply(sweep_df: pd.DataFrame, model: CorrectedModel, v_res1_kmh: float | Non
         raise InputError("sweep", "(empty)", "moving-load rows to correct")
     bad = set(sweep_df["model"].unique()) - {"moving_load"}
     if bad:
-        raise InputError("sweep.model", sorted(bad)[0], "moving_load rows only (the correction "
-                         "applies to the moving-load model)")
+        raise InputError(
+            "sweep.model",
+            sorted(bad)[0],
+            "moving_load rows only (the correction applies to the moving-load model)",
+        )
     out = sweep_df.copy()
     f = model.factors(out["speed_kmh"].to_numpy(dtype=float), v_res1_kmh)
     out["daf_raw"] = out["daf"].to_numpy(dtype=float)

@@ -23,12 +23,12 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from bridgecheck.model import validate as v
 from bridgecheck.errors import InputError
-from bridgecheck.rules.results import CheckResult, ClauseRef, Status
-from bridgecheck.rules.data import StandardsData, weakest
-from bridgecheck.solvers.base import deviation_rate
+from bridgecheck.model import validate as v
 from bridgecheck.model.train import Train
+from bridgecheck.rules.data import StandardsData, weakest
+from bridgecheck.rules.results import CheckResult, ClauseRef, Status
+from bridgecheck.solvers.base import deviation_rate
 
 RULE_ID = "paper:vbi-cross-check"
 CLAUSE = ClauseRef("Seed paper", "", "§3.3", item="Eq. (16)")
@@ -36,9 +36,20 @@ TITLE = "Corrected moving-load DAF envelops the VBI DAF near resonance"
 DATA_KEYS = {"band_low": "paper/cross_check.band_low", "band_high": "paper/cross_check.band_high"}
 #: bridgecheck defaults (not from a standard or the paper; stated as such in the report).
 DEFAULTS = {"step_kmh": 5.0, "on_miss": "warn", "orders": 4, "fine_band": 0.03}
-TABLE_COLUMNS = ("train", "order", "v_res_kmh", "speed_kmh", "daf_corrected", "daf_vbi",
-                 "deviation_rate", "envelops", "max_acceleration_ml_ms2",
-                 "max_acceleration_vbi_ms2", "acceleration_deviation_rate", "note")
+TABLE_COLUMNS = (
+    "train",
+    "order",
+    "v_res_kmh",
+    "speed_kmh",
+    "daf_corrected",
+    "daf_vbi",
+    "deviation_rate",
+    "envelops",
+    "max_acceleration_ml_ms2",
+    "max_acceleration_vbi_ms2",
+    "acceleration_deviation_rate",
+    "note",
+)
 
 
 @dataclass(frozen=True)
@@ -54,15 +65,19 @@ class CrossCheckSettings:
 
     def __post_init__(self) -> None:
         if not 0.0 < self.band_low < 1.0 < self.band_high:
-            raise InputError("cross_check.band_low", self.band_low,
-                             f"0 < band_low < 1 < band_high (band_high = {self.band_high})")
+            raise InputError(
+                "cross_check.band_low",
+                self.band_low,
+                f"0 < band_low < 1 < band_high (band_high = {self.band_high})",
+            )
         v.positive("cross_check.step_kmh", self.step_kmh, unit="km/h", maximum=100.0)
         v.string("cross_check.on_miss", self.on_miss, choices=("warn", "fail"))
         v.integer("cross_check.orders", self.orders, 1, 10)
 
     @classmethod
-    def from_data(cls, data: StandardsData, overrides: Mapping[str, Any] | None = None
-                  ) -> CrossCheckSettings:
+    def from_data(
+        cls, data: StandardsData, overrides: Mapping[str, Any] | None = None
+    ) -> CrossCheckSettings:
         ov = dict(overrides or {})
         vals: dict[str, Any] = {}
         sources: dict[str, str] = {}
@@ -82,9 +97,16 @@ class CrossCheckSettings:
         return cls(**vals, sources=sources, confidence=weakest(confs))
 
     def as_dict(self) -> dict[str, Any]:
-        return {"band_low": self.band_low, "band_high": self.band_high, "step_kmh": self.step_kmh,
-                "on_miss": self.on_miss, "orders": self.orders, "fine_band": self.fine_band,
-                "sources": dict(self.sources), "confidence": self.confidence}
+        return {
+            "band_low": self.band_low,
+            "band_high": self.band_high,
+            "step_kmh": self.step_kmh,
+            "on_miss": self.on_miss,
+            "orders": self.orders,
+            "fine_band": self.fine_band,
+            "sources": dict(self.sources),
+            "confidence": self.confidence,
+        }
 
 
 @dataclass(frozen=True)
@@ -97,8 +119,12 @@ class Band:
     reason: str = ""
 
 
-def bands(train: Train, first_frequency_hz: float, range_kmh: tuple[float, float],
-          settings: CrossCheckSettings) -> list[Band]:
+def bands(
+    train: Train,
+    first_frequency_hz: float,
+    range_kmh: tuple[float, float],
+    settings: CrossCheckSettings,
+) -> list[Band]:
     """The resonance orders of ``train`` considered, with their (clipped) bands."""
     if train.characteristic_length_m is None:
         return []
@@ -113,19 +139,32 @@ def bands(train: Train, first_frequency_hz: float, range_kmh: tuple[float, float
         if not inside:
             out.append(Band(i, vr, math.nan, math.nan, False, "V_res outside the checked range"))
         elif i > settings.orders:
-            out.append(Band(i, vr, math.nan, math.nan, False,
-                            f"order above cross_check.orders = {settings.orders}"))
+            out.append(
+                Band(
+                    i,
+                    vr,
+                    math.nan,
+                    math.nan,
+                    False,
+                    f"order above cross_check.orders = {settings.orders}",
+                )
+            )
         else:
-            out.append(Band(i, vr, max(lo, settings.band_low * vr), min(hi, settings.band_high * vr),
-                            True))
+            out.append(
+                Band(i, vr, max(lo, settings.band_low * vr), min(hi, settings.band_high * vr), True)
+            )
         i += 1
         if i > 100:
             break
     return out
 
 
-def plan_speeds(train: Train, first_frequency_hz: float, range_kmh: tuple[float, float],
-                settings: CrossCheckSettings) -> np.ndarray:
+def plan_speeds(
+    train: Train,
+    first_frequency_hz: float,
+    range_kmh: tuple[float, float],
+    settings: CrossCheckSettings,
+) -> np.ndarray:
     """VBI speeds [km/h]: multiples of step_kmh inside each band, both band ends, a step/5 grid
     within ±fine_band·V_res,i (step/2.5) and V_res,i itself (rounded to 1e-6 km/h, sorted, unique)."""
     parts: list[np.ndarray] = []
@@ -147,9 +186,14 @@ def plan_speeds(train: Train, first_frequency_hz: float, range_kmh: tuple[float,
     return s[(s >= range_kmh[0] - 1e-9) & (s <= range_kmh[1] + 1e-9)]
 
 
-def compare(train: Train, first_frequency_hz: float, model_rows: pd.DataFrame,
-            vbi_rows: pd.DataFrame, settings: CrossCheckSettings,
-            range_kmh: tuple[float, float]) -> pd.DataFrame:
+def compare(
+    train: Train,
+    first_frequency_hz: float,
+    model_rows: pd.DataFrame,
+    vbi_rows: pd.DataFrame,
+    settings: CrossCheckSettings,
+    range_kmh: tuple[float, float],
+) -> pd.DataFrame:
     """The cross-check table of one train (columns :data:`TABLE_COLUMNS`).
 
     ``model_rows``: the analysis model's rows (corrected moving load by default) with speed_kmh,
@@ -162,68 +206,111 @@ def compare(train: Train, first_frequency_hz: float, model_rows: pd.DataFrame,
     j = w.merge(m, on="_k", suffixes=("_vbi", "_ml"), how="left")
     if j["daf_ml"].isna().any():
         miss = j.loc[j["daf_ml"].isna(), "_k"].tolist()[:3]
-        raise InputError("cross_check", f"speeds {miss} km/h", "speeds swept by both the analysis "
-                         "model and VBI")
+        raise InputError(
+            "cross_check", f"speeds {miss} km/h", "speeds swept by both the analysis model and VBI"
+        )
     rows = []
     for _, r in j.iterrows():
         s = float(r["_k"])
         b = min(bl, key=lambda b: abs(s / b.v_res_kmh - 1.0)) if bl else None
         d = float(deviation_rate(float(r["daf_ml"]), float(r["daf_vbi"])))
         a_ml, a_vbi = float(r["max_acceleration_ms2_ml"]), float(r["max_acceleration_ms2_vbi"])
-        rows.append({
-            "train": train.name, "order": b.order if b else 0,
-            "v_res_kmh": b.v_res_kmh if b else math.nan, "speed_kmh": s,
-            "daf_corrected": float(r["daf_ml"]), "daf_vbi": float(r["daf_vbi"]),
-            "deviation_rate": d, "envelops": bool(float(r["daf_ml"]) >= float(r["daf_vbi"])),
-            "max_acceleration_ml_ms2": a_ml, "max_acceleration_vbi_ms2": a_vbi,
-            "acceleration_deviation_rate": float(deviation_rate(a_ml, a_vbi)) if a_vbi > 0 else math.nan,
-            "note": ""})
+        rows.append(
+            {
+                "train": train.name,
+                "order": b.order if b else 0,
+                "v_res_kmh": b.v_res_kmh if b else math.nan,
+                "speed_kmh": s,
+                "daf_corrected": float(r["daf_ml"]),
+                "daf_vbi": float(r["daf_vbi"]),
+                "deviation_rate": d,
+                "envelops": bool(float(r["daf_ml"]) >= float(r["daf_vbi"])),
+                "max_acceleration_ml_ms2": a_ml,
+                "max_acceleration_vbi_ms2": a_vbi,
+                "acceleration_deviation_rate": float(deviation_rate(a_ml, a_vbi))
+                if a_vbi > 0
+                else math.nan,
+                "note": "",
+            }
+        )
     return pd.DataFrame(rows, columns=list(TABLE_COLUMNS))
 
 
 def not_checkable_row(train: Train, reason: str) -> dict[str, Any]:
-    row: dict[str, Any] = {c: math.nan for c in TABLE_COLUMNS}
+    row: dict[str, Any] = dict.fromkeys(TABLE_COLUMNS, math.nan)
     row.update(train=train.name, order=0, envelops=None, note=reason)
     return row
 
 
-def result(table: pd.DataFrame | None, settings: CrossCheckSettings,
-           not_checked: Sequence[tuple[str, str]] = (), model_label: str = "corrected moving load"
-           ) -> CheckResult:
+def result(
+    table: pd.DataFrame | None,
+    settings: CrossCheckSettings,
+    not_checked: Sequence[tuple[str, str]] = (),
+    model_label: str = "corrected moving load",
+) -> CheckResult:
     """The cross-check as a CheckResult: utilisation = max DAF_VBI/DAF_model over compared speeds;
     not enveloped → WARN or FAIL per ``on_miss`` (the VBI value governs the design DAF)."""
     skipped = "; ".join(f"{n}: {why}" for n, why in not_checked)
-    base = {"rule_id": RULE_ID, "clause": CLAUSE, "title": TITLE, "pack": "bridgecheck",
-            "confidence": settings.confidence}
+    base = {
+        "rule_id": RULE_ID,
+        "clause": CLAUSE,
+        "title": TITLE,
+        "pack": "bridgecheck",
+        "confidence": settings.confidence,
+    }
     done = None if table is None else table[table["daf_vbi"].notna()]
     if done is None or len(done) == 0:
-        return CheckResult.not_applicable(reason="not cross-checked: " + (skipped or "no VBI "
-                                          "speeds (no resonance order inside the checked range)"),
-                                          **base)
+        return CheckResult.not_applicable(
+            reason="not cross-checked: "
+            + (skipped or "no VBI speeds (no resonance order inside the checked range)"),
+            **base,
+        )
     ratio = (done["daf_vbi"] / done["daf_corrected"]).to_numpy(dtype=float)
     k = int(np.argmax(ratio))
     row = done.iloc[k]
     n_miss = int((~done["envelops"].astype(bool)).sum())
-    gov = {"train": str(row["train"]), "speed_kmh": float(row["speed_kmh"]),
-           "order": int(row["order"]), "model": "vbi"}
-    inputs = {"speeds_compared": int(len(done)), "speeds_not_enveloped": n_miss,
-              "min_deviation_rate": float(done["deviation_rate"].min()),
-              "max_abs_acceleration_deviation_rate": float(
-                  np.nanmax(np.abs(done["acceleration_deviation_rate"].to_numpy(dtype=float))))
-              if done["acceleration_deviation_rate"].notna().any() else None,
-              **{f"setting:{k2}": v2 for k2, v2 in settings.as_dict().items() if k2 != "sources"}}
-    res = CheckResult.from_demand_capacity(demand=float(row["daf_vbi"]),
-                                           capacity=float(row["daf_corrected"]), unit="-",
-                                           governing=gov, inputs=inputs, **base)
+    gov = {
+        "train": str(row["train"]),
+        "speed_kmh": float(row["speed_kmh"]),
+        "order": int(row["order"]),
+        "model": "vbi",
+    }
+    inputs = {
+        "speeds_compared": len(done),
+        "speeds_not_enveloped": n_miss,
+        "min_deviation_rate": float(done["deviation_rate"].min()),
+        "max_abs_acceleration_deviation_rate": float(
+            np.nanmax(np.abs(done["acceleration_deviation_rate"].to_numpy(dtype=float)))
+        )
+        if done["acceleration_deviation_rate"].notna().any()
+        else None,
+        **{f"setting:{k2}": v2 for k2, v2 in settings.as_dict().items() if k2 != "sources"},
+    }
+    res = CheckResult.from_demand_capacity(
+        demand=float(row["daf_vbi"]),
+        capacity=float(row["daf_corrected"]),
+        unit="-",
+        governing=gov,
+        inputs=inputs,
+        **base,
+    )
     tail = f"; not cross-checked: {skipped}" if skipped else ""
     if res.status is Status.FAIL:
         from dataclasses import replace
+
         status = Status.FAIL if settings.on_miss == "fail" else Status.WARN
-        return replace(res, status=status,
-                       note=f"the {model_label} model does NOT envelop VBI at {n_miss} of "
-                            f"{len(done)} speeds (worst D = {float(row['deviation_rate']):+.2%} at "
-                            f"{float(row['speed_kmh']):g} km/h, order {int(row['order'])}); the "
-                            f"VBI DAF governs there" + tail)
+        return replace(
+            res,
+            status=status,
+            note=f"the {model_label} model does NOT envelop VBI at {n_miss} of "
+            f"{len(done)} speeds (worst D = {float(row['deviation_rate']):+.2%} at "
+            f"{float(row['speed_kmh']):g} km/h, order {int(row['order'])}); the "
+            f"VBI DAF governs there" + tail,
+        )
     from dataclasses import replace
-    return replace(res, note=f"the {model_label} model envelops VBI at all {len(done)} speeds "
-                             f"(min D = {float(done['deviation_rate'].min()):+.2%})" + tail)
+
+    return replace(
+        res,
+        note=f"the {model_label} model envelops VBI at all {len(done)} speeds "
+        f"(min D = {float(done['deviation_rate'].min()):+.2%})" + tail,
+    )

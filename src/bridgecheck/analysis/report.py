@@ -10,7 +10,14 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
-from bridgecheck.rules.results import CheckResult, DataValue, PackInfo, Status, walk_results
+from bridgecheck.rules.results import (
+    CheckResult,
+    DataValue,
+    PackInfo,
+    Status,
+    html_table,
+    walk_results,
+)
 
 
 @dataclass(frozen=True)
@@ -56,11 +63,22 @@ class CheckReport:
 
         rows = []
         for r, depth in walk_results(self.results):
-            rows.append({"rule_id": "  " * depth + r.rule_id, "clause": str(r.clause),
-                         "title": r.title, "status": str(r.status), "demand": r.demand,
-                         "capacity": r.capacity, "unit": r.unit, "utilisation": r.utilisation,
-                         "governing": ", ".join(f"{k}={x}" for k, x in r.governing.items()),
-                         "confidence": r.confidence, "unverified": r.unverified, "note": r.note})
+            rows.append(
+                {
+                    "rule_id": "  " * depth + r.rule_id,
+                    "clause": str(r.clause),
+                    "title": r.title,
+                    "status": str(r.status),
+                    "demand": r.demand,
+                    "capacity": r.capacity,
+                    "unit": r.unit,
+                    "utilisation": r.utilisation,
+                    "governing": ", ".join(f"{k}={x}" for k, x in r.governing.items()),
+                    "confidence": r.confidence,
+                    "unverified": r.unverified,
+                    "note": r.note,
+                }
+            )
         return pd.DataFrame(rows)
 
     def __repr__(self) -> str:
@@ -74,9 +92,12 @@ class CheckReport:
     def _repr_html_(self) -> str:
         """Jupyter display: overall status and the table of every check (user text escaped)."""
         import html
+
         name = html.escape(str(getattr(self.project, "name", "")))
-        return (f"<p><b>{name}</b>: overall <b>{html.escape(str(self.status).upper())}</b></p>"
-                + _html_table([r for r, _ in walk_results(self.results)]))
+        return (
+            f"<p><b>{name}</b>: overall <b>{html.escape(str(self.status).upper())}</b></p>"
+            + html_table([r for r, _ in walk_results(self.results)])
+        )
 
     @property
     def status(self) -> Status:
@@ -86,31 +107,3 @@ class CheckReport:
             if s in states:
                 return s
         return Status.PASS
-
-
-_STATUS_COLOUR = {"pass": "#2e7d32", "fail": "#c62828", "warn": "#e69500", "n/a": "#9e9e9e",
-                  "error": "#6a1b9a"}
-
-
-def _html_table(results: list[CheckResult]) -> str:
-    import html
-
-    def num(x: float | None) -> str:
-        return "–" if x is None else f"{x:.4g}"
-
-    rows = []
-    for r in results:
-        st = str(r.status)
-        util = "–" if r.utilisation is None else f"{100 * r.utilisation:.0f} %"
-        flag = " (unverified)" if r.unverified else ""
-        rows.append(
-            "<tr>" + "".join(f"<td>{html.escape(c)}</td>" for c in (
-                r.rule_id, str(r.clause), r.title)) +
-            f"<td style='text-align:right'>{num(r.demand)}</td>"
-            f"<td style='text-align:right'>{num(r.capacity)}</td><td>{html.escape(r.unit)}</td>"
-            f"<td style='text-align:right'>{util}</td>"
-            f"<td style='color:{_STATUS_COLOUR.get(st, '#000')};font-weight:bold'>{html.escape(st)}"
-            f"{html.escape(flag)}</td></tr>")
-    head = "".join(f"<th>{h}</th>" for h in ("rule", "clause", "check", "demand", "capacity",
-                                              "unit", "utilisation", "status"))
-    return f"<table><thead><tr>{head}</tr></thead><tbody>{''.join(rows)}</tbody></table>"

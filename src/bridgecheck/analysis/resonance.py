@@ -16,7 +16,9 @@ from bridgecheck.model import validate as v
 from bridgecheck.units import KMH_PER_MS
 
 
-def resonance_speeds_m_s(frequency_hz: float, spacing_m: float, orders: int = 5) -> NDArray[np.float64]:
+def resonance_speeds_m_s(
+    frequency_hz: float, spacing_m: float, orders: int = 5
+) -> NDArray[np.float64]:
     """V_res,i = f·L_V/i [m/s] for i = 1 … orders (paper eq. (15))."""
     f = v.positive("frequency_hz", frequency_hz, unit="Hz", maximum=500.0)
     d = v.positive("spacing_m", spacing_m, unit="m", maximum=1000.0)
@@ -24,12 +26,16 @@ def resonance_speeds_m_s(frequency_hz: float, spacing_m: float, orders: int = 5)
     return f * d / np.arange(1, n + 1, dtype=float)
 
 
-def resonance_speeds_kmh(frequency_hz: float, spacing_m: float, orders: int = 5) -> NDArray[np.float64]:
+def resonance_speeds_kmh(
+    frequency_hz: float, spacing_m: float, orders: int = 5
+) -> NDArray[np.float64]:
     """Same as :func:`resonance_speeds_m_s` in km/h (V = 3.6·f·L_V/i)."""
     return resonance_speeds_m_s(frequency_hz, spacing_m, orders) * KMH_PER_MS
 
 
-def cancellation_speeds_m_s(first_frequency_hz: float, span_m: float, orders: int = 4) -> NDArray[np.float64]:
+def cancellation_speeds_m_s(
+    first_frequency_hz: float, span_m: float, orders: int = 4
+) -> NDArray[np.float64]:
     """Single-load cancellation speeds v = 2·f1·L/(2i − 1), i = 2 … orders+1 [m/s]."""
     f = v.positive("first_frequency_hz", first_frequency_hz, unit="Hz", maximum=500.0)
     L = v.positive("span_m", span_m, unit="m", maximum=1000.0)
@@ -38,7 +44,9 @@ def cancellation_speeds_m_s(first_frequency_hz: float, span_m: float, orders: in
     return 2.0 * f * L / (2.0 * i - 1.0)
 
 
-def cancellation_speeds_kmh(first_frequency_hz: float, span_m: float, orders: int = 4) -> NDArray[np.float64]:
+def cancellation_speeds_kmh(
+    first_frequency_hz: float, span_m: float, orders: int = 4
+) -> NDArray[np.float64]:
     """Same as :func:`cancellation_speeds_m_s` in km/h."""
     return cancellation_speeds_m_s(first_frequency_hz, span_m, orders) * KMH_PER_MS
 

@@ -21,23 +21,45 @@ import numpy as np
 import pandas as pd
 from numpy.typing import ArrayLike, NDArray
 
+from bridgecheck.errors import InputError, SolverError
 from bridgecheck.model import validate as v
 from bridgecheck.model.bridge import Bridge
-from bridgecheck.errors import InputError, SolverError
+from bridgecheck.model.train import Train
 from bridgecheck.solvers import solver_module
 from bridgecheck.solvers.base import MODELS, SolverSettings
-from bridgecheck.model.train import Train
 
-__all__ = ["sweep", "sweep_many", "envelope", "speed_grid", "refined_speed_grid",
-           "resonance_speeds_kmh", "SWEEP_COLUMNS", "default_executor"]
+__all__ = [
+    "SWEEP_COLUMNS",
+    "default_executor",
+    "envelope",
+    "refined_speed_grid",
+    "resonance_speeds_kmh",
+    "speed_grid",
+    "sweep",
+    "sweep_many",
+]
 
 #: Columns every sweep DataFrame has (vbi adds max_body_acceleration_ms2, max_wheel_unloading).
 SWEEP_COLUMNS: tuple[str, ...] = (
-    "train", "model", "speed_kmh", "speed_m_s", "max_displacement_mm", "static_displacement_mm",
-    "daf", "max_acceleration_ms2", "time_of_max_displacement_s", "time_of_max_acceleration_s")
+    "train",
+    "model",
+    "speed_kmh",
+    "speed_m_s",
+    "max_displacement_mm",
+    "static_displacement_mm",
+    "daf",
+    "max_acceleration_ms2",
+    "time_of_max_displacement_s",
+    "time_of_max_acceleration_s",
+)
 _VEHICLE_COLUMNS = ("max_body_acceleration_ms2", "max_wheel_unloading")
-_THREAD_VARS = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS",
-                "NUMEXPR_NUM_THREADS", "VECLIB_MAXIMUM_THREADS")
+_THREAD_VARS = (
+    "OMP_NUM_THREADS",
+    "OPENBLAS_NUM_THREADS",
+    "MKL_NUM_THREADS",
+    "NUMEXPR_NUM_THREADS",
+    "VECLIB_MAXIMUM_THREADS",
+)
 #: Speeds per task: the exact modal moving load is vectorised over speeds (large chunks pay).
 _CHUNK = {"moving_load": 128}
 #: Time-stepped models integrate all speeds of a task as one batch with a common time step, so a
@@ -65,16 +87,20 @@ def speed_grid(from_kmh: float, to_kmh: float, step_kmh: float) -> NDArray[np.fl
         raise InputError("speeds.to_kmh", to_kmh, f"a speed ≥ from_kmh = {a:g} km/h")
     n = int(math.floor((b - a) / h + 1e-9))
     if n + 1 > _MAX_GRID:
-        raise InputError("speeds.step_kmh", step_kmh,
-                         f"a step giving at most {_MAX_GRID} speeds between {a:g} and {b:g} km/h")
+        raise InputError(
+            "speeds.step_kmh",
+            step_kmh,
+            f"a step giving at most {_MAX_GRID} speeds between {a:g} and {b:g} km/h",
+        )
     grid = a + h * np.arange(n + 1)
     if b - grid[-1] > 1e-9 * max(1.0, b):
         grid = np.append(grid, b)
     return np.round(grid, 9)
 
 
-def resonance_speeds_kmh(first_frequency_hz: float, characteristic_length_m: float,
-                         orders: Iterable[int] = (1, 2, 3, 4)) -> NDArray[np.float64]:
+def resonance_speeds_kmh(
+    first_frequency_hz: float, characteristic_length_m: float, orders: Iterable[int] = (1, 2, 3, 4)
+) -> NDArray[np.float64]:
     """V_i = 3.6·f1·d/i [km/h] (paper eq. (15))."""
     f1 = v.positive("first_frequency_hz", first_frequency_hz, unit="Hz")
     d = v.positive("characteristic_length_m", characteristic_length_m, unit="m")
@@ -82,15 +108,25 @@ def resonance_speeds_kmh(first_frequency_hz: float, characteristic_length_m: flo
     return np.array([3.6 * f1 * d / i for i in ii], dtype=float)
 
 
-def refined_speed_grid(from_kmh: float, to_kmh: float, step_kmh: float, *,
-                       first_frequency_hz: float, characteristic_length_m: float,
-                       fine_step_kmh: float | None = None, band: float = 0.05,
-                       orders: Iterable[int] = (1, 2, 3, 4)) -> NDArray[np.float64]:
+def refined_speed_grid(
+    from_kmh: float,
+    to_kmh: float,
+    step_kmh: float,
+    *,
+    first_frequency_hz: float,
+    characteristic_length_m: float,
+    fine_step_kmh: float | None = None,
+    band: float = 0.05,
+    orders: Iterable[int] = (1, 2, 3, 4),
+) -> NDArray[np.float64]:
     """:func:`speed_grid` plus steps of ``fine_step_kmh`` (default step/5) within ±band·V_i of
     every resonance speed V_i = f1·d/i (paper eq. (15)) that lies in the range."""
     base = speed_grid(from_kmh, to_kmh, step_kmh)
-    fine = step_kmh / 5.0 if fine_step_kmh is None else v.positive(
-        "speeds.fine_step_kmh", fine_step_kmh, unit="km/h")
+    fine = (
+        step_kmh / 5.0
+        if fine_step_kmh is None
+        else v.positive("speeds.fine_step_kmh", fine_step_kmh, unit="km/h")
+    )
     bd = v.in_range("speeds.band", band, 0.0, 0.5, lo_open=True)
     parts = [base]
     for vr in resonance_speeds_kmh(first_frequency_hz, characteristic_length_m, orders):
@@ -136,12 +172,16 @@ def _run_task(task: _Task) -> dict[str, Any]:
         bad = ~np.isfinite(vals)
         if np.any(bad):
             sp = np.asarray(cols["speed_kmh"], dtype=float)[bad]
-            raise SolverError(f"{task.model} solve of train {task.train.name!r} gave a non-finite "
-                              f"{name} at {sp.size} speed(s), first {sp[0]:.6g} km/h; refusing "
-                              "to report it")
+            raise SolverError(
+                f"{task.model} solve of train {task.train.name!r} gave a non-finite "
+                f"{name} at {sp.size} speed(s), first {sp[0]:.6g} km/h; refusing "
+                "to report it"
+            )
         if name == "static_displacement_mm" and np.any(vals <= 0):
-            raise SolverError(f"train {task.train.name!r}: static midspan displacement is not "
-                              "positive, so the DAF is undefined")
+            raise SolverError(
+                f"train {task.train.name!r}: static midspan displacement is not "
+                "positive, so the DAF is undefined"
+            )
     return cols
 
 
@@ -156,10 +196,14 @@ def _solve_task(task: _Task) -> dict[str, Any]:
         mx = mod.maxima_many(task.bridge, task.train, speeds, st)
         dmax = mx.max_displacement_m
         stat = np.full(speeds.size, mx.static_displacement_m)
-        cols.update(max_displacement_mm=dmax * 1e3, static_displacement_mm=stat * 1e3,
-                    daf=dmax / stat, max_acceleration_ms2=mx.max_acceleration_m_s2,
-                    time_of_max_displacement_s=mx.time_of_max_displacement_s,
-                    time_of_max_acceleration_s=mx.time_of_max_acceleration_s)
+        cols.update(
+            max_displacement_mm=dmax * 1e3,
+            static_displacement_mm=stat * 1e3,
+            daf=dmax / stat,
+            max_acceleration_ms2=mx.max_acceleration_m_s2,
+            time_of_max_displacement_s=mx.time_of_max_displacement_s,
+            time_of_max_acceleration_s=mx.time_of_max_acceleration_s,
+        )
         return cols
     many = getattr(mod, "solve_many", None)
     if many is not None:
@@ -168,11 +212,14 @@ def _solve_task(task: _Task) -> dict[str, Any]:
         res = [mod.solve(task.bridge, task.train, float(s), st) for s in speeds]
     dmax = np.array([r.max_displacement_m for r in res])
     stat = np.array([r.static_displacement_m for r in res])
-    cols.update(max_displacement_mm=dmax * 1e3, static_displacement_mm=stat * 1e3,
-                daf=dmax / stat,
-                max_acceleration_ms2=np.array([r.max_acceleration_m_s2 for r in res]),
-                time_of_max_displacement_s=np.array([r.time_of_max_displacement_s for r in res]),
-                time_of_max_acceleration_s=np.array([r.time_of_max_acceleration_s for r in res]))
+    cols.update(
+        max_displacement_mm=dmax * 1e3,
+        static_displacement_mm=stat * 1e3,
+        daf=dmax / stat,
+        max_acceleration_ms2=np.array([r.max_acceleration_m_s2 for r in res]),
+        time_of_max_displacement_s=np.array([r.time_of_max_displacement_s for r in res]),
+        time_of_max_acceleration_s=np.array([r.time_of_max_acceleration_s for r in res]),
+    )
     if task.model in ("vbi", "sprung_mass"):
         body, unload = [], []
         P = task.train.loads_n
@@ -197,8 +244,14 @@ def _solve_task(task: _Task) -> dict[str, Any]:
     return cols
 
 
-def _plan(bridge: Bridge, trains: Sequence[Train], speeds_kmh: NDArray[np.float64], model: str,
-          settings: SolverSettings, chunk_size: int | None) -> list[_Task]:
+def _plan(
+    bridge: Bridge,
+    trains: Sequence[Train],
+    speeds_kmh: NDArray[np.float64],
+    model: str,
+    settings: SolverSettings,
+    chunk_size: int | None,
+) -> list[_Task]:
     if chunk_size is not None:
         size = v.integer("chunk_size", chunk_size, 1, 10**6)
     elif model in _CHUNK and settings.discretisation == "modal":
@@ -208,8 +261,16 @@ def _plan(bridge: Bridge, trains: Sequence[Train], speeds_kmh: NDArray[np.float6
     tasks = []
     for tr in trains:
         for s in range(0, speeds_kmh.size, size):
-            tasks.append(_Task(len(tasks), bridge, tr,
-                               tuple(float(x) for x in speeds_kmh[s:s + size]), model, settings))
+            tasks.append(
+                _Task(
+                    len(tasks),
+                    bridge,
+                    tr,
+                    tuple(float(x) for x in speeds_kmh[s : s + size]),
+                    model,
+                    settings,
+                )
+            )
     return tasks
 
 
@@ -229,17 +290,29 @@ def _check_speeds(speeds_kmh: ArrayLike) -> NDArray[np.float64]:
     out = np.empty(arr.size)
     for i, x in enumerate(arr):
         val = x.item() if isinstance(x, np.generic) else x
-        out[i] = v.positive(f"speeds_kmh[{i}]", val, unit="km/h", maximum=900.0,
-                            hint_max="is the speed in m/s·1000 or mm/s?")
+        out[i] = v.positive(
+            f"speeds_kmh[{i}]",
+            val,
+            unit="km/h",
+            maximum=900.0,
+            hint_max="is the speed in m/s·1000 or mm/s?",
+        )
     return out
 
 
-def sweep_many(bridge: Bridge, trains: Sequence[Train], speeds_kmh: ArrayLike,
-               model: str = "moving_load", settings: SolverSettings | None = None,
-               executor: Executor | str | None = None,
-               progress: Callable[[int, int], None] | None = None, *,
-               serial: bool = False, max_workers: int | None = None,
-               chunk_size: int | None = None) -> pd.DataFrame:
+def sweep_many(
+    bridge: Bridge,
+    trains: Sequence[Train],
+    speeds_kmh: ArrayLike,
+    model: str = "moving_load",
+    settings: SolverSettings | None = None,
+    executor: Executor | str | None = None,
+    progress: Callable[[int, int], None] | None = None,
+    *,
+    serial: bool = False,
+    max_workers: int | None = None,
+    chunk_size: int | None = None,
+) -> pd.DataFrame:
     """Sweep several trains over ``speeds_kmh``; rows ordered train by train, speed by speed.
 
     Args:
@@ -263,20 +336,23 @@ def sweep_many(bridge: Bridge, trains: Sequence[Train], speeds_kmh: ArrayLike,
     if not isinstance(st, SolverSettings):
         raise InputError("settings", type(st).__name__, "a SolverSettings instance")
     if st.keep_histories:
-        st = replace(st, keep_histories=False)   # a sweep keeps maxima only
-    solver_module(model, st)                      # fail early on an unknown combination
+        st = replace(st, keep_histories=False)  # a sweep keeps maxima only
+    solver_module(model, st)  # fail early on an unknown combination
     speeds = _check_speeds(speeds_kmh)
     tasks = _plan(bridge, trains, speeds, model, st, chunk_size)
     total = len(tasks)
     results: list[dict[str, Any] | None] = [None] * total
     if isinstance(executor, str):
         if executor != "serial":
-            raise InputError("executor", executor, "'serial', None or a concurrent.futures.Executor")
+            raise InputError(
+                "executor", executor, "'serial', None or a concurrent.futures.Executor"
+            )
         serial = True
         executor = None
     if executor is not None and not isinstance(executor, Executor):
-        raise InputError("executor", type(executor).__name__,
-                         "'serial', None or a concurrent.futures.Executor")
+        raise InputError(
+            "executor", type(executor).__name__, "'serial', None or a concurrent.futures.Executor"
+        )
     if serial or (executor is None and total == 1):
         for k, task in enumerate(tasks):
             results[k] = _run_task(task)
@@ -308,10 +384,19 @@ def sweep_many(bridge: Bridge, trains: Sequence[Train], speeds_kmh: ArrayLike,
     return out[list(SWEEP_COLUMNS) + extra]
 
 
-def sweep(bridge: Bridge, train: Train, speeds_kmh: ArrayLike, model: str = "moving_load",
-          settings: SolverSettings | None = None, executor: Executor | str | None = None,
-          progress: Callable[[int, int], None] | None = None, *, serial: bool = False,
-          max_workers: int | None = None, chunk_size: int | None = None) -> pd.DataFrame:
+def sweep(
+    bridge: Bridge,
+    train: Train,
+    speeds_kmh: ArrayLike,
+    model: str = "moving_load",
+    settings: SolverSettings | None = None,
+    executor: Executor | str | None = None,
+    progress: Callable[[int, int], None] | None = None,
+    *,
+    serial: bool = False,
+    max_workers: int | None = None,
+    chunk_size: int | None = None,
+) -> pd.DataFrame:
     """One row per speed for one train (see :func:`sweep_many` for the arguments).
 
     Columns: train, model, speed_kmh, speed_m_s, max_displacement_mm, static_displacement_mm,
@@ -319,8 +404,18 @@ def sweep(bridge: Bridge, train: Train, speeds_kmh: ArrayLike, model: str = "mov
     time_of_max_displacement_s, time_of_max_acceleration_s; vbi adds max_body_acceleration_ms2
     and max_wheel_unloading (ΔP/P = max over axles and time of (P − F_contact)/P).
     """
-    return sweep_many(bridge, [train], speeds_kmh, model, settings, executor, progress,
-                      serial=serial, max_workers=max_workers, chunk_size=chunk_size)
+    return sweep_many(
+        bridge,
+        [train],
+        speeds_kmh,
+        model,
+        settings,
+        executor,
+        progress,
+        serial=serial,
+        max_workers=max_workers,
+        chunk_size=chunk_size,
+    )
 
 
 def envelope(df: pd.DataFrame) -> pd.DataFrame:
@@ -333,11 +428,16 @@ def envelope(df: pd.DataFrame) -> pd.DataFrame:
     need = {"train", "model", "speed_kmh", "max_displacement_mm", "daf", "max_acceleration_ms2"}
     missing = sorted(need - set(df.columns))
     if missing:
-        raise InputError("sweep DataFrame", f"missing columns {missing}",
-                         "a DataFrame from bridgecheck.analysis.sweeps.sweep")
-    quantities = [("max_displacement_mm", "max_displacement_mm", "displacement"),
-                  ("max_daf", "daf", "daf"),
-                  ("max_acceleration_ms2", "max_acceleration_ms2", "acceleration")]
+        raise InputError(
+            "sweep DataFrame",
+            f"missing columns {missing}",
+            "a DataFrame from bridgecheck.analysis.sweeps.sweep",
+        )
+    quantities = [
+        ("max_displacement_mm", "max_displacement_mm", "displacement"),
+        ("max_daf", "daf", "daf"),
+        ("max_acceleration_ms2", "max_acceleration_ms2", "acceleration"),
+    ]
     for c, short in zip(_VEHICLE_COLUMNS, ("body_acceleration", "wheel_unloading")):
         if c in df.columns:
             quantities.append((c, c, short))

@@ -73,17 +73,30 @@ from collections.abc import Callable, Mapping
 from concurrent.futures import FIRST_COMPLETED, CancelledError, Executor, Future, wait
 from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass, field, replace
-from datetime import datetime, timezone
+from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
 from bridgecheck import __version__
-from bridgecheck.model import validate as v
 from bridgecheck.errors import BridgecheckError, InputError
+from bridgecheck.model import validate as v
 
-__all__ = ["BridgeRow", "RowError", "Inventory", "load_inventory", "parse_trains_cell",
-           "run_batch", "BatchSummary", "BridgeOutcome", "BatchProgress", "RESULT_SCHEMA",
-           "canonical_json", "atomic_write_bytes", "input_hash", "result_document"]
+__all__ = [
+    "RESULT_SCHEMA",
+    "BatchProgress",
+    "BatchSummary",
+    "BridgeOutcome",
+    "BridgeRow",
+    "Inventory",
+    "RowError",
+    "atomic_write_bytes",
+    "canonical_json",
+    "input_hash",
+    "load_inventory",
+    "parse_trains_cell",
+    "result_document",
+    "run_batch",
+]
 
 #: Version of the result.json layout (part of the input hash: a new layout redoes every bridge).
 RESULT_SCHEMA = 1
@@ -94,15 +107,48 @@ TMP_PREFIX = ".bc-tmp-"
 REQUIRED_COLUMNS = ("id", "span_m", "damping_ratio", "track", "max_line_speed_kmh", "trains")
 STIFFNESS_COLUMNS = ("EI_Nm2", "E_Pa", "I_m4")
 MASS_COLUMNS = ("mass_kg_per_m", "first_frequency_hz")
-OPTIONAL_COLUMNS = ("name", "type", "n_modes", "speeds_kmh", "speed_step_kmh", "model",
-                    "cross_check", "standards", "track_maintenance")
-ALL_COLUMNS = REQUIRED_COLUMNS[:2] + STIFFNESS_COLUMNS + MASS_COLUMNS + REQUIRED_COLUMNS[2:] \
+OPTIONAL_COLUMNS = (
+    "name",
+    "type",
+    "n_modes",
+    "speeds_kmh",
+    "speed_step_kmh",
+    "model",
+    "cross_check",
+    "standards",
+    "track_maintenance",
+)
+ALL_COLUMNS = (
+    REQUIRED_COLUMNS[:2]
+    + STIFFNESS_COLUMNS
+    + MASS_COLUMNS
+    + REQUIRED_COLUMNS[2:]
     + OPTIONAL_COLUMNS
-_NUMERIC = {"span_m": "m", "EI_Nm2": "N·m²", "E_Pa": "Pa", "I_m4": "m⁴", "mass_kg_per_m": "kg/m",
-            "first_frequency_hz": "Hz", "damping_ratio": "fraction of critical, e.g. 0.02",
-            "max_line_speed_kmh": "km/h", "speed_step_kmh": "km/h"}
-_BRIDGE_COLUMNS = ("name", "span_m", "EI_Nm2", "E_Pa", "I_m4", "mass_kg_per_m",
-                   "first_frequency_hz", "damping_ratio", "track", "type", "n_modes")
+)
+_NUMERIC = {
+    "span_m": "m",
+    "EI_Nm2": "N·m²",
+    "E_Pa": "Pa",
+    "I_m4": "m⁴",
+    "mass_kg_per_m": "kg/m",
+    "first_frequency_hz": "Hz",
+    "damping_ratio": "fraction of critical, e.g. 0.02",
+    "max_line_speed_kmh": "km/h",
+    "speed_step_kmh": "km/h",
+}
+_BRIDGE_COLUMNS = (
+    "name",
+    "span_m",
+    "EI_Nm2",
+    "E_Pa",
+    "I_m4",
+    "mass_kg_per_m",
+    "first_frequency_hz",
+    "damping_ratio",
+    "track",
+    "type",
+    "n_modes",
+)
 _ANALYSIS_COLUMNS = ("max_line_speed_kmh", "model", "cross_check", "track_maintenance")
 _ID_RE = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._-]{0,99}$")
 _MAX_RANGE = 100
@@ -193,8 +239,11 @@ def parse_trains_cell(cell: str, where: str = "trains") -> list[dict[str, Any]]:
     """
     tokens = [t.strip() for t in re.split(r"[;,]", cell)]
     if not cell.strip() or any(not t for t in tokens):
-        raise InputError(where, cell, "train names separated by ';', e.g. 'HSLM-A1..A10' or "
-                         "'CRH3;ICE2' (no empty names)")
+        raise InputError(
+            where,
+            cell,
+            "train names separated by ';', e.g. 'HSLM-A1..A10' or 'CRH3;ICE2' (no empty names)",
+        )
     out: list[dict[str, Any]] = []
     for tok in tokens:
         if ".." in tok:
@@ -209,8 +258,9 @@ def parse_trains_cell(cell: str, where: str = "trains") -> list[dict[str, Any]]:
             except ValueError:
                 cars = 0
             if not 1 <= cars <= 40:
-                raise InputError(where, tok, "NAME:CARS with CARS an integer in [1, 40], "
-                                 "e.g. 'CRH3:8'")
+                raise InputError(
+                    where, tok, "NAME:CARS with CARS an integer in [1, 40], e.g. 'CRH3:8'"
+                )
             if not name:
                 raise InputError(where, tok, "NAME:CARS, e.g. 'CRH3:8'")
         t: dict[str, Any] = {"name": name}
@@ -236,8 +286,7 @@ def _expand_range(tok: str, cell: str, where: str) -> list[str]:
     return [f"{prefix}{i}" for i in range(a, b + 1)]
 
 
-def _speeds_cell(cell: str, step_cell: str, vmax: float | None, where: str,
-                 where_step: str) -> Any:
+def _speeds_cell(cell: str, step_cell: str, vmax: float | None, where: str, where_step: str) -> Any:
     step = None
     if step_cell.strip():
         step = _number(step_cell, where_step, "speed_step_kmh")
@@ -259,8 +308,12 @@ def _speeds_cell(cell: str, step_cell: str, vmax: float | None, where: str,
             raise InputError(where, cell, "FROM..TO in km/h (e.g. 144..360) or v1;v2;...")
         return {"from": lo, "to": hi, "step": 1.0 if step is None else step}
     if step is not None:
-        raise InputError(where_step, step_cell, "empty when speeds_kmh is a list of speeds",
-                         "a step only applies to a FROM..TO range or the default range")
+        raise InputError(
+            where_step,
+            step_cell,
+            "empty when speeds_kmh is a list of speeds",
+            "a step only applies to a FROM..TO range or the default range",
+        )
     return [_number(t, where, "speeds_kmh") for t in re.split(r"[;,]", text) if t.strip()] or None
 
 
@@ -290,8 +343,9 @@ def _column_of(field_name: str, step_given: bool) -> str | None:
 
 def _merge(defaults: Mapping[str, Any], row: Mapping[str, Any]) -> dict[str, Any]:
     """Row values override the defaults file, table by table (``trains`` as a whole)."""
-    out: dict[str, Any] = {k: (dict(val) if isinstance(val, Mapping) else val)
-                           for k, val in defaults.items()}
+    out: dict[str, Any] = {
+        k: (dict(val) if isinstance(val, Mapping) else val) for k, val in defaults.items()
+    }
     for key, val in row.items():
         if isinstance(val, Mapping) and isinstance(out.get(key), dict):
             out[key].update(val)
@@ -302,7 +356,7 @@ def _merge(defaults: Mapping[str, Any], row: Mapping[str, Any]) -> dict[str, Any
 
 def load_defaults(path: str | Path) -> dict[str, Any]:
     """A project-like TOML whose tables apply to every row unless the row overrides them."""
-    import tomllib  # noqa: PLC0415
+    import tomllib
 
     p = Path(path)
     try:
@@ -313,20 +367,21 @@ def load_defaults(path: str | Path) -> dict[str, Any]:
         raise InputError("--defaults", str(p), "a readable UTF-8 file", str(exc)) from None
     except tomllib.TOMLDecodeError as exc:
         raise InputError("--defaults", str(p), "valid TOML", str(exc)) from None
-    from bridgecheck.model.project import _TOP  # noqa: PLC0415
+    from bridgecheck.model.project import _TOP
 
     v.known_keys("defaults", data, _TOP)
     return data
 
 
-def load_inventory(path: str | Path, defaults: Mapping[str, Any] | None = None, *,
-                   check_fn: CheckFn | None = None) -> Inventory:
+def load_inventory(
+    path: str | Path, defaults: Mapping[str, Any] | None = None, *, check_fn: CheckFn | None = None
+) -> Inventory:
     """Read and validate the inventory: good rows become projects, bad rows RowErrors.
 
     A bad header (unknown or duplicate column, a required column missing) or an unreadable file
     raises :class:`InputError`: nothing can be checked. ``check_fn`` only enters the input hash.
     """
-    from bridgecheck.model.project import project_from_mapping  # noqa: PLC0415
+    from bridgecheck.model.project import project_from_mapping
 
     p = Path(path)
     try:
@@ -362,20 +417,27 @@ def load_inventory(path: str | Path, defaults: Mapping[str, Any] | None = None, 
         rid = cells.get("id", "").strip()
         try:
             if len(rec) != len(header):
-                raise InputError(f"row {line}", f"{len(rec)} cells",
-                                 f"{len(header)} cells, as the header")
+                raise InputError(
+                    f"row {line}", f"{len(rec)} cells", f"{len(header)} cells, as the header"
+                )
             data = _row_mapping(cells, line, base)
             if rid.lower() in seen:
-                raise InputError(_where(line, rid, "id"), rid,
-                                 f"a unique id (already used on row {seen[rid.lower()]})")
+                raise InputError(
+                    _where(line, rid, "id"),
+                    rid,
+                    f"a unique id (already used on row {seen[rid.lower()]})",
+                )
             merged = _merge(defaults, data)
             step_given = bool(cells.get("speed_step_kmh", "").strip())
             try:
                 project = project_from_mapping(merged, base_dir=base)
             except InputError as exc:
                 col = _column_of(exc.field, step_given)
-                where = (_where(line, rid, col) if col else
-                         f"row {line} (id {rid!r}), defaults file {exc.field}")
+                where = (
+                    _where(line, rid, col)
+                    if col
+                    else f"row {line} (id {rid!r}), defaults file {exc.field}"
+                )
                 value = exc.value  # the cell as written, except the single train named
                 if col and col != "trains" and col in cells:
                     value = cells[col]
@@ -383,8 +445,16 @@ def load_inventory(path: str | Path, defaults: Mapping[str, Any] | None = None, 
             seen[rid.lower()] = line
             h = input_hash(merged, project, base, std_digest, engine)
             n = len(project.trains) * len(project.analysis.speeds)
-            rows.append(BridgeRow(id=rid, line=line, data=_canon(merged), project=project,
-                                  input_hash=h, passages=n))
+            rows.append(
+                BridgeRow(
+                    id=rid,
+                    line=line,
+                    data=_canon(merged),
+                    project=project,
+                    input_hash=h,
+                    passages=n,
+                )
+            )
         except BridgecheckError as exc:
             col = ""
             if isinstance(exc, InputError):
@@ -399,19 +469,27 @@ def _check_header(header: list[str], fname: str) -> None:
         if not col:
             raise InputError(f"{fname} header", f"(empty column {i + 1})", "a column name")
         if col not in ALL_COLUMNS:
-            raise InputError(f"{fname} header", col, "one of " + ", ".join(ALL_COLUMNS),
-                             v.did_you_mean(col, ALL_COLUMNS))
+            raise InputError(
+                f"{fname} header",
+                col,
+                "one of " + ", ".join(ALL_COLUMNS),
+                v.did_you_mean(col, ALL_COLUMNS),
+            )
         if header.count(col) > 1:
             raise InputError(f"{fname} header", col, "each column once")
     missing = [c for c in REQUIRED_COLUMNS if c not in header]
     if missing:
-        raise InputError(f"{fname} header", ",".join(header),
-                         "columns " + ", ".join(REQUIRED_COLUMNS) + f" (missing: {', '.join(missing)})")
+        raise InputError(
+            f"{fname} header",
+            ",".join(header),
+            "columns " + ", ".join(REQUIRED_COLUMNS) + f" (missing: {', '.join(missing)})",
+        )
     if "EI_Nm2" not in header and not ("E_Pa" in header and "I_m4" in header):
         raise InputError(f"{fname} header", ",".join(header), "a column EI_Nm2, or E_Pa and I_m4")
     if not any(c in header for c in MASS_COLUMNS):
-        raise InputError(f"{fname} header", ",".join(header),
-                         "a column mass_kg_per_m or first_frequency_hz")
+        raise InputError(
+            f"{fname} header", ",".join(header), "a column mass_kg_per_m or first_frequency_hz"
+        )
 
 
 def _row_mapping(cells: Mapping[str, str], line: int, base: Path) -> dict[str, Any]:
@@ -419,21 +497,34 @@ def _row_mapping(cells: Mapping[str, str], line: int, base: Path) -> dict[str, A
     rid = cells.get("id", "").strip()
     w = lambda col: _where(line, rid, col)  # noqa: E731
     if not _ID_RE.match(rid):
-        raise InputError(w("id"), cells.get("id", ""),
-                         "letters, digits, '.', '_' or '-' (starting with a letter or digit, "
-                         "at most 100 characters)")
+        raise InputError(
+            w("id"),
+            cells.get("id", ""),
+            "letters, digits, '.', '_' or '-' (starting with a letter or digit, "
+            "at most 100 characters)",
+        )
     for col in REQUIRED_COLUMNS:
         if not cells.get(col, "").strip():
             raise InputError(w(col), cells.get(col, ""), "a value (required column)")
     bridge: dict[str, Any] = {}
-    for col in ("span_m", "EI_Nm2", "E_Pa", "I_m4", "mass_kg_per_m", "first_frequency_hz",
-                "damping_ratio"):
+    for col in (
+        "span_m",
+        "EI_Nm2",
+        "E_Pa",
+        "I_m4",
+        "mass_kg_per_m",
+        "first_frequency_hz",
+        "damping_ratio",
+    ):
         cell = cells.get(col, "")
         if cell.strip():
             bridge[col] = _number(cell, w(col), col)
     if "EI_Nm2" not in bridge and not ("E_Pa" in bridge and "I_m4" in bridge):
-        col = "EI_Nm2" if "E_Pa" not in bridge and "I_m4" not in bridge else (
-            "I_m4" if "E_Pa" in bridge else "E_Pa")
+        col = (
+            "EI_Nm2"
+            if "E_Pa" not in bridge and "I_m4" not in bridge
+            else ("I_m4" if "E_Pa" in bridge else "E_Pa")
+        )
         raise InputError(w(col), cells.get(col, ""), "EI_Nm2, or both E_Pa and I_m4 (numbers > 0)")
     if not any(c in bridge for c in MASS_COLUMNS):
         col = "mass_kg_per_m" if "mass_kg_per_m" in cells else "first_frequency_hz"
@@ -447,8 +538,13 @@ def _row_mapping(cells: Mapping[str, str], line: int, base: Path) -> dict[str, A
     analysis: dict[str, Any] = {}
     vmax = _number(cells["max_line_speed_kmh"], w("max_line_speed_kmh"), "max_line_speed_kmh")
     analysis["max_line_speed_kmh"] = vmax
-    speeds = _speeds_cell(cells.get("speeds_kmh", ""), cells.get("speed_step_kmh", ""), vmax,
-                          w("speeds_kmh"), w("speed_step_kmh"))
+    speeds = _speeds_cell(
+        cells.get("speeds_kmh", ""),
+        cells.get("speed_step_kmh", ""),
+        vmax,
+        w("speeds_kmh"),
+        w("speed_step_kmh"),
+    )
     if speeds is not None:
         analysis["speeds_kmh"] = speeds
     for col in ("model", "cross_check", "track_maintenance"):
@@ -457,16 +553,23 @@ def _row_mapping(cells: Mapping[str, str], line: int, base: Path) -> dict[str, A
     if cells.get("standards", "").strip():
         std = [s.strip() for s in re.split(r"[;,]", cells["standards"])]
         if any(not s for s in std):
-            raise InputError(w("standards"), cells["standards"],
-                             "rule pack names separated by ';', e.g. 'EN1991-2;EN1990-A2'")
+            raise InputError(
+                w("standards"),
+                cells["standards"],
+                "rule pack names separated by ';', e.g. 'EN1991-2;EN1990-A2'",
+            )
         analysis["standards"] = std
     trains = parse_trains_cell(cells["trains"], w("trains"))
     for t in trains:  # train files are relative to the inventory
         name = t["name"]
         if Path(name).suffix.lower() in (".toml", ".csv") and not Path(name).is_absolute():
             t["name"] = str((base / name).resolve())
-    return {"project": {"name": bridge["name"], "reference": rid}, "bridge": bridge,
-            "trains": trains, "analysis": analysis}
+    return {
+        "project": {"name": bridge["name"], "reference": rid},
+        "bridge": bridge,
+        "trains": trains,
+        "analysis": analysis,
+    }
 
 
 # ========================================================================================== hashing
@@ -487,7 +590,7 @@ def _file_digest(path: Path) -> str:
 
 def _standards_digest() -> str:
     """Digest of every file under ``standards/`` except the train library (hashed per train)."""
-    from bridgecheck.runtime.resources import standards_dir  # noqa: PLC0415
+    from bridgecheck.runtime.resources import standards_dir
 
     root = standards_dir()
     h = hashlib.sha256()
@@ -501,11 +604,12 @@ def _standards_digest() -> str:
 
 def _train_files(data: Mapping[str, Any]) -> list[Path]:
     """Data files behind the row's trains (library files or user train files)."""
-    from bridgecheck.runtime.resources import standards_dir  # noqa: PLC0415
-    from bridgecheck.model.train_library import HSLM_A_NAMES  # noqa: PLC0415
+    from bridgecheck.model.train_library import HSLM_A_NAMES
+    from bridgecheck.runtime.resources import standards_dir
 
     try:
-        from bridgecheck.model.train_library import _library_files  # noqa: PLC0415
+        from bridgecheck.model.train_library import _library_files
+
         lib = {k.upper(): f for k, f in _library_files().items()}
     except ImportError:  # pragma: no cover - library layout changed: hash the whole library
         lib = {}
@@ -524,12 +628,22 @@ def _train_files(data: Mapping[str, Any]) -> list[Path]:
     return out
 
 
-def input_hash(data: Mapping[str, Any], project: Any, base: Path, std_digest: str | None = None,
-               engine: str = "") -> str:
+def input_hash(
+    data: Mapping[str, Any],
+    project: Any,
+    base: Path,
+    std_digest: str | None = None,
+    engine: str = "",
+) -> str:
     """SHA-256 of the row's project data, its train files, the rule-pack data and the version."""
-    doc = {"data": _canon(data), "version": __version__, "schema": RESULT_SCHEMA,
-           "standards": std_digest if std_digest is not None else _standards_digest(),
-           "trains": [_file_digest(f) for f in _train_files(data)], "engine": engine}
+    doc = {
+        "data": _canon(data),
+        "version": __version__,
+        "schema": RESULT_SCHEMA,
+        "standards": std_digest if std_digest is not None else _standards_digest(),
+        "trains": [_file_digest(f) for f in _train_files(data)],
+        "engine": engine,
+    }
     return _sha256(canonical_json(doc).encode())
 
 
@@ -561,8 +675,10 @@ def _canon(x: Any) -> Any:
 
 def canonical_json(obj: Any) -> str:
     """Deterministic JSON: sorted keys, repr floats (shortest round trip), NaN/inf → null."""
-    return json.dumps(_canon(obj), sort_keys=True, indent=1, ensure_ascii=False,
-                      allow_nan=False) + "\n"
+    return (
+        json.dumps(_canon(obj), sort_keys=True, indent=1, ensure_ascii=False, allow_nan=False)
+        + "\n"
+    )
 
 
 def atomic_write_bytes(path: Path, data: bytes) -> None:
@@ -572,6 +688,7 @@ def atomic_write_bytes(path: Path, data: bytes) -> None:
     content (or stays absent).
     """
     from bridgecheck.runtime.files import atomic_write_bytes as _atomic
+
     _atomic(path, data, prefix=TMP_PREFIX)
 
 
@@ -598,13 +715,13 @@ class _Task:
 
 
 def _default_check(project: Any, executor: Any = None) -> Any:
-    from bridgecheck.analysis.pipeline import check  # noqa: PLC0415
+    from bridgecheck.analysis.pipeline import check
 
     return check(project, executor=executor)
 
 
 def _default_render(report: Any, path: Path, fmt: str = "pdf") -> Any:
-    from bridgecheck.reporting.render import write_report  # noqa: PLC0415
+    from bridgecheck.reporting.render import write_report
 
     return write_report(report, path, fmt=fmt)
 
@@ -616,21 +733,28 @@ def _status_str(s: Any) -> str:
 def summarise_report(report: Any) -> dict[str, Any]:
     """Governing utilisation and the failures of one CheckReport (top-level results)."""
     results = list(getattr(report, "results", ()))
-    util = [r for r in results if r.utilisation is not None
-            and _status_str(r.status) in ("pass", "fail", "warn")]
+    util = [
+        r
+        for r in results
+        if r.utilisation is not None and _status_str(r.status) in ("pass", "fail", "warn")
+    ]
     gov = max(util, key=lambda r: r.utilisation) if util else None
     by = lambda s: [r.rule_id for r in results if _status_str(r.status) == s]  # noqa: E731
     g = dict(gov.governing) if gov is not None else {}
-    return _canon({
-        "status": _status_str(report.status),
-        "governing_utilisation": gov.utilisation if gov else None,
-        "governing_rule": gov.rule_id if gov else None,
-        "governing_clause": str(gov.clause) if gov else None,
-        "governing_train": g.get("train"),
-        "governing_speed_kmh": g.get("speed_kmh"),
-        "failing_rules": by("fail"), "warning_rules": by("warn"), "error_rules": by("error"),
-        "n_results": len(results),
-    })
+    return _canon(
+        {
+            "status": _status_str(report.status),
+            "governing_utilisation": gov.utilisation if gov else None,
+            "governing_rule": gov.rule_id if gov else None,
+            "governing_clause": str(gov.clause) if gov else None,
+            "governing_train": g.get("train"),
+            "governing_speed_kmh": g.get("speed_kmh"),
+            "failing_rules": by("fail"),
+            "warning_rules": by("warn"),
+            "error_rules": by("error"),
+            "n_results": len(results),
+        }
+    )
 
 
 def _table_records(table: Any) -> Any:
@@ -644,16 +768,25 @@ def _table_records(table: Any) -> Any:
     return _canon(table)
 
 
-def result_document(task_id: str, data: Mapping[str, Any], input_hash_: str, project: Any,
-                    report: Any) -> dict[str, Any]:
+def result_document(
+    task_id: str, data: Mapping[str, Any], input_hash_: str, project: Any, report: Any
+) -> dict[str, Any]:
     """The content of ``result.json`` (no timestamps: it is compared byte for byte)."""
     b = project.bridge
     return {
-        "schema": RESULT_SCHEMA, "id": task_id, "input_hash": input_hash_,
-        "bridgecheck_version": __version__, "input": _canon(data),
-        "bridge": {"span_m": b.span_m, "EI_Nm2": b.ei_nm2, "mass_kg_per_m": b.mass_kg_per_m,
-                   "first_frequency_hz": b.frequency_hz(1), "damping_ratio": b.damping_ratio,
-                   "track": b.track},
+        "schema": RESULT_SCHEMA,
+        "id": task_id,
+        "input_hash": input_hash_,
+        "bridgecheck_version": __version__,
+        "input": _canon(data),
+        "bridge": {
+            "span_m": b.span_m,
+            "EI_Nm2": b.ei_nm2,
+            "mass_kg_per_m": b.mass_kg_per_m,
+            "first_frequency_hz": b.frequency_hz(1),
+            "damping_ratio": b.damping_ratio,
+            "track": b.track,
+        },
         "trains": [t.name for t in project.trains],
         "n_speeds": len(project.analysis.speeds),
         "passages": len(project.trains) * len(project.analysis.speeds),
@@ -675,8 +808,13 @@ def _run_task(task: _Task) -> dict[str, Any]:
         check_fn = task.check_fn or _default_check
         report = check_fn(task.project, executor="serial")
         doc = result_document(task.id, task.data, task.input_hash, task.project, report)
-        payload: dict[str, Any] = {"ok": True, "json": canonical_json(doc).encode("utf-8"),
-                                   "status": doc["status"], "report": None, "report_error": None}
+        payload: dict[str, Any] = {
+            "ok": True,
+            "json": canonical_json(doc).encode("utf-8"),
+            "status": doc["status"],
+            "report": None,
+            "report_error": None,
+        }
         t1 = time.perf_counter()
         if task.report_format:
             render = task.render_fn or _default_render
@@ -685,15 +823,18 @@ def _run_task(task: _Task) -> dict[str, Any]:
                     out = Path(d) / f"report.{task.report_format}"
                     render(report, out, fmt=task.report_format)
                     payload["report"] = out.read_bytes()
-            except Exception as exc:  # noqa: BLE001 - reported per bridge, others go on
+            except Exception as exc:
                 payload["report_error"] = f"report: {type(exc).__name__}: {exc}"
         payload["timings"] = {"check_s": t1 - t0, "report_s": time.perf_counter() - t1}
         return payload
     except BridgecheckError as exc:
         return {"ok": False, "error": f"{type(exc).__name__}: {exc}", "traceback": ""}
-    except Exception as exc:  # noqa: BLE001 - an unexpected bug in one bridge
-        return {"ok": False, "error": f"internal error ({type(exc).__name__}: {exc})",
-                "traceback": traceback.format_exc()}
+    except Exception as exc:
+        return {
+            "ok": False,
+            "error": f"internal error ({type(exc).__name__}: {exc})",
+            "traceback": traceback.format_exc(),
+        }
 
 
 # ======================================================================================= running
@@ -758,15 +899,17 @@ class BatchSummary:
         """0 every bridge checked and none fails; 1 a failure, an error or a bad row; 3 aborted."""
         if self.aborted:
             return 3
-        bad = any(o.state in ("input_error", "error", "not_run") or o.status in ("fail", "error")
-                  for o in self.outcomes)
+        bad = any(
+            o.state in ("input_error", "error", "not_run") or o.status in ("fail", "error")
+            for o in self.outcomes
+        )
         return 1 if bad else 0
 
 
 def _window(ex: Executor) -> int:
     """Tasks in flight: one for the serial executor, twice the workers otherwise (keeps workers
     busy while bounding memory and what a Ctrl-C throws away)."""
-    from bridgecheck.runtime.executors import SerialExecutor  # noqa: PLC0415
+    from bridgecheck.runtime.executors import SerialExecutor
 
     if isinstance(ex, SerialExecutor):
         return 1
@@ -775,28 +918,36 @@ def _window(ex: Executor) -> int:
         client = getattr(ex, "_client", None)
         try:
             n = sum(client.nthreads().values()) if client is not None else None
-        except Exception:  # noqa: BLE001 - scheduler unreachable: fall back
+        except Exception:
             n = None
     return max(2 * int(n or 8), 2)
 
 
 def _row_outcome(row: BridgeRow, state: str, error: str) -> BridgeOutcome:
     b = row.project.bridge
-    return BridgeOutcome(id=row.id, line=row.line, state=state,
-                         status="error" if state == "error" else "", error=error,
-                         passages=row.passages, span_m=b.span_m,
-                         first_frequency_hz=float(b.frequency_hz(1)))
+    return BridgeOutcome(
+        id=row.id,
+        line=row.line,
+        state=state,
+        status="error" if state == "error" else "",
+        error=error,
+        passages=row.passages,
+        span_m=b.span_m,
+        first_frequency_hz=float(b.frequency_hz(1)),
+    )
 
 
-def _outputs_complete(row: BridgeRow, folder: Path, report_format: str | None,
-                      engine: str) -> bool:
+def _outputs_complete(row: BridgeRow, folder: Path, report_format: str | None, engine: str) -> bool:
     mpath = folder / MANIFEST_FILE
     try:
         man = json.loads(mpath.read_text(encoding="utf-8"))
     except (OSError, ValueError):
         return False
-    if not isinstance(man, dict) or man.get("input_hash") != row.input_hash \
-            or man.get("engine") != engine:
+    if (
+        not isinstance(man, dict)
+        or man.get("input_hash") != row.input_hash
+        or man.get("engine") != engine
+    ):
         return False
     outputs = man.get("outputs")
     if not isinstance(outputs, dict) or RESULT_FILE not in outputs:
@@ -816,17 +967,30 @@ def _outputs_complete(row: BridgeRow, folder: Path, report_format: str | None,
 def _outcome_from_result(row: BridgeRow, folder: Path, state: str) -> BridgeOutcome:
     doc = json.loads((folder / RESULT_FILE).read_text(encoding="utf-8"))
     b = doc.get("bridge", {})
-    return BridgeOutcome(id=row.id, line=row.line, state=state, status=doc.get("status", ""),
-                         summary=doc.get("summary", {}), passages=row.passages,
-                         span_m=b.get("span_m"), first_frequency_hz=b.get("first_frequency_hz"))
+    return BridgeOutcome(
+        id=row.id,
+        line=row.line,
+        state=state,
+        status=doc.get("status", ""),
+        summary=doc.get("summary", {}),
+        passages=row.passages,
+        span_m=b.get("span_m"),
+        first_frequency_hz=b.get("first_frequency_hz"),
+    )
 
 
 _FATAL_ERRNOS = {errno.ENOSPC, errno.EDQUOT, errno.EROFS}
 
 
-def _write_outputs(row: BridgeRow, folder: Path, payload: Mapping[str, Any],
-                   report_format: str | None, backend: str, started: str,
-                   engine: str) -> BridgeOutcome:
+def _write_outputs(
+    row: BridgeRow,
+    folder: Path,
+    payload: Mapping[str, Any],
+    report_format: str | None,
+    backend: str,
+    started: str,
+    engine: str,
+) -> BridgeOutcome:
     """Write result, report, then manifest (each atomically). Raises OSError on a write error."""
     folder.mkdir(parents=True, exist_ok=True)
     outputs: dict[str, str] = {}
@@ -840,23 +1004,41 @@ def _write_outputs(row: BridgeRow, folder: Path, payload: Mapping[str, Any],
         # no manifest: the bridge is incomplete and the next run redoes it
         (folder / MANIFEST_FILE).unlink(missing_ok=True)
         return replace(_outcome_from_result(row, folder, "error"), error=payload["report_error"])
-    manifest = {"id": row.id, "input_hash": row.input_hash, "bridgecheck_version": __version__,
-                "result_schema": RESULT_SCHEMA, "outputs": outputs, "status": payload["status"],
-                "backend": backend, "started_utc": started, "engine": engine,
-                "finished_utc": datetime.now(timezone.utc).isoformat(timespec="seconds"),
-                "timings_s": payload.get("timings", {}), "inventory_row": row.line}
-    atomic_write_bytes(folder / MANIFEST_FILE,
-                       json.dumps(_canon(manifest), sort_keys=True, indent=1).encode())
+    manifest = {
+        "id": row.id,
+        "input_hash": row.input_hash,
+        "bridgecheck_version": __version__,
+        "result_schema": RESULT_SCHEMA,
+        "outputs": outputs,
+        "status": payload["status"],
+        "backend": backend,
+        "started_utc": started,
+        "engine": engine,
+        "finished_utc": datetime.now(UTC).isoformat(timespec="seconds"),
+        "timings_s": payload.get("timings", {}),
+        "inventory_row": row.line,
+    }
+    atomic_write_bytes(
+        folder / MANIFEST_FILE, json.dumps(_canon(manifest), sort_keys=True, indent=1).encode()
+    )
     return _outcome_from_result(row, folder, "checked")
 
 
-def run_batch(inventory: Inventory | str | Path, outdir: str | Path, *,
-              executor: Executor | None = None, check_fn: CheckFn | None = None,
-              render_fn: RenderFn | None = None,
-              progress: Callable[[BatchProgress], None] | None = None,
-              report_format: str | None = "pdf", force: bool = False,
-              defaults: Mapping[str, Any] | None = None, summary_pdf: bool = True,
-              backend: str = "", max_pool_restarts: int = 2) -> BatchSummary:
+def run_batch(
+    inventory: Inventory | str | Path,
+    outdir: str | Path,
+    *,
+    executor: Executor | None = None,
+    check_fn: CheckFn | None = None,
+    render_fn: RenderFn | None = None,
+    progress: Callable[[BatchProgress], None] | None = None,
+    report_format: str | None = "pdf",
+    force: bool = False,
+    defaults: Mapping[str, Any] | None = None,
+    summary_pdf: bool = True,
+    backend: str = "",
+    max_pool_restarts: int = 2,
+) -> BatchSummary:
     """Check every bridge of ``inventory``; write results, reports, manifests and the summary.
 
     Args:
@@ -877,24 +1059,29 @@ def run_batch(inventory: Inventory | str | Path, outdir: str | Path, *,
             died without any bridge finishing in between; then the pending bridges are
             reported as errors.
     """
-    from bridgecheck.runtime.executors import ExecutorSpec, open_executor  # noqa: PLC0415
+    from bridgecheck.runtime.executors import ExecutorSpec, open_executor
 
     t_start = time.perf_counter()
-    started = datetime.now(timezone.utc).isoformat(timespec="seconds")
+    started = datetime.now(UTC).isoformat(timespec="seconds")
     if report_format not in (None, "pdf", "html"):
         raise InputError("report format", report_format, "'pdf', 'html' or None")
-    inv = inventory if isinstance(inventory, Inventory) else load_inventory(
-        inventory, defaults, check_fn=check_fn)
+    inv = (
+        inventory
+        if isinstance(inventory, Inventory)
+        else load_inventory(inventory, defaults, check_fn=check_fn)
+    )
     out = Path(outdir)
     try:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
-        raise InputError("output folder", str(out), "a folder that can be created",
-                         exc.strerror) from None
+        raise InputError(
+            "output folder", str(out), "a folder that can be created", exc.strerror
+        ) from None
     outcomes: dict[str, BridgeOutcome] = {}
     for err in inv.errors:
-        outcomes[f"line{err.line}"] = BridgeOutcome(id=err.id, line=err.line, state="input_error",
-                                                    status="error", error=err.error)
+        outcomes[f"line{err.line}"] = BridgeOutcome(
+            id=err.id, line=err.line, state="input_error", status="error", error=err.error
+        )
     todo: list[BridgeRow] = []
     for row in inv.rows:
         folder = out / row.id
@@ -914,8 +1101,16 @@ def run_batch(inventory: Inventory | str | Path, outdir: str | Path, *,
 
     def report_progress(last: str) -> None:
         if progress is not None:
-            progress(BatchProgress(done_passages, total, len(todo) - len(pending_rows), len(todo),
-                                   time.perf_counter() - t_start, last))
+            progress(
+                BatchProgress(
+                    done_passages,
+                    total,
+                    len(todo) - len(pending_rows),
+                    len(todo),
+                    time.perf_counter() - t_start,
+                    last,
+                )
+            )
 
     pending_rows: dict[str, BridgeRow] = {r.id: r for r in todo}
     restarts = 0
@@ -930,7 +1125,7 @@ def run_batch(inventory: Inventory | str | Path, outdir: str | Path, *,
             isolate = [pending_rows[i] for i in suspects if i in pending_rows]
             rest = [r for r in pending_rows.values() if r.id not in set(suspects)]
             suspects = []
-            with (open_executor(spec) if own else contextlib.nullcontext(executor)) as ex:
+            with open_executor(spec) if own else contextlib.nullcontext(executor) as ex:
                 queue = deque(isolate + rest)
                 iso_ids = {r.id for r in isolate}
                 n_before = len(pending_rows)
@@ -944,8 +1139,15 @@ def run_batch(inventory: Inventory | str | Path, outdir: str | Path, *,
                 while (queue or futures) and not aborted:
                     while queue and not broken and len(futures) < limit():
                         row = queue.popleft()
-                        task = _Task(row.id, row.data, row.project, row.input_hash, check_fn,
-                                     render_fn, report_format)
+                        task = _Task(
+                            row.id,
+                            row.data,
+                            row.project,
+                            row.input_hash,
+                            check_fn,
+                            render_fn,
+                            report_format,
+                        )
                         try:
                             futures[ex.submit(_run_task, task)] = row
                         except BrokenProcessPool:
@@ -963,30 +1165,44 @@ def run_batch(inventory: Inventory | str | Path, outdir: str | Path, *,
                         except BrokenProcessPool:
                             broken = True
                             if alone:
-                                payload = {"ok": False, "error": (
-                                    "the worker process died while checking this bridge "
-                                    "alone (killed, out of memory or crashed)")}
+                                payload = {
+                                    "ok": False,
+                                    "error": (
+                                        "the worker process died while checking this bridge "
+                                        "alone (killed, out of memory or crashed)"
+                                    ),
+                                }
                             else:
                                 suspects.append(row.id)
                                 continue
                         except CancelledError:
                             continue
-                        except Exception as exc:  # noqa: BLE001 - e.g. a Dask worker lost
-                            payload = {"ok": False, "error": "worker failed "
-                                       f"({type(exc).__name__}: {exc})"}
+                        except Exception as exc:
+                            payload = {
+                                "ok": False,
+                                "error": f"worker failed ({type(exc).__name__}: {exc})",
+                            }
                         pending_rows.pop(row.id, None)
                         done_passages += row.passages
                         if not payload.get("ok"):
-                            outcomes[row.id] = _row_outcome(row, "error",
-                                                            payload.get("error", "unknown error"))
+                            outcomes[row.id] = _row_outcome(
+                                row, "error", payload.get("error", "unknown error")
+                            )
                         else:
                             try:
                                 outcomes[row.id] = _write_outputs(
-                                    row, out / row.id, payload, report_format, backend, started,
-                                    _fn_name(check_fn))
+                                    row,
+                                    out / row.id,
+                                    payload,
+                                    report_format,
+                                    backend,
+                                    started,
+                                    _fn_name(check_fn),
+                                )
                             except OSError as exc:
-                                outcomes[row.id] = _row_outcome(row, "error",
-                                                                f"cannot write outputs: {exc}")
+                                outcomes[row.id] = _row_outcome(
+                                    row, "error", f"cannot write outputs: {exc}"
+                                )
                                 if exc.errno in _FATAL_ERRNOS:
                                     aborted = f"stopped: cannot write to {out} ({exc.strerror})"
                         report_progress(row.id)
@@ -1005,9 +1221,12 @@ def run_batch(inventory: Inventory | str | Path, outdir: str | Path, *,
                     continue
                 for row in pending_rows.values():
                     outcomes[row.id] = _row_outcome(
-                        row, "error", "a worker process died (killed, out of memory or crashed) "
+                        row,
+                        "error",
+                        "a worker process died (killed, out of memory or crashed) "
                         "while this bridge was pending; in a script, call run_batch under "
-                        "if __name__ == '__main__':")
+                        "if __name__ == '__main__':",
+                    )
                 pending_rows.clear()
     except KeyboardInterrupt:
         for row in pending_rows.values():
@@ -1019,14 +1238,27 @@ def run_batch(inventory: Inventory | str | Path, outdir: str | Path, *,
     return _finish(inv, out, outcomes, summary_pdf, aborted, t_start, done_passages, backend)
 
 
-def _finish(inv: Inventory, out: Path, outcomes: Mapping[str, BridgeOutcome], summary_pdf: bool,
-            aborted: str, t_start: float, passages: int = 0, backend: str = "") -> BatchSummary:
-    from bridgecheck.batch.summary import write_summary_csv, write_summary_pdf  # noqa: PLC0415
+def _finish(
+    inv: Inventory,
+    out: Path,
+    outcomes: Mapping[str, BridgeOutcome],
+    summary_pdf: bool,
+    aborted: str,
+    t_start: float,
+    passages: int = 0,
+    backend: str = "",
+) -> BatchSummary:
+    from bridgecheck.batch.summary import write_summary_csv, write_summary_pdf
 
     ordered = tuple(sorted(outcomes.values(), key=lambda o: (o.line, o.id)))
-    summary = BatchSummary(outdir=str(out), outcomes=ordered, passages_run=passages,
-                           elapsed_s=time.perf_counter() - t_start, backend=backend,
-                           aborted=aborted)
+    summary = BatchSummary(
+        outdir=str(out),
+        outcomes=ordered,
+        passages_run=passages,
+        elapsed_s=time.perf_counter() - t_start,
+        backend=backend,
+        aborted=aborted,
+    )
     try:
         write_summary_csv(summary, out / "summary.csv")
         if summary_pdf:
@@ -1035,4 +1267,3 @@ def _finish(inv: Inventory, out: Path, outcomes: Mapping[str, BridgeOutcome], su
         if not aborted:
             raise BridgecheckError(f"cannot write the summary in {out}: {exc}") from None
     return summary
-

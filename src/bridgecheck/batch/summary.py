@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import csv
 import io
-from datetime import datetime, timezone
+from datetime import UTC, datetime
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -25,9 +25,24 @@ from bridgecheck import __version__
 if TYPE_CHECKING:  # pragma: no cover
     from bridgecheck.batch.runner import BatchSummary, BridgeOutcome
 
-CSV_COLUMNS = ("rank", "id", "row", "state", "status", "governing_utilisation", "governing_rule",
-               "governing_clause", "governing_train", "governing_speed_kmh", "span_m",
-               "first_frequency_hz", "failing_rules", "warning_rules", "error_rules", "error")
+CSV_COLUMNS = (
+    "rank",
+    "id",
+    "row",
+    "state",
+    "status",
+    "governing_utilisation",
+    "governing_rule",
+    "governing_clause",
+    "governing_train",
+    "governing_speed_kmh",
+    "span_m",
+    "first_frequency_hz",
+    "failing_rules",
+    "warning_rules",
+    "error_rules",
+    "error",
+)
 
 
 def _fmt(x: Any) -> str:
@@ -44,9 +59,11 @@ def _fmt(x: Any) -> str:
 
 def ranked(summary: BatchSummary) -> list[tuple[int | None, BridgeOutcome]]:
     """(rank, outcome), ranked by governing utilisation, then the rest in inventory order."""
-    with_u = [o for o in summary.outcomes
-              if o.state in ("checked", "skipped")
-              and o.summary.get("governing_utilisation") is not None]
+    with_u = [
+        o
+        for o in summary.outcomes
+        if o.state in ("checked", "skipped") and o.summary.get("governing_utilisation") is not None
+    ]
     rest = [o for o in summary.outcomes if o not in with_u]
     with_u.sort(key=lambda o: (-float(o.summary["governing_utilisation"]), o.id))
     rest.sort(key=lambda o: (o.line, o.id))
@@ -61,24 +78,31 @@ def summary_rows(summary: BatchSummary) -> list[dict[str, str]]:
     rows = []
     for rank, o in ranked(summary):
         s = o.summary
-        rows.append({
-            "rank": "" if rank is None else str(rank), "id": o.id, "row": str(o.line),
-            "state": _state(o), "status": o.status,
-            "governing_utilisation": _fmt(s.get("governing_utilisation")),
-            "governing_rule": _fmt(s.get("governing_rule")),
-            "governing_clause": _fmt(s.get("governing_clause")),
-            "governing_train": _fmt(s.get("governing_train")),
-            "governing_speed_kmh": _fmt(s.get("governing_speed_kmh")),
-            "span_m": _fmt(o.span_m), "first_frequency_hz": _fmt(o.first_frequency_hz),
-            "failing_rules": _fmt(s.get("failing_rules", [])),
-            "warning_rules": _fmt(s.get("warning_rules", [])),
-            "error_rules": _fmt(s.get("error_rules", [])), "error": _fmt(o.error),
-        })
+        rows.append(
+            {
+                "rank": "" if rank is None else str(rank),
+                "id": o.id,
+                "row": str(o.line),
+                "state": _state(o),
+                "status": o.status,
+                "governing_utilisation": _fmt(s.get("governing_utilisation")),
+                "governing_rule": _fmt(s.get("governing_rule")),
+                "governing_clause": _fmt(s.get("governing_clause")),
+                "governing_train": _fmt(s.get("governing_train")),
+                "governing_speed_kmh": _fmt(s.get("governing_speed_kmh")),
+                "span_m": _fmt(o.span_m),
+                "first_frequency_hz": _fmt(o.first_frequency_hz),
+                "failing_rules": _fmt(s.get("failing_rules", [])),
+                "warning_rules": _fmt(s.get("warning_rules", [])),
+                "error_rules": _fmt(s.get("error_rules", [])),
+                "error": _fmt(o.error),
+            }
+        )
     return rows
 
 
 def write_summary_csv(summary: BatchSummary, path: Path) -> Path:
-    from bridgecheck.batch.runner import atomic_write_bytes  # noqa: PLC0415
+    from bridgecheck.batch.runner import atomic_write_bytes
 
     buf = io.StringIO()
     w = csv.DictWriter(buf, fieldnames=CSV_COLUMNS, lineterminator="\n")
@@ -152,38 +176,63 @@ def _num(x: Any, fmt: str) -> str:
 
 
 def render_summary_html(summary: BatchSummary, inventory: str = "") -> str:
-    import jinja2  # noqa: PLC0415
+    import jinja2
 
     env = jinja2.Environment(autoescape=True, undefined=jinja2.StrictUndefined)
     rows, failures, problems = [], [], []
-    counts = {k: summary.count(k) for k in ("checked", "skipped", "input_error", "error", "not_run")}
+    counts = {
+        k: summary.count(k) for k in ("checked", "skipped", "input_error", "error", "not_run")
+    }
     counts["total"] = len(summary.outcomes)
     for k in ("fail", "warn", "pass"):
         counts[k] = sum(o.status == k for o in summary.outcomes)
     for rank, o in ranked(summary):
         s = o.summary
         u = s.get("governing_utilisation")
-        rows.append({"rank": rank, "id": o.id, "span": _num(o.span_m, ".1f"),
-                     "f1": _num(o.first_frequency_hz, ".3f"), "status": o.status,
-                     "util": _num(u, ".3f"), "over": u is not None and u > 1.0,
-                     "bar_mm": 0.0 if u is None else round(min(float(u), 1.5) / 1.5 * 26.0, 2),
-                     "rule": s.get("governing_rule") or "", "clause": s.get("governing_clause") or "",
-                     "train": s.get("governing_train") or "",
-                     "speed": _num(s.get("governing_speed_kmh"), ".1f")})
+        rows.append(
+            {
+                "rank": rank,
+                "id": o.id,
+                "span": _num(o.span_m, ".1f"),
+                "f1": _num(o.first_frequency_hz, ".3f"),
+                "status": o.status,
+                "util": _num(u, ".3f"),
+                "over": u is not None and u > 1.0,
+                "bar_mm": 0.0 if u is None else round(min(float(u), 1.5) / 1.5 * 26.0, 2),
+                "rule": s.get("governing_rule") or "",
+                "clause": s.get("governing_clause") or "",
+                "train": s.get("governing_train") or "",
+                "speed": _num(s.get("governing_speed_kmh"), ".1f"),
+            }
+        )
         if s.get("failing_rules"):
-            failures.append({"id": o.id, "line": o.line, "failing": ", ".join(s["failing_rules"]),
-                             "warning": ", ".join(s.get("warning_rules", []))})
+            failures.append(
+                {
+                    "id": o.id,
+                    "line": o.line,
+                    "failing": ", ".join(s["failing_rules"]),
+                    "warning": ", ".join(s.get("warning_rules", [])),
+                }
+            )
         if o.state in ("input_error", "error", "not_run"):
-            problems.append({"id": o.id or "(no id)", "line": o.line, "state": o.state,
-                             "error": o.error})
+            problems.append(
+                {"id": o.id or "(no id)", "line": o.line, "state": o.state, "error": o.error}
+            )
     return env.from_string(_TEMPLATE).render(
-        inventory=inventory, version=__version__, backend=summary.backend or "-",
-        created=datetime.now(timezone.utc).isoformat(timespec="seconds"), counts=counts,
-        aborted=summary.aborted, rows=rows, failures=failures, problems=problems)
+        inventory=inventory,
+        version=__version__,
+        backend=summary.backend or "-",
+        created=datetime.now(UTC).isoformat(timespec="seconds"),
+        counts=counts,
+        aborted=summary.aborted,
+        rows=rows,
+        failures=failures,
+        problems=problems,
+    )
 
 
 def _refusing_fetcher() -> Any:
-    from weasyprint.urls import URLFetcher  # noqa: PLC0415
+    from weasyprint.urls import URLFetcher
 
     class _Refuse(URLFetcher):  # type: ignore[misc]
         def __init__(self) -> None:
@@ -197,16 +246,18 @@ def _refusing_fetcher() -> Any:
 
 def write_summary_pdf(summary: BatchSummary, path: Path, inventory: str = "") -> Path | None:
     """Write ``summary.pdf`` atomically; None (and a warning on stderr) without weasyprint."""
-    import sys  # noqa: PLC0415
+    import sys
 
-    from bridgecheck.batch.runner import atomic_write_bytes  # noqa: PLC0415
+    from bridgecheck.batch.runner import atomic_write_bytes
 
     html = render_summary_html(summary, inventory)
     try:
-        import weasyprint  # noqa: PLC0415
+        import weasyprint
     except (ImportError, OSError) as exc:
-        print(f"bridgecheck batch: summary.pdf not written: weasyprint unavailable ({exc})",
-              file=sys.stderr)
+        print(
+            f"bridgecheck batch: summary.pdf not written: weasyprint unavailable ({exc})",
+            file=sys.stderr,
+        )
         return None
     pdf = weasyprint.HTML(string=html, url_fetcher=_refusing_fetcher()).write_pdf()
     atomic_write_bytes(Path(path), pdf)

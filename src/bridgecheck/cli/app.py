@@ -36,8 +36,10 @@ class _Parser(argparse.ArgumentParser):
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = _Parser(prog="bridgecheck",
-                     description="Train-induced vibration checks of simply supported railway bridges.")
+    parser = _Parser(
+        prog="bridgecheck",
+        description="Train-induced vibration checks of simply supported railway bridges.",
+    )
     parser.add_argument("--version", action="version", version=f"bridgecheck {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     for name in COMMAND_MODULES:

@@ -17,7 +17,8 @@ from bridgecheck.model import validate as v
 
 def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     p = sub.add_parser(
-        "batch", help="check every bridge of an inventory CSV (resumable, local pool or Dask)",
+        "batch",
+        help="check every bridge of an inventory CSV (resumable, local pool or Dask)",
         description="Check every bridge of INVENTORY.csv (one row per bridge) and write "
         "OUTDIR/<id>/result.json, report.pdf and manifest.json, plus OUTDIR/summary.csv and "
         "summary.pdf ranking the spans by governing utilisation. A rerun skips bridges whose "
@@ -26,20 +27,39 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
         "first_frequency_hz), damping_ratio, track, max_line_speed_kmh, trains (e.g. "
         "'HSLM-A1..A10' or 'CRH3;ICE2'); optional name, type, n_modes, speeds_kmh (FROM..TO or "
         "v1;v2), speed_step_kmh, model, cross_check, standards, track_maintenance. "
-        "See examples/line_inventory.csv.")
+        "See examples/line_inventory.csv.",
+    )
     p.add_argument("inventory", metavar="INVENTORY.csv", help="the bridge inventory")
     p.add_argument("-o", "--output", required=True, metavar="OUTDIR", help="output folder")
-    p.add_argument("--defaults", metavar="FILE.toml", default=None,
-                   help="project tables ([analysis], [solver], [corrected_model], [cross_check], "
-                   "...) applied to every row unless the row sets the value")
+    p.add_argument(
+        "--defaults",
+        metavar="FILE.toml",
+        default=None,
+        help="project tables ([analysis], [solver], [corrected_model], [cross_check], "
+        "...) applied to every row unless the row sets the value",
+    )
     g = p.add_mutually_exclusive_group()
-    g.add_argument("--workers", type=int, default=None, metavar="N",
-                   help="local process-pool size (default: every core)")
+    g.add_argument(
+        "--workers",
+        type=int,
+        default=None,
+        metavar="N",
+        help="local process-pool size (default: every core)",
+    )
     g.add_argument("--serial", action="store_true", help="run in this process (debugging)")
-    g.add_argument("--scheduler", metavar="tcp://HOST:PORT", default=None,
-                   help="run on an existing Dask scheduler (pip install bridgecheck[dask])")
-    g.add_argument("--dask-local", type=int, default=None, metavar="N",
-                   help="run on a Dask LocalCluster of N single-threaded worker processes")
+    g.add_argument(
+        "--scheduler",
+        metavar="tcp://HOST:PORT",
+        default=None,
+        help="run on an existing Dask scheduler (pip install bridgecheck[dask])",
+    )
+    g.add_argument(
+        "--dask-local",
+        type=int,
+        default=None,
+        metavar="N",
+        help="run on a Dask LocalCluster of N single-threaded worker processes",
+    )
     p.add_argument("--no-report", action="store_true", help="no per-bridge PDF report")
     p.add_argument("--html", action="store_true", help="per-bridge reports as HTML, not PDF")
     p.add_argument("--no-summary-pdf", action="store_true", help="only summary.csv")
@@ -78,9 +98,11 @@ class ProgressLine:
             return
         self._last = now
         pct = 100.0 * p.passages_done / p.passages_total if p.passages_total else 100.0
-        line = (f"passages {p.passages_done}/{p.passages_total} ({pct:4.1f} %) | bridges "
-                f"{p.bridges_done}/{p.bridges_total} | {p.rate_passages_per_s:7.1f} passages/s | "
-                f"elapsed {_hms(p.elapsed_s)} | left {_hms(p.eta_s)}")
+        line = (
+            f"passages {p.passages_done}/{p.passages_total} ({pct:4.1f} %) | bridges "
+            f"{p.bridges_done}/{p.bridges_total} | {p.rate_passages_per_s:7.1f} passages/s | "
+            f"elapsed {_hms(p.elapsed_s)} | left {_hms(p.eta_s)}"
+        )
         self.stream.write("\r" + line[:150].ljust(100))
         self.stream.flush()
         self._shown = True
@@ -93,8 +115,8 @@ class ProgressLine:
 
 
 def run(args: argparse.Namespace) -> int:
-    from bridgecheck.batch.runner import load_defaults, load_inventory, run_batch  # noqa: PLC0415
-    from bridgecheck.runtime.executors import ExecutorSpec, open_executor  # noqa: PLC0415
+    from bridgecheck.batch.runner import load_defaults, load_inventory, run_batch
+    from bridgecheck.runtime.executors import ExecutorSpec, open_executor
 
     if args.workers is not None:
         v.integer("--workers", args.workers, 1, 1024)
@@ -111,19 +133,36 @@ def run(args: argparse.Namespace) -> int:
     fmt = None if args.no_report else ("html" if args.html else "pdf")
     progress = ProgressLine(quiet=args.quiet)
     if not args.quiet:
-        print(f"bridgecheck batch: {len(inv.rows) + len(inv.errors)} bridges "
-              f"({len(inv.errors)} bad rows), {inv.passages} passages at most, on "
-              f"{spec.describe()}", file=sys.stderr)
+        print(
+            f"bridgecheck batch: {len(inv.rows) + len(inv.errors)} bridges "
+            f"({len(inv.errors)} bad rows), {inv.passages} passages at most, on "
+            f"{spec.describe()}",
+            file=sys.stderr,
+        )
     try:
         if spec.kind == "process":  # run_batch owns the pool: it restarts it if a worker dies
-            summary = run_batch(inv, args.output, executor=None, progress=progress,
-                                report_format=fmt, force=args.force,
-                                summary_pdf=not args.no_summary_pdf, backend=spec.describe())
+            summary = run_batch(
+                inv,
+                args.output,
+                executor=None,
+                progress=progress,
+                report_format=fmt,
+                force=args.force,
+                summary_pdf=not args.no_summary_pdf,
+                backend=spec.describe(),
+            )
         else:
             with open_executor(spec) as ex:
-                summary = run_batch(inv, args.output, executor=ex, progress=progress,
-                                    report_format=fmt, force=args.force,
-                                    summary_pdf=not args.no_summary_pdf, backend=spec.describe())
+                summary = run_batch(
+                    inv,
+                    args.output,
+                    executor=ex,
+                    progress=progress,
+                    report_format=fmt,
+                    force=args.force,
+                    summary_pdf=not args.no_summary_pdf,
+                    backend=spec.describe(),
+                )
     finally:
         progress.close()
     _print_summary(summary, quiet=args.quiet)
@@ -131,14 +170,17 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _print_summary(summary: Any, quiet: bool) -> None:
-    from bridgecheck.batch.summary import ranked  # noqa: PLC0415
+    from bridgecheck.batch.summary import ranked
 
     out = sys.stdout
     c = summary.count
-    print(f"{len(summary.outcomes)} bridges: {c('checked')} checked, {c('skipped')} unchanged, "
-          f"{c('input_error')} bad rows, {c('error')} errors, {c('not_run')} not run; "
-          f"{summary.passages_run} passages in {summary.elapsed_s:.1f} s "
-          f"({summary.rate_passages_per_s:.1f}/s). Summary: {summary.outdir}/summary.csv", file=out)
+    print(
+        f"{len(summary.outcomes)} bridges: {c('checked')} checked, {c('skipped')} unchanged, "
+        f"{c('input_error')} bad rows, {c('error')} errors, {c('not_run')} not run; "
+        f"{summary.passages_run} passages in {summary.elapsed_s:.1f} s "
+        f"({summary.rate_passages_per_s:.1f}/s). Summary: {summary.outdir}/summary.csv",
+        file=out,
+    )
     if summary.aborted:
         print(f"bridgecheck batch: {summary.aborted}", file=sys.stderr)
     if quiet:
@@ -148,8 +190,10 @@ def _print_summary(summary: Any, quiet: bool) -> None:
         print(f"{'#':>3}  {'id':<16} {'status':<6} {'util.':>7}  governing rule", file=out)
         for r, o in top:
             u = o.summary.get("governing_utilisation")
-            print(f"{r:>3}  {o.id:<16} {o.status:<6} {u:7.3f}  {o.summary.get('governing_rule')}",
-                  file=out)
+            print(
+                f"{r:>3}  {o.id:<16} {o.status:<6} {u:7.3f}  {o.summary.get('governing_rule')}",
+                file=out,
+            )
     for o in summary.outcomes:
         if o.state in ("input_error", "error"):
             print(f"  {o.state}: {o.error}", file=sys.stderr)

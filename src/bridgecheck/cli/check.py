@@ -11,18 +11,20 @@ import importlib
 import json
 import math
 import sys
-from pathlib import Path
 from typing import Any
 
-from bridgecheck.errors import InputError
 from bridgecheck.analysis.report import CheckReport
-from bridgecheck.rules.results import CheckResult, Status
+from bridgecheck.errors import InputError
+from bridgecheck.rules.results import Status
 
 
 def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
-    p = sub.add_parser("check", help="run every design check of a project file",
-                       description="Sweep the project's trains, apply the corrected moving-load "
-                       "model, cross-check with VBI near resonance and run the rule packs.")
+    p = sub.add_parser(
+        "check",
+        help="run every design check of a project file",
+        description="Sweep the project's trains, apply the corrected moving-load "
+        "model, cross-check with VBI near resonance and run the rule packs.",
+    )
     p.add_argument("project", help="project TOML file (see examples/crh3_32m.toml)")
     p.add_argument("--json", metavar="OUT", help="write the results as JSON ('-' = stdout)")
     p.add_argument("-o", "--output", metavar="REPORT.pdf", help="write the PDF report")
@@ -30,8 +32,11 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     p.add_argument("--quiet", action="store_true", help="no progress bar and no summary table")
     p.set_defaults(func=run)
 
-    r = sub.add_parser("rules", help="the installed rule packs and their rules",
-                       description="List every rule with id, clause, pack and distribution.")
+    r = sub.add_parser(
+        "rules",
+        help="the installed rule packs and their rules",
+        description="List every rule with id, clause, pack and distribution.",
+    )
     rsub = r.add_subparsers(dest="rules_command", metavar="ACTION", parser_class=type(r))
     rl = rsub.add_parser("list", help="list every rule", description="List every installed rule.")
     rl.add_argument("--format", choices=("table", "md", "json"), default="table")
@@ -52,16 +57,30 @@ def summary_table(report: CheckReport) -> str:
         util = "-" if r.utilisation is None else f"{100 * r.utilisation:.0f}%"
         flag = "*" if r.unverified else ""
         note = r.note if len(r.note) <= 70 else r.note[:67] + "..."
-        rows.append((str(r.status).upper() + flag, r.rule_id, _num(r.demand), _num(r.capacity),
-                     r.unit, util, note))
+        rows.append(
+            (
+                str(r.status).upper() + flag,
+                r.rule_id,
+                _num(r.demand),
+                _num(r.capacity),
+                r.unit,
+                util,
+                note,
+            )
+        )
     widths = [max(len(row[i]) for row in rows) for i in range(6)]
     lines = ["  ".join(c.ljust(w) for c, w in zip(row[:6], widths)) + "  " + row[6] for row in rows]
     lines.insert(1, "-" * (sum(widths) + 12))
     counts = {s: sum(1 for r in report.results if r.status is s) for s in Status}
     lines.append("")
-    lines.append("overall: " + str(report.status).upper() + "  ("
-                 + ", ".join(f"{n} {s}" for s, n in counts.items() if n) + "; * = unverified, "
-                 "uses L-tagged values)")
+    lines.append(
+        "overall: "
+        + str(report.status).upper()
+        + "  ("
+        + ", ".join(f"{n} {s}" for s, n in counts.items() if n)
+        + "; * = unverified, "
+        "uses L-tagged values)"
+    )
     tot = report.timings.get("total_s")
     if tot is not None:
         lines.append(f"time: {tot:.1f} s")
@@ -98,20 +117,22 @@ RUN_SETTINGS = ("executor", "workers")
 def report_as_dict(report: CheckReport) -> dict[str, Any]:
     """JSON-ready view of a CheckReport (sweep rows included); deterministic: no date, timings
     or executor (see :data:`RUN_SETTINGS`)."""
-    return _jsonable({
-        "project": getattr(report.project, "name", ""),
-        "input_hash": getattr(report.project, "input_hash", ""),
-        "status": str(report.status),
-        "results": [r.as_dict() for r in report.results],
-        "governing": _records(report.governing),
-        "resonance": _records(report.resonance),
-        "cross_check": _records(report.cross_check),
-        "sweeps": _records(report.sweeps),
-        "packs": [p.__dict__ for p in report.packs],
-        "data_values": [{**d.__dict__, "unverified": d.unverified} for d in report.data_values],
-        "settings": {k: v for k, v in dict(report.settings).items() if k not in RUN_SETTINGS},
-        "software": dict(report.software),
-    })
+    return _jsonable(
+        {
+            "project": getattr(report.project, "name", ""),
+            "input_hash": getattr(report.project, "input_hash", ""),
+            "status": str(report.status),
+            "results": [r.as_dict() for r in report.results],
+            "governing": _records(report.governing),
+            "resonance": _records(report.resonance),
+            "cross_check": _records(report.cross_check),
+            "sweeps": _records(report.sweeps),
+            "packs": [p.__dict__ for p in report.packs],
+            "data_values": [{**d.__dict__, "unverified": d.unverified} for d in report.data_values],
+            "settings": {k: v for k, v in dict(report.settings).items() if k not in RUN_SETTINGS},
+            "software": dict(report.software),
+        }
+    )
 
 
 def exit_code(report: CheckReport) -> int:
@@ -129,7 +150,6 @@ def _writer() -> Any:
 def run(args: argparse.Namespace) -> int:
     from bridgecheck.analysis.pipeline import check
     from bridgecheck.model.project import load_project
-
     from bridgecheck.runtime.files import check_target, write_text_atomic
 
     # every output target is checked before any work: a bad path costs no solve, writes nothing
@@ -143,13 +163,17 @@ def run(args: argparse.Namespace) -> int:
     if args.output or args.html:
         writer = _writer()
         if writer is None:
-            raise InputError("-o/--html", args.output or args.html,
-                             "report rendering, which is not available in this build "
-                             "(bridgecheck.reporting.render.write_report missing)")
+            raise InputError(
+                "-o/--html",
+                args.output or args.html,
+                "report rendering, which is not available in this build "
+                "(bridgecheck.reporting.render.write_report missing)",
+            )
     project = load_project(args.project)
     progress = None
     if not args.quiet:
         from bridgecheck.runtime.progress import make_progress
+
         progress = make_progress("check", quiet=args.quiet)
     report = check(project, progress=progress)
     if args.json:
@@ -170,10 +194,19 @@ def run(args: argparse.Namespace) -> int:
 # ------------------------------------------------------------------------------- rules list
 def rules_rows() -> list[dict[str, str]]:
     from bridgecheck.rules.registry import discover
+
     reg = discover()
-    return [{"id": r.id, "clause": str(r.clause), "title": r.title, "pack": lp.pack.name,
-             "distribution": f"{lp.distribution} {lp.version}".strip(), "confidence": r.confidence}
-            for lp, r in reg.rules()]
+    return [
+        {
+            "id": r.id,
+            "clause": str(r.clause),
+            "title": r.title,
+            "pack": lp.pack.name,
+            "distribution": f"{lp.distribution} {lp.version}".strip(),
+            "confidence": r.confidence,
+        }
+        for lp, r in reg.rules()
+    ]
 
 
 def run_rules_list(args: argparse.Namespace) -> int:

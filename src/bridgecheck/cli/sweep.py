@@ -12,31 +12,47 @@ from pathlib import Path
 
 import numpy as np
 
+from bridgecheck.analysis.sweeps import speed_grid, sweep_many
 from bridgecheck.errors import InputError
 from bridgecheck.solvers.base import MODELS, SolverSettings
-from bridgecheck.analysis.sweeps import speed_grid, sweep_many
 
 
 def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     p = sub.add_parser(
-        "sweep", help="speed sweep of one train model over the project's trains",
+        "sweep",
+        help="speed sweep of one train model over the project's trains",
         description="Run one passage per speed for every train of the project and write the "
         "maxima (midspan displacement, DAF, deck acceleration; vbi: car-body acceleration and "
-        "wheel unloading) to a CSV file.")
+        "wheel unloading) to a CSV file.",
+    )
     p.add_argument("project", metavar="PROJECT.toml", help="project file")
-    p.add_argument("--model", choices=MODELS, default="moving_load",
-                   help="train model (default moving_load)")
-    p.add_argument("--speeds", default=None, metavar="FROM:TO:STEP",
-                   help="speeds in km/h, end included (default: the project's [analysis] speeds)")
+    p.add_argument(
+        "--model", choices=MODELS, default="moving_load", help="train model (default moving_load)"
+    )
+    p.add_argument(
+        "--speeds",
+        default=None,
+        metavar="FROM:TO:STEP",
+        help="speeds in km/h, end included (default: the project's [analysis] speeds)",
+    )
     p.add_argument("--serial", action="store_true", help="run in this process (no worker pool)")
-    p.add_argument("--workers", type=int, default=None, metavar="N",
-                   help="worker processes (default: the project's, else all cores)")
+    p.add_argument(
+        "--workers",
+        type=int,
+        default=None,
+        metavar="N",
+        help="worker processes (default: the project's, else all cores)",
+    )
     p.add_argument("--out", required=True, metavar="FILE.csv", help="output CSV file")
     p.add_argument("--quiet", action="store_true", help="no progress on stderr")
-    p.add_argument("--element-sizes", default=None, metavar="H1,H2,...",
-                   help="instead of a sweep, the paper's element-size study (Fig. 5): FE moving "
-                   "load with these element sizes in m, e.g. 0.1,0.5,1,2,4,8; one row per "
-                   "(train, element size, speed) with the error against the exact modal solution")
+    p.add_argument(
+        "--element-sizes",
+        default=None,
+        metavar="H1,H2,...",
+        help="instead of a sweep, the paper's element-size study (Fig. 5): FE moving "
+        "load with these element sizes in m, e.g. 0.1,0.5,1,2,4,8; one row per "
+        "(train, element size, speed) with the error against the exact modal solution",
+    )
     p.set_defaults(func=run)
 
 
@@ -47,10 +63,13 @@ def parse_element_sizes(text: str, span_m: float) -> list[float]:
         try:
             h = float(part)
         except ValueError:
-            raise InputError("--element-sizes", part, "comma-separated element sizes in m, "
-                             "e.g. 0.1,0.5,1,2,4,8") from None
+            raise InputError(
+                "--element-sizes", part, "comma-separated element sizes in m, e.g. 0.1,0.5,1,2,4,8"
+            ) from None
         if not (np.isfinite(h) and 0.0 < h <= span_m):
-            raise InputError("--element-sizes", part, f"an element size in (0, {span_m:g}] m (the span)")
+            raise InputError(
+                "--element-sizes", part, f"an element size in (0, {span_m:g}] m (the span)"
+            )
         out.append(h)
     return out
 
@@ -69,8 +88,12 @@ def parse_speeds(text: str) -> np.ndarray:
     try:
         return speed_grid(*vals)
     except InputError as exc:
-        field = exc.field.replace("speeds.", "--speeds ").replace("from_kmh", "FROM") \
-            .replace("to_kmh", "TO").replace("step_kmh", "STEP")
+        field = (
+            exc.field.replace("speeds.", "--speeds ")
+            .replace("from_kmh", "FROM")
+            .replace("to_kmh", "TO")
+            .replace("step_kmh", "STEP")
+        )
         raise InputError(field, exc.value, exc.allowed, exc.hint) from None
 
 
@@ -79,34 +102,46 @@ def write_csv_atomic(df, path: str | Path) -> None:
     from bridgecheck.runtime.files import atomic_write_bytes, check_target
 
     target = check_target("--out", path)
-    atomic_write_bytes(target, df.to_csv(index=False).encode("utf-8"))   # shortest round-trip floats
+    atomic_write_bytes(target, df.to_csv(index=False).encode("utf-8"))  # shortest round-trip floats
 
 
 def run(args: argparse.Namespace) -> int:
+    from bridgecheck.model.project import load_project  # the lead's loader
     from bridgecheck.runtime.files import check_target
-    from bridgecheck.model.project import load_project   # the lead's loader
 
-    check_target("--out", args.out)        # before any work: a bad path costs no sweep
+    check_target("--out", args.out)  # before any work: a bad path costs no sweep
     project = load_project(args.project)
-    speeds = parse_speeds(args.speeds) if args.speeds is not None else \
-        np.asarray(project.analysis.speeds_kmh, dtype=float)
-    settings = getattr(project.analysis, "solver", None) or getattr(project, "solver", None) \
+    speeds = (
+        parse_speeds(args.speeds)
+        if args.speeds is not None
+        else np.asarray(project.analysis.speeds_kmh, dtype=float)
+    )
+    settings = (
+        getattr(project.analysis, "solver", None)
+        or getattr(project, "solver", None)
         or SolverSettings()
+    )
     serial = bool(args.serial or getattr(project, "serial", False))
     workers = args.workers if args.workers is not None else getattr(project, "workers", None)
-    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int)
-                                or workers < 1):
+    if workers is not None and (
+        isinstance(workers, bool) or not isinstance(workers, int) or workers < 1
+    ):
         raise InputError("--workers", workers, "an integer ≥ 1")
 
     def progress(done: int, total: int) -> None:
         if not args.quiet and sys.stderr.isatty():
-            print(f"\rsweep: {done}/{total} chunks", end="" if done < total else "\n",
-                  file=sys.stderr, flush=True)
+            print(
+                f"\rsweep: {done}/{total} chunks",
+                end="" if done < total else "\n",
+                file=sys.stderr,
+                flush=True,
+            )
 
     if args.element_sizes is not None:
         import pandas as pd
 
         from bridgecheck.study.element_size import element_size_study
+
         sizes = parse_element_sizes(args.element_sizes, project.bridge.span_m)
         frames = []
         for tr in project.trains:
@@ -115,9 +150,16 @@ def run(args: argparse.Namespace) -> int:
             frames.append(part)
         df = pd.concat(frames, ignore_index=True)
     else:
-        df = sweep_many(project.bridge, project.trains, speeds, args.model, settings,
-                        executor="serial" if serial else None, progress=progress,
-                        max_workers=workers)
+        df = sweep_many(
+            project.bridge,
+            project.trains,
+            speeds,
+            args.model,
+            settings,
+            executor="serial" if serial else None,
+            progress=progress,
+            max_workers=workers,
+        )
     write_csv_atomic(df, args.out)
     if not args.quiet:
         print(f"wrote {len(df)} rows to {args.out}", file=sys.stderr)

@@ -19,8 +19,8 @@ from typing import TYPE_CHECKING, Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from bridgecheck.model import validate as v
 from bridgecheck.errors import InputError
+from bridgecheck.model import validate as v
 
 if TYPE_CHECKING:
     from bridgecheck.model.train import Train
@@ -58,13 +58,24 @@ class Bridge:
     def __post_init__(self) -> None:
         _span(self.span_m)
         v.positive("bridge.EI_Nm2", self.ei_nm2, unit="N·m²", minimum=1e3, maximum=1e16)
-        v.positive("bridge.mass_kg_per_m", self.mass_kg_per_m, unit="kg/m", minimum=1.0, maximum=1e7)
-        v.in_range("bridge.damping_ratio", self.damping_ratio, 0.0, 1.0, hi_open=True,
-                   unit="fraction of critical, e.g. 0.02 for 2 %")
+        v.positive(
+            "bridge.mass_kg_per_m", self.mass_kg_per_m, unit="kg/m", minimum=1.0, maximum=1e7
+        )
+        v.in_range(
+            "bridge.damping_ratio",
+            self.damping_ratio,
+            0.0,
+            1.0,
+            hi_open=True,
+            unit="fraction of critical, e.g. 0.02 for 2 %",
+        )
         if self.damping_ratio > 0.2:
-            raise InputError("bridge.damping_ratio", self.damping_ratio,
-                             "a fraction of critical in [0, 0.2]",
-                             "bridges have a few percent; 2 % is written 0.02")
+            raise InputError(
+                "bridge.damping_ratio",
+                self.damping_ratio,
+                "a fraction of critical in [0, 0.2]",
+                "bridges have a few percent; 2 % is written 0.02",
+            )
         v.string("bridge.track", self.track, choices=TRACK_TYPES)
         v.integer("bridge.n_modes", self.n_modes, 1, 200)
 
@@ -93,42 +104,71 @@ class Bridge:
         span = _span(span_m)
         if EI_Nm2 is not None:
             if E_Pa is not None or I_m4 is not None:
-                raise InputError("bridge.EI_Nm2", EI_Nm2, "either EI_Nm2 or E_Pa with I_m4, not both")
+                raise InputError(
+                    "bridge.EI_Nm2", EI_Nm2, "either EI_Nm2 or E_Pa with I_m4, not both"
+                )
             ei = v.positive("bridge.EI_Nm2", EI_Nm2, unit="N·m²", minimum=1e3, maximum=1e16)
         else:
             if E_Pa is None or I_m4 is None:
                 missing = "E_Pa" if E_Pa is None else "I_m4"
-                raise InputError(f"bridge.{missing}", None,
-                                 "EI_Nm2, or both E_Pa and I_m4 (a positive number each)")
+                raise InputError(
+                    f"bridge.{missing}",
+                    None,
+                    "EI_Nm2, or both E_Pa and I_m4 (a positive number each)",
+                )
             e_pa = v.positive("bridge.E_Pa", E_Pa, unit="Pa", maximum=1e13)
             if e_pa < 1e8:
-                raise InputError("bridge.E_Pa", E_Pa, "Young's modulus in Pa (concrete ≈ 3.5e10)",
-                                 "is the value in MPa or GPa?")
+                raise InputError(
+                    "bridge.E_Pa",
+                    E_Pa,
+                    "Young's modulus in Pa (concrete ≈ 3.5e10)",
+                    "is the value in MPa or GPa?",
+                )
             ei = e_pa * v.positive("bridge.I_m4", I_m4, unit="m⁴", minimum=1e-8, maximum=1e4)
         if mass_kg_per_m is None and first_frequency_hz is None:
-            raise InputError("bridge.mass_kg_per_m", None,
-                             "mass_kg_per_m or first_frequency_hz (a positive number)")
+            raise InputError(
+                "bridge.mass_kg_per_m",
+                None,
+                "mass_kg_per_m or first_frequency_hz (a positive number)",
+            )
         if first_frequency_hz is not None:
-            f1 = v.positive("bridge.first_frequency_hz", first_frequency_hz, unit="Hz", minimum=0.05,
-                            maximum=200.0, hint_min="is the value in rad/s or a period?")
+            f1 = v.positive(
+                "bridge.first_frequency_hz",
+                first_frequency_hz,
+                unit="Hz",
+                minimum=0.05,
+                maximum=200.0,
+                hint_min="is the value in rad/s or a period?",
+            )
             m_from_f = ei * (math.pi / span) ** 4 / (2.0 * math.pi * f1) ** 2
             if mass_kg_per_m is not None:
-                m = v.positive("bridge.mass_kg_per_m", mass_kg_per_m, unit="kg/m", minimum=1.0,
-                           maximum=1e7)
+                m = v.positive(
+                    "bridge.mass_kg_per_m", mass_kg_per_m, unit="kg/m", minimum=1.0, maximum=1e7
+                )
                 if abs(m - m_from_f) > MASS_FREQUENCY_TOLERANCE * m_from_f:
                     f_from_m = (math.pi / span) ** 2 * math.sqrt(ei / m) / (2.0 * math.pi)
                     raise InputError(
-                        "bridge.mass_kg_per_m", mass_kg_per_m,
+                        "bridge.mass_kg_per_m",
+                        mass_kg_per_m,
                         f"a mass consistent with first_frequency_hz = {f1:g} within 1 % "
                         f"(≈ {m_from_f:.6g} kg/m), or give only one of the two",
-                        f"this mass gives f1 = {f_from_m:.4g} Hz")
+                        f"this mass gives f1 = {f_from_m:.4g} Hz",
+                    )
             else:
                 m = m_from_f
         else:
-            m = v.positive("bridge.mass_kg_per_m", mass_kg_per_m, unit="kg/m", minimum=1.0,
-                           maximum=1e7)
-        return cls(span_m=span, ei_nm2=ei, mass_kg_per_m=m, damping_ratio=damping_ratio,
-                   track=track, n_modes=n_modes, name=name)  # type: ignore[arg-type]
+            m = v.positive(
+                "bridge.mass_kg_per_m", mass_kg_per_m, unit="kg/m", minimum=1.0, maximum=1e7
+            )
+        return cls(
+            span_m=span,
+            ei_nm2=ei,
+            mass_kg_per_m=m,
+            damping_ratio=damping_ratio,
+            track=track,
+            n_modes=n_modes,
+            name=name,
+        )  # type: ignore[arg-type]
 
     # ------------------------------------------------------------------ modal properties
     def circular_frequency(self, mode: int | ArrayLike = 1) -> float | NDArray[np.float64]:
@@ -191,19 +231,25 @@ class Bridge:
         x = float(x_m)
         a = np.asarray(load_positions_m, dtype=float)
         b = L - a
-        left = b * x * (L * L - b * b - x * x)          # x <= a
+        left = b * x * (L * L - b * b - x * x)  # x <= a
         xr = L - x
-        right = a * xr * (L * L - a * a - xr * xr)      # x > a
+        right = a * xr * (L * L - a * a - xr * xr)  # x > a
         y = np.where(x <= a, left, right) / (6.0 * self.ei_nm2 * L)
         return np.where((a >= 0.0) & (a <= L), y, 0.0)
 
-    def static_deflection(self, x_m: float, load_positions_m: ArrayLike,
-                          loads_n: ArrayLike) -> float:
+    def static_deflection(
+        self, x_m: float, load_positions_m: ArrayLike, loads_n: ArrayLike
+    ) -> float:
         """Static deflection at ``x_m`` under point loads (downward positive) [m]."""
-        return float(np.dot(self.influence_deflection(x_m, load_positions_m),
-                            np.asarray(loads_n, dtype=float)))
+        return float(
+            np.dot(
+                self.influence_deflection(x_m, load_positions_m), np.asarray(loads_n, dtype=float)
+            )
+        )
 
-    def static_deflection_udl(self, x_m: float, q_n_per_m: float, start_m: float, end_m: float) -> float:
+    def static_deflection_udl(
+        self, x_m: float, q_n_per_m: float, start_m: float, end_m: float
+    ) -> float:
         """Static deflection at ``x_m`` under a uniform load q on [start, end] ∩ [0, L] [m].
 
         The influence line is a cubic on each side of x, so 3-point Gauss–Legendre on each
@@ -238,25 +284,37 @@ class Bridge:
         train position between the events where an axle enters, passes x or leaves, so each
         piece's maximum is found from the roots of its derivative.
         """
-        return _max_over_positions(lambda a: self.influence_deflection(
-            self.span_m / 2 if x_m is None else x_m, a), self.span_m,
-            self.span_m / 2 if x_m is None else float(x_m), train)
+        return _max_over_positions(
+            lambda a: self.influence_deflection(self.span_m / 2 if x_m is None else x_m, a),
+            self.span_m,
+            self.span_m / 2 if x_m is None else float(x_m),
+            train,
+        )
 
     def max_static_moment(self, train: Train, x_m: float | None = None) -> tuple[float, float]:
         """Maximum static bending moment at ``x_m`` (default midspan) over train positions [N·m]."""
         xx = self.span_m / 2 if x_m is None else float(x_m)
-        return _max_over_positions(lambda a: self.influence_moment(xx, a), self.span_m, xx, train,
-                                   degree=1)
+        return _max_over_positions(
+            lambda a: self.influence_moment(xx, a), self.span_m, xx, train, degree=1
+        )
 
 
 def _span(value: object) -> float:
-    return v.positive("bridge.span_m", value, unit="m", minimum=1.0, maximum=300.0,
-                      hint_max="a simply supported railway span is at most a few hundred metres; "
-                      "is the value in mm?", hint_min="is the value in km?")
+    return v.positive(
+        "bridge.span_m",
+        value,
+        unit="m",
+        minimum=1.0,
+        maximum=300.0,
+        hint_max="a simply supported railway span is at most a few hundred metres; "
+        "is the value in mm?",
+        hint_min="is the value in km?",
+    )
 
 
-def _max_over_positions(influence, span: float, x: float, train: Train,
-                        degree: int = 3) -> tuple[float, float]:
+def _max_over_positions(
+    influence, span: float, x: float, train: Train, degree: int = 3
+) -> tuple[float, float]:
     p = train.positions_m
     loads = train.loads_n
     breaks = np.unique(np.concatenate([p, p + x, p + span]))

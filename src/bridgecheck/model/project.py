@@ -38,12 +38,12 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from bridgecheck.errors import InputError
 from bridgecheck.model import validate as v
 from bridgecheck.model.bridge import Bridge
-from bridgecheck.errors import InputError
-from bridgecheck.solvers.base import DISCRETISATIONS, SolverSettings
 from bridgecheck.model.train import Train
 from bridgecheck.model.train_library import get_train
+from bridgecheck.solvers.base import DISCRETISATIONS, SolverSettings
 
 ANALYSIS_MODELS = ("corrected_moving_load", "moving_load", "moving_mass", "sprung_mass", "vbi")
 CROSS_CHECKS = ("none", "vbi")
@@ -55,15 +55,53 @@ MAX_SPEEDS = 20000
 #: Sanity limit of ``solver.free_vibration_s`` [s] (default: 2 periods of f1, well under 1 s).
 MAX_FREE_VIBRATION_S = 60.0
 
-_TOP = ("project", "bridge", "trains", "analysis", "solver", "corrected_model", "cross_check", "report")
+_TOP = (
+    "project",
+    "bridge",
+    "trains",
+    "analysis",
+    "solver",
+    "corrected_model",
+    "cross_check",
+    "report",
+)
 _PROJECT = ("name", "reference", "engineer", "checker", "description")
-_BRIDGE = ("name", "span_m", "E_Pa", "I_m4", "EI_Nm2", "mass_kg_per_m", "first_frequency_hz",
-           "damping_ratio", "track", "n_modes", "type")
+_BRIDGE = (
+    "name",
+    "span_m",
+    "E_Pa",
+    "I_m4",
+    "EI_Nm2",
+    "mass_kg_per_m",
+    "first_frequency_hz",
+    "damping_ratio",
+    "track",
+    "n_modes",
+    "type",
+)
 _TRAIN = ("name", "cars", "n_forces", "spacing_m", "label")
-_ANALYSIS = ("speeds_kmh", "max_line_speed_kmh", "model", "cross_check", "standards",
-             "track_maintenance", "national_annex")
-_SOLVER = ("n_modes", "acceleration_cutoff_hz", "discretisation", "element_size_m", "fe_load_model", "time_step_s",
-           "free_vibration_s", "output_x_m", "convective_terms", "serial", "workers")
+_ANALYSIS = (
+    "speeds_kmh",
+    "max_line_speed_kmh",
+    "model",
+    "cross_check",
+    "standards",
+    "track_maintenance",
+    "national_annex",
+)
+_SOLVER = (
+    "n_modes",
+    "acceleration_cutoff_hz",
+    "discretisation",
+    "element_size_m",
+    "fe_load_model",
+    "time_step_s",
+    "free_vibration_s",
+    "output_x_m",
+    "convective_terms",
+    "serial",
+    "workers",
+)
 _CORRECTED = ("factor_in_band", "factor_elsewhere", "band_low", "band_high", "source")
 _CROSS = ("band_low", "band_high", "step_kmh", "on_miss", "orders")
 _REPORT = ("template", "title", "language", "figures")
@@ -144,13 +182,20 @@ def load_project(path: str | Path) -> Project:
     except UnicodeDecodeError:
         raise InputError("project file", str(p), "UTF-8 text") from None
     except tomllib.TOMLDecodeError as exc:
-        raise InputError(f"project file {p.name}", "(invalid TOML)", "valid TOML", str(exc)) from None
-    return project_from_mapping(data, base_dir=p.parent, source_path=str(p),
-                                input_hash=_hash(raw, data, p.parent))
+        raise InputError(
+            f"project file {p.name}", "(invalid TOML)", "valid TOML", str(exc)
+        ) from None
+    return project_from_mapping(
+        data, base_dir=p.parent, source_path=str(p), input_hash=_hash(raw, data, p.parent)
+    )
 
 
-def project_from_mapping(data: Mapping[str, Any], base_dir: str | Path = ".",
-                         source_path: str | None = None, input_hash: str | None = None) -> Project:
+def project_from_mapping(
+    data: Mapping[str, Any],
+    base_dir: str | Path = ".",
+    source_path: str | None = None,
+    input_hash: str | None = None,
+) -> Project:
     """Validate a parsed project (e.g. from :func:`tomllib.loads` or built in Python)."""
     v.known_keys("", data, _TOP)
     if "bridge" not in data:
@@ -180,44 +225,69 @@ def project_from_mapping(data: Mapping[str, Any], base_dir: str | Path = ".",
         if key in corrected:
             corrected[key] = v.in_range(f"corrected_model.{key}", corrected[key], 0.1, 3.0)
     if corrected.get("band_low", 0.90) >= corrected.get("band_high", 1.05):
-        raise InputError("corrected_model.band_high", corrected.get("band_high", 1.05),
-                         f"greater than band_low = {corrected.get('band_low', 0.90)}")
+        raise InputError(
+            "corrected_model.band_high",
+            corrected.get("band_high", 1.05),
+            f"greater than band_low = {corrected.get('band_low', 0.90)}",
+        )
     cross = dict(v.table("cross_check", data.get("cross_check", {})))
     v.known_keys("cross_check", cross, _CROSS)
     for key in ("band_low", "band_high"):
         if key in cross:
             cross[key] = v.in_range(f"cross_check.{key}", cross[key], 0.1, 3.0)
     if cross.get("band_low", 0.8) >= cross.get("band_high", 1.2):
-        raise InputError("cross_check.band_high", cross.get("band_high", 1.2),
-                         f"greater than band_low = {cross.get('band_low', 0.8)}")
+        raise InputError(
+            "cross_check.band_high",
+            cross.get("band_high", 1.2),
+            f"greater than band_low = {cross.get('band_low', 0.8)}",
+        )
     if "step_kmh" in cross:
-        cross["step_kmh"] = v.positive("cross_check.step_kmh", cross["step_kmh"], unit="km/h",
-                                       maximum=100.0)
+        cross["step_kmh"] = v.positive(
+            "cross_check.step_kmh", cross["step_kmh"], unit="km/h", maximum=100.0
+        )
     if "on_miss" in cross:
-        cross["on_miss"] = v.string("cross_check.on_miss", cross["on_miss"], choices=("warn", "fail"))
+        cross["on_miss"] = v.string(
+            "cross_check.on_miss", cross["on_miss"], choices=("warn", "fail")
+        )
     if "orders" in cross:
         cross["orders"] = v.integer("cross_check.orders", cross["orders"], 1, 10)
     report = dict(v.table("report", data.get("report", {})))
     v.known_keys("report", report, _REPORT)
     name = str(meta.get("name", bridge.name))
-    return Project(name=name, bridge=bridge, trains=trains, train_specs=specs, analysis=analysis,
-                   solver=solver, corrected_model=corrected, cross_check=cross, report=report,
-                   meta=meta, workers=workers, serial=serial, source_path=source_path,
-                   bridge_type=btype,
-                   input_hash=input_hash or _hash(repr(sorted(data.items())).encode(), data,
-                                                  Path(base_dir)))
+    return Project(
+        name=name,
+        bridge=bridge,
+        trains=trains,
+        train_specs=specs,
+        analysis=analysis,
+        solver=solver,
+        corrected_model=corrected,
+        cross_check=cross,
+        report=report,
+        meta=meta,
+        workers=workers,
+        serial=serial,
+        source_path=source_path,
+        bridge_type=btype,
+        input_hash=input_hash or _hash(repr(sorted(data.items())).encode(), data, Path(base_dir)),
+    )
 
 
 def _bridge(t: Mapping[str, Any]) -> Bridge:
     v.known_keys("bridge", t, _BRIDGE)
     if "span_m" not in t:
         raise InputError("bridge.span_m", None, "a number > 0 (metres)")
-    kw: dict[str, Any] = {k: t[k] for k in ("span_m", "E_Pa", "I_m4", "EI_Nm2", "mass_kg_per_m",
-                                             "first_frequency_hz") if k in t}
+    kw: dict[str, Any] = {
+        k: t[k]
+        for k in ("span_m", "E_Pa", "I_m4", "EI_Nm2", "mass_kg_per_m", "first_frequency_hz")
+        if k in t
+    }
     kw["damping_ratio"] = t.get("damping_ratio", 0.02)
     if "damping_ratio" in t:
         v.number("bridge.damping_ratio", t["damping_ratio"])
-    kw["track"] = v.string("bridge.track", t.get("track", "ballasted"), choices=("ballasted", "ballastless"))
+    kw["track"] = v.string(
+        "bridge.track", t.get("track", "ballasted"), choices=("ballasted", "ballastless")
+    )
     kw["n_modes"] = v.integer("bridge.n_modes", t.get("n_modes", 10), 1, 200)
     kw["name"] = str(t.get("name", "bridge"))
     return Bridge.from_parameters(**kw)
@@ -225,7 +295,9 @@ def _bridge(t: Mapping[str, Any]) -> Bridge:
 
 def _trains(raw: Any, base: Path) -> tuple[tuple[Train, ...], tuple[TrainSpec, ...]]:
     if raw is None:
-        raise InputError("trains", None, "at least one [[trains]] table (name = library train or file)")
+        raise InputError(
+            "trains", None, "at least one [[trains]] table (name = library train or file)"
+        )
     if not isinstance(raw, list) or not raw:
         raise InputError("trains", raw, "a non-empty array of [[trains]] tables")
     trains, specs = [], []
@@ -243,27 +315,39 @@ def _trains(raw: Any, base: Path) -> tuple[tuple[Train, ...], tuple[TrainSpec, .
         try:
             train = get_train(key, cars=cars, **opts)
         except InputError as exc:
-            raise InputError(f"trains[{i}].{exc.field.split('.')[-1]}", exc.value, exc.allowed,
-                             exc.hint) from None
+            raise InputError(
+                f"trains[{i}].{exc.field.split('.')[-1]}", exc.value, exc.allowed, exc.hint
+            ) from None
         if "label" in t:
             from dataclasses import replace
+
             train = replace(train, name=v.string(f"trains[{i}].label", t["label"]))
         trains.append(train)
         specs.append(TrainSpec(name=name, cars=cars, options=opts))
     names = [tr.name for tr in trains]
     dup = {n for n in names if names.count(n) > 1}
     if dup:
-        raise InputError("trains", sorted(dup)[0], "each train once (use label = ... to tell copies apart)")
+        raise InputError(
+            "trains", sorted(dup)[0], "each train once (use label = ... to tell copies apart)"
+        )
     return tuple(trains), tuple(specs)
 
 
 def _analysis(t: Mapping[str, Any]) -> Analysis:
     v.known_keys("analysis", t, _ANALYSIS)
     if "max_line_speed_kmh" not in t:
-        raise InputError("analysis.max_line_speed_kmh", None,
-                         "the maximum line speed at the site in km/h (checks go to 1.2×)")
-    vmax = v.positive("analysis.max_line_speed_kmh", t["max_line_speed_kmh"], unit="km/h",
-                      maximum=MAX_SPEED_KMH / 1.2, hint_max="is the speed in m/s or m/h?")
+        raise InputError(
+            "analysis.max_line_speed_kmh",
+            None,
+            "the maximum line speed at the site in km/h (checks go to 1.2×)",
+        )
+    vmax = v.positive(
+        "analysis.max_line_speed_kmh",
+        t["max_line_speed_kmh"],
+        unit="km/h",
+        maximum=MAX_SPEED_KMH / 1.2,
+        hint_max="is the speed in m/s or m/h?",
+    )
     if "speeds_kmh" in t:
         speeds = _speeds(t["speeds_kmh"])
     else:  # EN 1991-2 6.4.6.2: from 40 m/s up to 1.2 × max line speed
@@ -272,21 +356,36 @@ def _analysis(t: Mapping[str, Any]) -> Analysis:
         speeds = tuple(float(x) for x in np.round(np.arange(lo, hi + 1e-9, 1.0), 9))
         if speeds[-1] < hi - 1e-9:
             speeds = speeds + (hi,)
-    model = v.string("analysis.model", t.get("model", "corrected_moving_load"), choices=ANALYSIS_MODELS)
+    model = v.string(
+        "analysis.model", t.get("model", "corrected_moving_load"), choices=ANALYSIS_MODELS
+    )
     cross = t.get("cross_check", "none")
     cross = v.string("analysis.cross_check", cross, choices=CROSS_CHECKS)
     std = t.get("standards", ["EN1991-2", "EN1990-A2"])
     if not isinstance(std, list) or not std or not all(isinstance(s, str) and s for s in std):
-        raise InputError("analysis.standards", std, "a non-empty list of rule pack names, "
-                         "e.g. [\"EN1991-2\", \"EN1990-A2\", \"UIC776-2\", \"TB10621\"]")
-    maint = v.string("analysis.track_maintenance", t.get("track_maintenance", "standard"),
-                     choices=("careful", "standard"))
+        raise InputError(
+            "analysis.standards",
+            std,
+            "a non-empty list of rule pack names, "
+            'e.g. ["EN1991-2", "EN1990-A2", "UIC776-2", "TB10621"]',
+        )
+    maint = v.string(
+        "analysis.track_maintenance",
+        t.get("track_maintenance", "standard"),
+        choices=("careful", "standard"),
+    )
     na = t.get("national_annex")
     if na is not None:
         na = v.string("analysis.national_annex", na)
-    return Analysis(speeds=speeds, max_line_speed_kmh=vmax, model=model,
-                    cross_check=None if cross == "none" else cross, standards=tuple(std),
-                    track_maintenance=maint, national_annex=na)
+    return Analysis(
+        speeds=speeds,
+        max_line_speed_kmh=vmax,
+        model=model,
+        cross_check=None if cross == "none" else cross,
+        standards=tuple(std),
+        track_maintenance=maint,
+        national_annex=na,
+    )
 
 
 def _speeds(raw: Any) -> tuple[float, ...]:
@@ -295,23 +394,36 @@ def _speeds(raw: Any) -> tuple[float, ...]:
         v.known_keys(f, raw, ("from", "to", "step"))
         for k in ("from", "to", "step"):
             if k not in raw:
-                raise InputError(f"{f}.{k}", None, "a number in km/h ({ from = 50, to = 500, step = 1 })")
+                raise InputError(
+                    f"{f}.{k}", None, "a number in km/h ({ from = 50, to = 500, step = 1 })"
+                )
         lo = v.positive(f"{f}.from", raw["from"], unit="km/h", maximum=MAX_SPEED_KMH)
-        hi = v.positive(f"{f}.to", raw["to"], unit="km/h", maximum=MAX_SPEED_KMH,
-                        hint_max="is the speed in m/s or m/h?")
+        hi = v.positive(
+            f"{f}.to",
+            raw["to"],
+            unit="km/h",
+            maximum=MAX_SPEED_KMH,
+            hint_max="is the speed in m/s or m/h?",
+        )
         step = v.positive(f"{f}.step", raw["step"], unit="km/h", maximum=MAX_SPEED_KMH)
         if hi < lo:
             raise InputError(f"{f}.to", raw["to"], f"at least from = {lo:g} km/h")
         n = int(np.floor((hi - lo) / step + 1e-9)) + 1
         if n > MAX_SPEEDS:
-            raise InputError(f"{f}.step", raw["step"],
-                             f"a step giving at most {MAX_SPEEDS} speeds (this gives {n})")
+            raise InputError(
+                f"{f}.step",
+                raw["step"],
+                f"a step giving at most {MAX_SPEEDS} speeds (this gives {n})",
+            )
         out = lo + step * np.arange(n)
         return tuple(float(x) for x in np.round(out, 9))
     if isinstance(raw, list):
         if not raw:
             raise InputError(f, raw, "a non-empty list of speeds or { from, to, step }")
-        vals = [v.positive(f"{f}[{i}]", x, unit="km/h", maximum=MAX_SPEED_KMH) for i, x in enumerate(raw)]
+        vals = [
+            v.positive(f"{f}[{i}]", x, unit="km/h", maximum=MAX_SPEED_KMH)
+            for i, x in enumerate(raw)
+        ]
         if len(vals) > MAX_SPEEDS:
             raise InputError(f, f"{len(vals)} speeds", f"at most {MAX_SPEEDS}")
         return tuple(sorted(set(vals)))
@@ -323,29 +435,42 @@ def _solver(t: Mapping[str, Any], bridge: Bridge) -> SolverSettings:
     if "n_modes" in t:
         kw["n_modes"] = v.integer("solver.n_modes", t["n_modes"], 1, 200)
     if "acceleration_cutoff_hz" in t:
-        kw["acceleration_cutoff_hz"] = v.positive("solver.acceleration_cutoff_hz",
-                                                  t["acceleration_cutoff_hz"], unit="Hz", maximum=1000.0)
+        kw["acceleration_cutoff_hz"] = v.positive(
+            "solver.acceleration_cutoff_hz", t["acceleration_cutoff_hz"], unit="Hz", maximum=1000.0
+        )
     if "discretisation" in t:
-        kw["discretisation"] = v.string("solver.discretisation", t["discretisation"], choices=DISCRETISATIONS)
+        kw["discretisation"] = v.string(
+            "solver.discretisation", t["discretisation"], choices=DISCRETISATIONS
+        )
     if "element_size_m" in t:
-        es = v.positive("solver.element_size_m", t["element_size_m"], unit="m",
-                        maximum=bridge.span_m / 4,
-                        hint_max="at least 4 elements over the span; the paper uses 1 m")
+        es = v.positive(
+            "solver.element_size_m",
+            t["element_size_m"],
+            unit="m",
+            maximum=bridge.span_m / 4,
+            hint_max="at least 4 elements over the span; the paper uses 1 m",
+        )
         kw["element_size_m"] = es
     if "time_step_s" in t:
-        kw["time_step_s"] = v.positive("solver.time_step_s", t["time_step_s"], unit="s", maximum=0.05)
+        kw["time_step_s"] = v.positive(
+            "solver.time_step_s", t["time_step_s"], unit="s", maximum=0.05
+        )
     if "free_vibration_s" in t:
-        kw["free_vibration_s"] = v.in_range("solver.free_vibration_s", t["free_vibration_s"], 0.0,
-                                            MAX_FREE_VIBRATION_S, unit="s")
+        kw["free_vibration_s"] = v.in_range(
+            "solver.free_vibration_s", t["free_vibration_s"], 0.0, MAX_FREE_VIBRATION_S, unit="s"
+        )
     if "output_x_m" in t:
         xs = t["output_x_m"]
         if not isinstance(xs, list):
             raise InputError("solver.output_x_m", xs, "a list of positions along the span (m)")
-        kw["output_x_m"] = tuple(v.in_range(f"solver.output_x_m[{i}]", x, 0.0, bridge.span_m, unit="m")
-                                 for i, x in enumerate(xs))
+        kw["output_x_m"] = tuple(
+            v.in_range(f"solver.output_x_m[{i}]", x, 0.0, bridge.span_m, unit="m")
+            for i, x in enumerate(xs)
+        )
     if "fe_load_model" in t:
-        kw["fe_load_model"] = v.string("solver.fe_load_model", t["fe_load_model"],
-                                       choices=("consistent", "nodal"))
+        kw["fe_load_model"] = v.string(
+            "solver.fe_load_model", t["fe_load_model"], choices=("consistent", "nodal")
+        )
     if "convective_terms" in t:
         if not isinstance(t["convective_terms"], bool):
             raise InputError("solver.convective_terms", t["convective_terms"], "true or false")
@@ -353,8 +478,9 @@ def _solver(t: Mapping[str, Any], bridge: Bridge) -> SolverSettings:
     return SolverSettings(**kw)
 
 
-def _check_time_step(st: SolverSettings, bridge: Bridge, trains: tuple[Train, ...],
-                     analysis: Analysis) -> None:
+def _check_time_step(
+    st: SolverSettings, bridge: Bridge, trains: tuple[Train, ...], analysis: Analysis
+) -> None:
     """Refuse a ``solver.time_step_s`` giving fewer than 10 steps per period of the fastest
     phenomenon: the highest mode kept for deck acceleration (f_n = n²·f1 for modes up to the
     cut-off and ``n_modes``) and the axle passing frequency v_max/d_min of every train.
@@ -362,21 +488,29 @@ def _check_time_step(st: SolverSettings, bridge: Bridge, trains: tuple[Train, ..
     if st.time_step_s is None:
         return
     from bridgecheck.solvers.newmark import MIN_STEPS_PER_PERIOD, fastest_frequency_hz
+
     n_used = bridge.n_modes if st.n_modes is None else st.n_modes
-    cutoff = (bridge.acceleration_cutoff_hz() if st.acceleration_cutoff_hz is None
-              else st.acceleration_cutoff_hz)
+    cutoff = (
+        bridge.acceleration_cutoff_hz()
+        if st.acceleration_cutoff_hz is None
+        else st.acceleration_cutoff_hz
+    )
     n_acc = min(n_used, bridge.modes_below(cutoff))
     f_acc = float(bridge.frequency_hz(n_acc))
     v_max = float(max(analysis.speeds)) / 3.6
-    worst = max((fastest_frequency_hz(f_acc, [v_max], t.positions_m) for t in trains),
-                key=lambda c: c[0])
+    worst = max(
+        (fastest_frequency_hz(f_acc, [v_max], t.positions_m) for t in trains), key=lambda c: c[0]
+    )
     f_fast, what = worst
     limit = 1.0 / (MIN_STEPS_PER_PERIOD * f_fast)
     if st.time_step_s > limit * (1 + 1e-9):
-        raise InputError("solver.time_step_s", st.time_step_s,
-                         f"at most {limit:.4g} s ({MIN_STEPS_PER_PERIOD} steps per period of the "
-                         f"{what}, {f_fast:.4g} Hz)",
-                         "leave time_step_s unset for the automatic step")
+        raise InputError(
+            "solver.time_step_s",
+            st.time_step_s,
+            f"at most {limit:.4g} s ({MIN_STEPS_PER_PERIOD} steps per period of the "
+            f"{what}, {f_fast:.4g} Hz)",
+            "leave time_step_s unset for the automatic step",
+        )
 
 
 def _hash(raw: bytes, data: Mapping[str, Any], base: Path) -> str:

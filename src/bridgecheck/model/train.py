@@ -20,8 +20,8 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 from numpy.typing import NDArray
 
-from bridgecheck.model import validate as v
 from bridgecheck.errors import InputError
+from bridgecheck.model import validate as v
 from bridgecheck.units import GRAVITY_M_S2
 
 CONFIDENCE_TAGS = ("H", "M", "L")
@@ -61,23 +61,41 @@ class Vehicle:
 
     def __post_init__(self) -> None:
         f = f"vehicle[{self.name}]"
-        for name in ("length_m", "bogie_spacing_m", "wheelbase_m", "body_mass_kg",
-                     "body_pitch_inertia_kgm2", "bogie_mass_kg", "bogie_pitch_inertia_kgm2",
-                     "wheelset_mass_kg", "primary_stiffness_n_per_m", "secondary_stiffness_n_per_m"):
+        for name in (
+            "length_m",
+            "bogie_spacing_m",
+            "wheelbase_m",
+            "body_mass_kg",
+            "body_pitch_inertia_kgm2",
+            "bogie_mass_kg",
+            "bogie_pitch_inertia_kgm2",
+            "wheelset_mass_kg",
+            "primary_stiffness_n_per_m",
+            "secondary_stiffness_n_per_m",
+        ):
             v.positive(f"{f}.{name}", getattr(self, name))
         for name in ("primary_damping_ns_per_m", "secondary_damping_ns_per_m"):
             v.non_negative(f"{f}.{name}", getattr(self, name))
         if self.wheelbase_m >= self.bogie_spacing_m:
-            raise InputError(f"{f}.wheelbase_m", self.wheelbase_m,
-                             f"less than bogie_spacing_m = {self.bogie_spacing_m:g} m")
+            raise InputError(
+                f"{f}.wheelbase_m",
+                self.wheelbase_m,
+                f"less than bogie_spacing_m = {self.bogie_spacing_m:g} m",
+            )
         span = self.bogie_spacing_m + self.wheelbase_m
         if span > self.length_m + 1e-9:
-            raise InputError(f"{f}.length_m", self.length_m,
-                             f"at least bogie_spacing_m + wheelbase_m = {span:g} m")
+            raise InputError(
+                f"{f}.length_m",
+                self.length_m,
+                f"at least bogie_spacing_m + wheelbase_m = {span:g} m",
+            )
         o = self.overhang_m
         if o < 0 or o + span > self.length_m + 1e-9:
-            raise InputError(f"{f}.front_overhang_m", self.front_overhang_m,
-                             f"a number in [0, {self.length_m - span:g}] m")
+            raise InputError(
+                f"{f}.front_overhang_m",
+                self.front_overhang_m,
+                f"a number in [0, {self.length_m - span:g}] m",
+            )
 
     @property
     def overhang_m(self) -> float:
@@ -104,11 +122,14 @@ class Vehicle:
 
     def scaled_mass(self, factor: float) -> Vehicle:
         """The same car with every mass and inertia multiplied by ``factor`` (paper Table 4)."""
-        return replace(self, body_mass_kg=self.body_mass_kg * factor,
-                       body_pitch_inertia_kgm2=self.body_pitch_inertia_kgm2 * factor,
-                       bogie_mass_kg=self.bogie_mass_kg * factor,
-                       bogie_pitch_inertia_kgm2=self.bogie_pitch_inertia_kgm2 * factor,
-                       wheelset_mass_kg=self.wheelset_mass_kg * factor)
+        return replace(
+            self,
+            body_mass_kg=self.body_mass_kg * factor,
+            body_pitch_inertia_kgm2=self.body_pitch_inertia_kgm2 * factor,
+            bogie_mass_kg=self.bogie_mass_kg * factor,
+            bogie_pitch_inertia_kgm2=self.bogie_pitch_inertia_kgm2 * factor,
+            wheelset_mass_kg=self.wheelset_mass_kg * factor,
+        )
 
 
 @dataclass(frozen=True)
@@ -166,19 +187,31 @@ class Train:
         for j, x in enumerate(p):
             v.number(f"{f}.axle[{j}].position_m", x, unit="m")
         for j, w in enumerate(q):
-            v.positive(f"{f}.axle[{j}].load", w, unit="N", maximum=1.0e6,
-                       hint_max="an axle load above 1000 kN; is the value in N where kN was meant?")
+            v.positive(
+                f"{f}.axle[{j}].load",
+                w,
+                unit="N",
+                maximum=1.0e6,
+                hint_max="an axle load above 1000 kN; is the value in N where kN was meant?",
+            )
         if abs(p[0]) > 1e-12:
-            raise InputError(f"{f}.axle[0].position_m", p[0], "0 (positions are measured from the first axle)")
+            raise InputError(
+                f"{f}.axle[0].position_m", p[0], "0 (positions are measured from the first axle)"
+            )
         for j in range(1, len(p)):
             if not p[j] > p[j - 1] + 1e-9:
-                raise InputError(f"{f}.axle[{j}].position_m", p[j],
-                                 f"greater than the previous axle's {p[j - 1]:g} m "
-                                 "(axles in order from the front, no two at one place)")
+                raise InputError(
+                    f"{f}.axle[{j}].position_m",
+                    p[j],
+                    f"greater than the previous axle's {p[j - 1]:g} m "
+                    "(axles in order from the front, no two at one place)",
+                )
         if self.characteristic_length_m is not None:
             v.positive(f"{f}.characteristic_length_m", self.characteristic_length_m, unit="m")
         if self.vehicles and len(self.axle_car) != len(p):
-            raise InputError(f"{f}.axle_car", len(self.axle_car), f"one car index per axle ({len(p)})")
+            raise InputError(
+                f"{f}.axle_car", len(self.axle_car), f"one car index per axle ({len(p)})"
+            )
         if self.confidence not in CONFIDENCE_TAGS:
             raise InputError(f"{f}.confidence", self.confidence, "one of H, M, L")
 
@@ -190,25 +223,37 @@ class Train:
         try:
             pos = np.asarray(positions_m, dtype=float)
         except (TypeError, ValueError):
-            raise InputError(f"train[{name}].positions_m", positions_m,
-                             "a sequence of numbers (m)") from None
+            raise InputError(
+                f"train[{name}].positions_m", positions_m, "a sequence of numbers (m)"
+            ) from None
         if pos.ndim > 1:
-            raise InputError(f"train[{name}].positions_m", f"an array of shape {pos.shape}",
-                             "a 1-D sequence of axle positions (m)")
+            raise InputError(
+                f"train[{name}].positions_m",
+                f"an array of shape {pos.shape}",
+                "a 1-D sequence of axle positions (m)",
+            )
         pos = pos.ravel()
         if pos.size == 0:
             raise InputError(f"train[{name}].axles", "[]", "at least one axle")
         try:
             loads = np.broadcast_to(np.asarray(loads_n, dtype=float), pos.shape)
         except (TypeError, ValueError):
-            raise InputError(f"train[{name}].loads_n", loads_n,
-                             f"one number or one load per axle ({pos.size} axles) in N") from None
-        return cls(name=name, axle_positions_m=tuple(float(x) for x in pos - pos[0]),
-                   axle_loads_n=tuple(float(x) for x in loads), **kw)  # type: ignore[arg-type]
+            raise InputError(
+                f"train[{name}].loads_n",
+                loads_n,
+                f"one number or one load per axle ({pos.size} axles) in N",
+            ) from None
+        return cls(
+            name=name,
+            axle_positions_m=tuple(float(x) for x in pos - pos[0]),
+            axle_loads_n=tuple(float(x) for x in loads),
+            **kw,
+        )  # type: ignore[arg-type]
 
     @classmethod
-    def from_vehicles(cls, name: str, vehicles: list[Vehicle] | tuple[Vehicle, ...],
-                      **kw: object) -> Train:
+    def from_vehicles(
+        cls, name: str, vehicles: list[Vehicle] | tuple[Vehicle, ...], **kw: object
+    ) -> Train:
         """Couple cars front to back (car k's front at the sum of the lengths before it)."""
         if not vehicles:
             raise InputError(f"train[{name}].cars", 0, "at least one car")
@@ -223,9 +268,14 @@ class Train:
                 car.append(k)
             front += veh.length_m
         first = pos[0]
-        return cls(name=name, axle_positions_m=tuple(x - first for x in pos),
-                   axle_loads_n=tuple(loads), vehicles=tuple(vehicles), axle_car=tuple(car),
-                   **kw)  # type: ignore[arg-type]
+        return cls(
+            name=name,
+            axle_positions_m=tuple(x - first for x in pos),
+            axle_loads_n=tuple(loads),
+            vehicles=tuple(vehicles),
+            axle_car=tuple(car),
+            **kw,
+        )  # type: ignore[arg-type]
 
     # ------------------------------------------------------------------ views
     @property
@@ -269,10 +319,13 @@ class Train:
         """Sprung-mass defaults per axle (issue #3): M1 = wheelset, M2 = car mass/4 − wheelset,
         k1, c1 = primary suspension of one wheelset (both sides)."""
         if not self.has_vehicle_data:
-            raise InputError(f"train[{self.name}].vehicles", "(none)",
-                             "a train with vehicle data (masses and suspension) for the "
-                             "sprung-mass and VBI models",
-                             "HSLM and axle-list trains carry loads only")
+            raise InputError(
+                f"train[{self.name}].vehicles",
+                "(none)",
+                "a train with vehicle data (masses and suspension) for the "
+                "sprung-mass and VBI models",
+                "HSLM and axle-list trains carry loads only",
+            )
         veh = [self.vehicles[c] for c in self.axle_car]
         m1 = np.array([x.wheelset_mass_kg for x in veh])
         m2 = np.array([x.total_mass_kg / 4.0 - x.wheelset_mass_kg for x in veh])
@@ -291,26 +344,39 @@ class Train:
             n = len(veh)
             cars = tuple(n - 1 - c for c in cars)
             veh = tuple(reversed(veh))
-        return replace(self, name=f"{self.name} (reversed)",
-                       axle_positions_m=tuple(float(x) for x in newp),
-                       axle_loads_n=tuple(reversed(self.axle_loads_n)), vehicles=veh, axle_car=cars)
+        return replace(
+            self,
+            name=f"{self.name} (reversed)",
+            axle_positions_m=tuple(float(x) for x in newp),
+            axle_loads_n=tuple(reversed(self.axle_loads_n)),
+            vehicles=veh,
+            axle_car=cars,
+        )
 
     def scaled_loads(self, factor: float) -> Train:
         """The same axles with every load multiplied by ``factor`` (vehicle data dropped)."""
         v.positive("factor", factor)
-        return replace(self, axle_loads_n=tuple(x * factor for x in self.axle_loads_n),
-                       vehicles=(), axle_car=())
+        return replace(
+            self,
+            axle_loads_n=tuple(x * factor for x in self.axle_loads_n),
+            vehicles=(),
+            axle_car=(),
+        )
 
     def summary(self) -> dict[str, object]:
         """Plain summary for tables and reports."""
         return {
-            "name": self.name, "kind": self.kind, "axles": self.n_axles,
+            "name": self.name,
+            "kind": self.kind,
+            "axles": self.n_axles,
             "length_m": round(self.length_m, 4),
             "total_load_kn": round(self.total_load_n / 1e3, 3),
             "max_axle_load_kn": round(max(self.axle_loads_n) / 1e3, 3),
             "characteristic_length_m": self.characteristic_length_m,
-            "cars": len(self.vehicles), "vehicle_data": self.has_vehicle_data,
-            "confidence": self.confidence, "source": self.source,
+            "cars": len(self.vehicles),
+            "vehicle_data": self.has_vehicle_data,
+            "confidence": self.confidence,
+            "source": self.source,
         }
 
 

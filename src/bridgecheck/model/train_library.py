@@ -29,21 +29,35 @@ from typing import Any
 
 import numpy as np
 
-from bridgecheck.model import validate as v
-from bridgecheck.runtime.resources import standards_dir
 from bridgecheck.errors import InputError, StandardDataError
+from bridgecheck.model import validate as v
 from bridgecheck.model.train import Train, Vehicle
+from bridgecheck.runtime.resources import standards_dir
 
 SCHEMA_VERSION = 1
 HSLM_A_NAMES = tuple(f"HSLM-A{i}" for i in range(1, 11))
 
-_TRAIN_KEYS = ("name", "kind", "description", "source", "confidence", "characteristic_length_m",
-               "max_speed_kmh", "default_cars", "notes")
+_TRAIN_KEYS = (
+    "name",
+    "kind",
+    "description",
+    "source",
+    "confidence",
+    "characteristic_length_m",
+    "max_speed_kmh",
+    "default_cars",
+    "notes",
+)
 _VEHICLE_KEYS = {
-    "length_m": "length_m", "bogie_spacing_m": "bogie_spacing_m", "wheelbase_m": "wheelbase_m",
-    "front_overhang_m": "front_overhang_m", "body_mass_kg": "body_mass_kg",
-    "body_pitch_inertia_kgm2": "body_pitch_inertia_kgm2", "bogie_mass_kg": "bogie_mass_kg",
-    "bogie_pitch_inertia_kgm2": "bogie_pitch_inertia_kgm2", "wheelset_mass_kg": "wheelset_mass_kg",
+    "length_m": "length_m",
+    "bogie_spacing_m": "bogie_spacing_m",
+    "wheelbase_m": "wheelbase_m",
+    "front_overhang_m": "front_overhang_m",
+    "body_mass_kg": "body_mass_kg",
+    "body_pitch_inertia_kgm2": "body_pitch_inertia_kgm2",
+    "bogie_mass_kg": "bogie_mass_kg",
+    "bogie_pitch_inertia_kgm2": "bogie_pitch_inertia_kgm2",
+    "wheelset_mass_kg": "wheelset_mass_kg",
     "primary_stiffness_per_side_n_per_m": "primary_stiffness_n_per_m",
     "primary_damping_per_side_ns_per_m": "primary_damping_ns_per_m",
     "secondary_stiffness_per_side_n_per_m": "secondary_stiffness_n_per_m",
@@ -63,8 +77,7 @@ def hslm_a_gaps(coaches: int, coach_length_m: float, bogie_axle_spacing_m: float
     """Gaps between consecutive axles of HSLM-A (EN 1991-2 Figure 6.13; design-codes.md §1.2)."""
     N, D, d = coaches, coach_length_m, bogie_axle_spacing_m
     end = D - 1.5 * d - 3.525 / 2.0
-    return ([3.0, 11.0, 3.0, 3.525, d, end] + [d, D - d] * N
-            + [d, end, d, 3.525, 3.0, 11.0, 3.0])
+    return [3.0, 11.0, 3.0, 3.525, d, end] + [d, D - d] * N + [d, end, d, 3.525, 3.0, 11.0, 3.0]
 
 
 def hslm_a(name: str) -> Train:
@@ -73,21 +86,33 @@ def hslm_a(name: str) -> Train:
     rows = {r["name"].upper(): r for r in data["hslm_a"]["train"]}
     row = rows.get(name.upper())
     if row is None:
-        raise InputError("train.name", name, "HSLM-A1 … HSLM-A10",
-                         v.did_you_mean(name.upper(), rows))
-    gaps = hslm_a_gaps(int(row["coaches"]), float(row["coach_length_m"]),
-                       float(row["bogie_axle_spacing_m"]))
+        raise InputError(
+            "train.name", name, "HSLM-A1 … HSLM-A10", v.did_you_mean(name.upper(), rows)
+        )
+    gaps = hslm_a_gaps(
+        int(row["coaches"]), float(row["coach_length_m"]), float(row["bogie_axle_spacing_m"])
+    )
     pos = np.concatenate([[0.0], np.cumsum(gaps)])
     clause = data["hslm_a"]["clause"]
     return Train.from_axles(
-        row["name"], pos, float(row["axle_load_kn"]) * 1e3,
-        characteristic_length_m=float(row["coach_length_m"]), kind="hslm-a",
-        source=f"{clause} ({data['document']['source']})", confidence=data["document"]["confidence"],
-        notes=(f"N = {row['coaches']} coaches, D = {row['coach_length_m']} m, "
-               f"d = {row['bogie_axle_spacing_m']} m, P = {row['axle_load_kn']} kN; "
-               "static characteristic loads for dynamic analysis only (never multiplied by Φ)"),
-        meta={"coaches": int(row["coaches"]), "coach_length_m": float(row["coach_length_m"]),
-              "bogie_axle_spacing_m": float(row["bogie_axle_spacing_m"])})
+        row["name"],
+        pos,
+        float(row["axle_load_kn"]) * 1e3,
+        characteristic_length_m=float(row["coach_length_m"]),
+        kind="hslm-a",
+        source=f"{clause} ({data['document']['source']})",
+        confidence=data["document"]["confidence"],
+        notes=(
+            f"N = {row['coaches']} coaches, D = {row['coach_length_m']} m, "
+            f"d = {row['bogie_axle_spacing_m']} m, P = {row['axle_load_kn']} kN; "
+            "static characteristic loads for dynamic analysis only (never multiplied by Φ)"
+        ),
+        meta={
+            "coaches": int(row["coaches"]),
+            "coach_length_m": float(row["coach_length_m"]),
+            "bogie_axle_spacing_m": float(row["bogie_axle_spacing_m"]),
+        },
+    )
 
 
 def hslm_b(n_forces: int, spacing_m: float) -> Train:
@@ -100,9 +125,15 @@ def hslm_b(n_forces: int, spacing_m: float) -> Train:
     d = v.positive("hslm_b.spacing_m", spacing_m, unit="m", maximum=10.0)
     info = _hslm_data()["hslm_b"]
     return Train.from_axles(
-        f"HSLM-B (N={n}, d={d:g} m)", np.arange(n) * d, float(info["axle_load_kn"]) * 1e3,
-        characteristic_length_m=d, kind="hslm-b", source=info["clause"], confidence="H",
-        notes="N and d supplied by the user from EN 1991-2 Figure 6.14")
+        f"HSLM-B (N={n}, d={d:g} m)",
+        np.arange(n) * d,
+        float(info["axle_load_kn"]) * 1e3,
+        characteristic_length_m=d,
+        kind="hslm-b",
+        source=info["clause"],
+        confidence="H",
+        notes="N and d supplied by the user from EN 1991-2 Figure 6.14",
+    )
 
 
 # ---------------------------------------------------------------------------- files
@@ -130,8 +161,9 @@ def load_train_file(path: str | Path, cars: int | None = None) -> Train:
     return train_from_mapping(_read_toml(p), origin=str(p), cars=cars)
 
 
-def train_from_mapping(data: Mapping[str, Any], origin: str = "train file",
-                       cars: int | None = None) -> Train:
+def train_from_mapping(
+    data: Mapping[str, Any], origin: str = "train file", cars: int | None = None
+) -> Train:
     """Build a train from the parsed TOML schema (see module docstring)."""
     v.known_keys("", data, ("schema", "train", "axles", "vehicles", "formation", "reference"))
     schema = data.get("schema", SCHEMA_VERSION)
@@ -147,18 +179,23 @@ def train_from_mapping(data: Mapping[str, Any], origin: str = "train file",
         "notes": str(head.get("notes", "")).strip(),
     }
     if "characteristic_length_m" in head:
-        common["characteristic_length_m"] = v.positive("train.characteristic_length_m",
-                                                       head["characteristic_length_m"], unit="m")
+        common["characteristic_length_m"] = v.positive(
+            "train.characteristic_length_m", head["characteristic_length_m"], unit="m"
+        )
     if "max_speed_kmh" in head:
-        common["max_speed_kmh"] = v.positive("train.max_speed_kmh", head["max_speed_kmh"],
-                                             unit="km/h", maximum=1000.0)
+        common["max_speed_kmh"] = v.positive(
+            "train.max_speed_kmh", head["max_speed_kmh"], unit="km/h", maximum=1000.0
+        )
     if common["confidence"] not in ("H", "M", "L"):
         raise InputError("train.confidence", common["confidence"], "one of H, M, L")
     has_axles = "axles" in data
     has_veh = "vehicles" in data or "formation" in data
     if has_axles == has_veh:
-        raise InputError(f"{origin}", "(train definition)",
-                         "exactly one of an [axles] table or [vehicles] + [formation] tables")
+        raise InputError(
+            f"{origin}",
+            "(train definition)",
+            "exactly one of an [axles] table or [vehicles] + [formation] tables",
+        )
     if has_axles:
         if cars is not None:
             raise InputError("trains.cars", cars, "no 'cars' for a train given as an axle list")
@@ -171,11 +208,19 @@ def train_from_mapping(data: Mapping[str, Any], origin: str = "train file",
         else:
             loads = _number_list("axles.loads_kn", loads_raw)
         if len(loads) != len(pos):
-            raise InputError("axles.loads_kn", f"{len(loads)} values",
-                             f"one load per axle ({len(pos)} positions) or a single number")
+            raise InputError(
+                "axles.loads_kn",
+                f"{len(loads)} values",
+                f"one load per axle ({len(pos)} positions) or a single number",
+            )
         for j, w in enumerate(loads):
-            v.positive(f"axles.loads_kn[{j}]", w, unit="kN", maximum=1000.0,
-                       hint_max="is the load in N instead of kN?")
+            v.positive(
+                f"axles.loads_kn[{j}]",
+                w,
+                unit="kN",
+                maximum=1000.0,
+                hint_max="is the load in N instead of kN?",
+            )
         _check_order("axles.positions_m", pos)
         return Train.from_axles(name, pos, np.asarray(loads) * 1e3, **common)
     vehicles = v.table("vehicles", data.get("vehicles", {}))
@@ -185,7 +230,7 @@ def train_from_mapping(data: Mapping[str, Any], origin: str = "train file",
     form = v.table("formation", data.get("formation", {}))
     v.known_keys("formation", form, ("cars", "repeat"))
     if ("cars" in form) == ("repeat" in form):
-        raise InputError("formation", dict(form), "exactly one of cars = [...] or repeat = \"TYPE\"")
+        raise InputError("formation", dict(form), 'exactly one of cars = [...] or repeat = "TYPE"')
     if "repeat" in form:
         t = v.string("formation.repeat", form["repeat"], choices=list(types))
         n = cars if cars is not None else head.get("default_cars", 1)
@@ -193,13 +238,16 @@ def train_from_mapping(data: Mapping[str, Any], origin: str = "train file",
         seq = [types[t]] * n
     else:
         if cars is not None:
-            raise InputError("trains.cars", cars,
-                             "no 'cars' for a train whose formation lists its cars")
+            raise InputError(
+                "trains.cars", cars, "no 'cars' for a train whose formation lists its cars"
+            )
         names = form["cars"]
         if not isinstance(names, list) or not names:
             raise InputError("formation.cars", names, "a non-empty list of vehicle type names")
-        seq = [types[v.string(f"formation.cars[{i}]", c, choices=list(types))]
-               for i, c in enumerate(names)]
+        seq = [
+            types[v.string(f"formation.cars[{i}]", c, choices=list(types))]
+            for i, c in enumerate(names)
+        ]
     return Train.from_vehicles(name, seq, **common)
 
 
@@ -225,9 +273,12 @@ def _number_list(field: str, value: Any) -> list[float]:
 def _check_order(field: str, pos: list[float]) -> None:
     for j in range(1, len(pos)):
         if not pos[j] > pos[j - 1]:
-            raise InputError(f"{field}[{j}]", pos[j],
-                             f"greater than the previous position {pos[j - 1]:g} m "
-                             "(axles in order from the front, no two at one place)")
+            raise InputError(
+                f"{field}[{j}]",
+                pos[j],
+                f"greater than the previous position {pos[j - 1]:g} m "
+                "(axles in order from the front, no two at one place)",
+            )
 
 
 def _train_from_csv(p: Path) -> Train:
@@ -242,9 +293,12 @@ def _train_from_csv(p: Path) -> Train:
     cols = [c.strip() for c in (reader.fieldnames or [])]
     for need in ("position_m", "load_kn"):
         if need not in cols:
-            raise InputError(f"{p.name}: columns", ",".join(cols) or "(none)",
-                             "a header with position_m and load_kn (optional axle)",
-                             v.did_you_mean(need, cols))
+            raise InputError(
+                f"{p.name}: columns",
+                ",".join(cols) or "(none)",
+                "a header with position_m and load_kn (optional axle)",
+                v.did_you_mean(need, cols),
+            )
     pos, loads = [], []
     for i, row in enumerate(reader, start=2):
         row = {(k or "").strip(): (x or "").strip() for k, x in row.items()}
@@ -259,8 +313,9 @@ def _train_from_csv(p: Path) -> Train:
         v.number(f"{p.name}: axle {j} position_m", x)
         v.positive(f"{p.name}: axle {j} load_kn", w, unit="kN", maximum=1000.0)
     _check_order(f"{p.name}: position_m", pos)
-    return Train.from_axles(p.stem, pos, np.asarray(loads) * 1e3, kind="user",
-                            source=str(p), confidence="M")
+    return Train.from_axles(
+        p.stem, pos, np.asarray(loads) * 1e3, kind="user", source=str(p), confidence="M"
+    )
 
 
 # ---------------------------------------------------------------------------- library
@@ -302,8 +357,11 @@ def get_train(name: str, cars: int | None = None, **kw: Any) -> Train:
         return hslm_a(key)
     if key.upper() == "HSLM-B":
         if "n_forces" not in kw or "spacing_m" not in kw:
-            raise InputError("trains.HSLM-B", "(N, d missing)",
-                             "n_forces and spacing_m read from EN 1991-2 Figure 6.14")
+            raise InputError(
+                "trains.HSLM-B",
+                "(N, d missing)",
+                "n_forces and spacing_m read from EN 1991-2 Figure 6.14",
+            )
         return hslm_b(kw["n_forces"], kw["spacing_m"])
     files = _library_files()
     for lib_name, f in files.items():
@@ -312,6 +370,9 @@ def get_train(name: str, cars: int | None = None, **kw: Any) -> Train:
     p = Path(key)
     if p.suffix.lower() in (".toml", ".csv"):
         return load_train_file(p, cars=cars)
-    raise InputError("trains.name", name,
-                     "a library train (" + ", ".join(list_trains()) + ") or a .toml/.csv file path",
-                     v.did_you_mean(key, list_trains()))
+    raise InputError(
+        "trains.name",
+        name,
+        "a library train (" + ", ".join(list_trains()) + ") or a .toml/.csv file path",
+        v.did_you_mean(key, list_trains()),
+    )

@@ -20,9 +20,16 @@ def number(field: str, value: Any, *, unit: str = "") -> float:
     return v
 
 
-def positive(field: str, value: Any, *, unit: str = "", maximum: float | None = None,
-             hint_max: str | None = None, minimum: float | None = None,
-             hint_min: str | None = None) -> float:
+def positive(
+    field: str,
+    value: Any,
+    *,
+    unit: str = "",
+    maximum: float | None = None,
+    hint_max: str | None = None,
+    minimum: float | None = None,
+    hint_min: str | None = None,
+) -> float:
     """A finite number > 0, optionally within sanity limits [minimum, maximum]."""
     v = number(field, value, unit=unit)
     if v <= 0.0:
@@ -43,8 +50,16 @@ def non_negative(field: str, value: Any, *, unit: str = "") -> float:
     return v
 
 
-def in_range(field: str, value: Any, lo: float, hi: float, *, unit: str = "",
-             lo_open: bool = False, hi_open: bool = False) -> float:
+def in_range(
+    field: str,
+    value: Any,
+    lo: float,
+    hi: float,
+    *,
+    unit: str = "",
+    lo_open: bool = False,
+    hi_open: bool = False,
+) -> float:
     """A finite number within [lo, hi] (ends optionally open)."""
     v = number(field, value, unit=unit)
     bad = (v <= lo if lo_open else v < lo) or (v >= hi if hi_open else v > hi)
@@ -70,7 +85,9 @@ def integer(field: str, value: Any, lo: int, hi: int) -> int:
 def string(field: str, value: Any, *, choices: Iterable[str] | None = None) -> str:
     """A non-empty string, optionally one of ``choices`` (with a did-you-mean hint)."""
     if not isinstance(value, str) or not value.strip():
-        allowed = "a non-empty string" if choices is None else "one of " + ", ".join(sorted(choices))
+        allowed = (
+            "a non-empty string" if choices is None else "one of " + ", ".join(sorted(choices))
+        )
         raise InputError(field, value, allowed)
     if choices is not None:
         opts = list(choices)
@@ -90,8 +107,12 @@ def known_keys(section: str, table: Mapping[str, Any], allowed: Iterable[str]) -
     allowed = list(allowed)
     for key in table:
         if key not in allowed:
-            raise InputError(f"{section}.{key}" if section else key, "(unknown key)",
-                             "one of " + ", ".join(allowed), did_you_mean(key, allowed))
+            raise InputError(
+                f"{section}.{key}" if section else key,
+                "(unknown key)",
+                "one of " + ", ".join(allowed),
+                did_you_mean(key, allowed),
+            )
 
 
 def table(field: str, value: Any) -> Mapping[str, Any]:

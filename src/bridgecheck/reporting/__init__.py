@@ -18,6 +18,17 @@ from bridgecheck.reporting.render import (
     write_report,
 )
 
-__all__ = ["build_context", "render_html", "render_pdf", "write_report", "SafeURLFetcher",
-           "resolve_template", "list_templates", "PDFUnavailableError", "DEFAULT_TEMPLATE",
-           "fmt_num", "fmt_pct", "fmt_speed"]
+__all__ = [
+    "DEFAULT_TEMPLATE",
+    "PDFUnavailableError",
+    "SafeURLFetcher",
+    "build_context",
+    "fmt_num",
+    "fmt_pct",
+    "fmt_speed",
+    "list_templates",
+    "render_html",
+    "render_pdf",
+    "resolve_template",
+    "write_report",
+]

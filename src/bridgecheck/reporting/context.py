@@ -21,20 +21,31 @@ import numpy as np
 
 from bridgecheck import __version__
 from bridgecheck.analysis.report import CheckReport
-from bridgecheck.rules.results import CheckResult, Status
 from bridgecheck.reporting import figures as figs
+from bridgecheck.rules.results import CheckResult
 
-__all__ = ["build_context", "fmt_num", "fmt_fixed", "fmt_speed", "fmt_pct", "fmt_value",
-           "STATUS_LABELS"]
+__all__ = [
+    "STATUS_LABELS",
+    "build_context",
+    "fmt_fixed",
+    "fmt_num",
+    "fmt_pct",
+    "fmt_speed",
+    "fmt_value",
+]
 
 STATUS_LABELS = {"pass": "PASS", "fail": "FAIL", "warn": "WARN", "n/a": "N/A", "error": "ERROR"}
 _SUPERSCRIPT = str.maketrans("-0123456789", "⁻⁰¹²³⁴⁵⁶⁷⁸⁹")
 DASH = "–"
 
 #: Defaults shown when a run did not record a setting (paper §3.3 and Conclusions (2)).
-_CORRECTED_DEFAULTS = {"factor_in_band": 1.10, "factor_elsewhere": 1.05, "band_low": 0.90,
-                       "band_high": 1.05,
-                       "source": "paper §3.3 and Conclusions (2) (standards/ default)"}
+_CORRECTED_DEFAULTS = {
+    "factor_in_band": 1.10,
+    "factor_elsewhere": 1.05,
+    "band_low": 0.90,
+    "band_high": 1.05,
+    "source": "paper §3.3 and Conclusions (2) (standards/ default)",
+}
 _CROSS_DEFAULTS = {"band_low": 0.80, "band_high": 1.20, "on_miss": "warn"}
 
 
@@ -64,7 +75,7 @@ def fmt_num(x: Any, sig: int = 4) -> str:
         if "." in s:
             s = s.rstrip("0").rstrip(".")
     else:
-        m = v / 10 ** e
+        m = v / 10**e
         if round(abs(m), sig - 1) >= 10:
             m, e = m / 10, e + 1
         mant = f"{m:.{sig - 1}f}".rstrip("0").rstrip(".")
@@ -106,8 +117,9 @@ def fmt_value(x: Any) -> str:
         return ", ".join(fmt_value(i) for i in x)
     if isinstance(x, Mapping):
         return "; ".join(f"{k} = {fmt_value(i)}" for k, i in x.items())
-    if isinstance(x, (float, np.floating)) or (isinstance(x, (int, np.integer))
-                                               and not isinstance(x, bool)):
+    if isinstance(x, (float, np.floating)) or (
+        isinstance(x, (int, np.integer)) and not isinstance(x, bool)
+    ):
         return fmt_num(x)
     if isinstance(x, bool):
         return "yes" if x else "no"
@@ -184,37 +196,53 @@ def _trains(project: Any, with_figures: bool) -> list[dict[str, Any]]:
         spec = specs[i] if i < len(specs) else None
         loads = np.asarray(t.loads_n, dtype=float)
         rows = [
-            ("Requested as", str(spec.name) + (f", {spec.cars} cars" if spec and spec.cars else "")
-             if spec else str(t.name), ""),
+            (
+                "Requested as",
+                str(spec.name) + (f", {spec.cars} cars" if spec and spec.cars else "")
+                if spec
+                else str(t.name),
+                "",
+            ),
             ("Kind", str(t.kind), ""),
             ("Axles", str(t.n_axles), ""),
             ("Length, first to last axle", fmt_num(t.length_m), "m"),
             ("Characteristic length L_V", fmt_num(t.characteristic_length_m), "m"),
-            ("Axle load, max / min", f"{fmt_num(loads.max() / 1e3)} / {fmt_num(loads.min() / 1e3)}",
-             "kN"),
+            (
+                "Axle load, max / min",
+                f"{fmt_num(loads.max() / 1e3)} / {fmt_num(loads.min() / 1e3)}",
+                "kN",
+            ),
             ("Total static load", fmt_num(loads.sum() / 1e3), "kN"),
             ("Vehicle (VBI) data", "yes" if t.has_vehicle_data else "no", ""),
             ("Source", str(t.source), ""),
             ("Confidence", str(t.confidence), ""),
         ]
-        out.append({
-            "name": str(t.name),
-            "rows": [dict(quantity=q, value=v, unit=u) for q, v, u in rows],
-            "confidence": str(t.confidence),
-            "unverified": str(t.confidence) == "L",
-            "notes": str(t.notes or ""),
-            "kind": str(t.kind),
-            "n_axles": str(t.n_axles),
-            "length_m": fmt_num(t.length_m),
-            "lv_m": fmt_num(t.characteristic_length_m),
-            "max_axle_kn": fmt_num(loads.max() / 1e3),
-            "total_kn": fmt_num(loads.sum() / 1e3),
-            "vehicle_data": "yes" if t.has_vehicle_data else "no",
-            "source": str(t.source),
-            "figure": figs.axle_figure(str(t.name), t.positions_m, loads / 1e3,
-                                       t.characteristic_length_m, compact=compact)
-            if with_figures else "",
-        })
+        out.append(
+            {
+                "name": str(t.name),
+                "rows": [dict(quantity=q, value=v, unit=u) for q, v, u in rows],
+                "confidence": str(t.confidence),
+                "unverified": str(t.confidence) == "L",
+                "notes": str(t.notes or ""),
+                "kind": str(t.kind),
+                "n_axles": str(t.n_axles),
+                "length_m": fmt_num(t.length_m),
+                "lv_m": fmt_num(t.characteristic_length_m),
+                "max_axle_kn": fmt_num(loads.max() / 1e3),
+                "total_kn": fmt_num(loads.sum() / 1e3),
+                "vehicle_data": "yes" if t.has_vehicle_data else "no",
+                "source": str(t.source),
+                "figure": figs.axle_figure(
+                    str(t.name),
+                    t.positions_m,
+                    loads / 1e3,
+                    t.characteristic_length_m,
+                    compact=compact,
+                )
+                if with_figures
+                else "",
+            }
+        )
     return out
 
 
@@ -230,27 +258,41 @@ def _analysis(project: Any) -> list[dict[str, str]]:
     a = project.analysis
     sp = np.asarray(a.speeds, dtype=float)
     steps = np.diff(sp)
-    step = (fmt_speed(steps[0]) if steps.size and np.allclose(steps, steps[0]) else "variable")
+    step = fmt_speed(steps[0]) if steps.size and np.allclose(steps, steps[0]) else "variable"
     s = project.solver
     rows = [
         ("Speeds checked", f"{fmt_speed(sp.min())} … {fmt_speed(sp.max())}", "km/h"),
         ("Speed step / number of speeds", f"{step} / {sp.size}", "km/h / –"),
         ("Maximum line speed", fmt_speed(a.max_line_speed_kmh), "km/h"),
-        ("1.2 × maximum line speed (EN 1991-2 6.4.6.2)", fmt_speed(1.2 * a.max_line_speed_kmh),
-         "km/h"),
+        (
+            "1.2 × maximum line speed (EN 1991-2 6.4.6.2)",
+            fmt_speed(1.2 * a.max_line_speed_kmh),
+            "km/h",
+        ),
         ("Design model", figs.MODEL_LABELS.get(a.model, a.model), ""),
         ("Cross-check", "VBI" if a.cross_check == "vbi" else "none", ""),
         ("Standards (rule packs)", ", ".join(a.standards), ""),
         ("Track maintenance", str(a.track_maintenance), ""),
         ("National annex", str(a.national_annex) if a.national_annex else "none", ""),
         ("Bridge discretisation", str(s.discretisation), ""),
-        ("Modes for displacement", str(s.n_modes) if s.n_modes else f"{project.bridge.n_modes} "
-         "(bridge)", ""),
-        ("Acceleration cut-off", fmt_num(s.acceleration_cutoff_hz) if s.acceleration_cutoff_hz
-         else f"{fmt_num(project.bridge.acceleration_cutoff_hz())} (EN 1990 A2.4.4.2.1)", "Hz"),
+        (
+            "Modes for displacement",
+            str(s.n_modes) if s.n_modes else f"{project.bridge.n_modes} (bridge)",
+            "",
+        ),
+        (
+            "Acceleration cut-off",
+            fmt_num(s.acceleration_cutoff_hz)
+            if s.acceleration_cutoff_hz
+            else f"{fmt_num(project.bridge.acceleration_cutoff_hz())} (EN 1990 A2.4.4.2.1)",
+            "Hz",
+        ),
         ("Time step", fmt_num(s.time_step_s) if s.time_step_s else "automatic", "s"),
-        ("Free vibration after exit", fmt_num(s.free_vibration_s) if s.free_vibration_s is not None
-         else "2 periods of f₁", "s"),
+        (
+            "Free vibration after exit",
+            fmt_num(s.free_vibration_s) if s.free_vibration_s is not None else "2 periods of f₁",
+            "s",
+        ),
     ]
     if s.discretisation == "fe":
         rows.append(("Element size", fmt_num(s.element_size_m), "m"))
@@ -307,17 +349,27 @@ def _flatten(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
 def _deck_limit(report: CheckReport) -> tuple[float | None, str]:
     """The deck-acceleration limit: a recorded setting, else the capacity of the deck
     acceleration rule (EN 1990 A2.4.4.2.1 or a national equivalent)."""
-    s = report.settings.get("deck_acceleration_limit_ms2") if isinstance(report.settings, Mapping) else None
+    s = (
+        report.settings.get("deck_acceleration_limit_ms2")
+        if isinstance(report.settings, Mapping)
+        else None
+    )
     for r in _walk(report.results):
         if r.rule_id == "en1990-a2:A2.4.4.2.1" and r.capacity is not None:
             return float(s if s is not None else r.capacity), (
-                f"limit {fmt_num(float(s if s is not None else r.capacity), 3)} m/s² ({r.clause})")
+                f"limit {fmt_num(float(s if s is not None else r.capacity), 3)} m/s² ({r.clause})"
+            )
     if s is not None:
         return float(s), f"limit {fmt_num(float(s), 3)} m/s²"
     for r in _walk(report.results):
         text = (r.rule_id + " " + r.title).lower()
-        if ("accel" in text and "deck" in text and r.capacity is not None
-                and "body" not in text and "comfort" not in text):
+        if (
+            "accel" in text
+            and "deck" in text
+            and r.capacity is not None
+            and "body" not in text
+            and "comfort" not in text
+        ):
             return float(r.capacity), f"limit {fmt_num(r.capacity, 3)} m/s² ({r.clause})"
     return None, ""
 
@@ -336,24 +388,37 @@ def _maxima(sweeps: Any) -> list[dict[str, Any]]:
     if sweeps is None or len(sweeps) == 0:
         return rows
     order = {m: i for i, m in enumerate(figs._MODEL_ORDER)}
-    groups = sorted(sweeps.groupby(["train", "model"], sort=False),
-                    key=lambda kv: (list(sweeps["train"].unique()).index(kv[0][0]),
-                                    order.get(kv[0][1], 99)))
+    groups = sorted(
+        sweeps.groupby(["train", "model"], sort=False),
+        key=lambda kv: (list(sweeps["train"].unique()).index(kv[0][0]), order.get(kv[0][1], 99)),
+    )
     for (train, model), g in groups:
+
         def at(col: str) -> tuple[float | None, float | None]:
             if col not in g or g[col].isna().all():
                 return None, None
             i = g[col].astype(float).idxmax()
             return float(g.at[i, col]), float(g.at[i, "speed_kmh"])
+
         daf, v_daf = at("daf")
         disp, v_disp = at("max_displacement_mm")
         acc, v_acc = at("max_acceleration_ms2")
-        rows.append({"train": str(train), "model": figs.MODEL_LABELS.get(str(model), str(model)),
-                     "model_key": str(model), "daf": fmt_fixed(daf), "daf_value": daf,
-                     "daf_speed": fmt_speed(v_daf),
-                     "disp": fmt_fixed(disp, 2), "disp_speed": fmt_speed(v_disp),
-                     "acc": fmt_fixed(acc), "acc_value": acc, "acc_speed": fmt_speed(v_acc),
-                     "governing": False})
+        rows.append(
+            {
+                "train": str(train),
+                "model": figs.MODEL_LABELS.get(str(model), str(model)),
+                "model_key": str(model),
+                "daf": fmt_fixed(daf),
+                "daf_value": daf,
+                "daf_speed": fmt_speed(v_daf),
+                "disp": fmt_fixed(disp, 2),
+                "disp_speed": fmt_speed(v_disp),
+                "acc": fmt_fixed(acc),
+                "acc_value": acc,
+                "acc_speed": fmt_speed(v_acc),
+                "governing": False,
+            }
+        )
     return rows
 
 
@@ -363,27 +428,37 @@ def _design_table(gov: Any) -> list[dict[str, Any]]:
         return []
     out = []
     for r in _rows(gov):
+
         def src(key: str) -> str:
             v = r.get(key)
             return figs.MODEL_LABELS.get(str(v), str(v)) if v is not None else DASH
-        row = {"train": str(r["train"]), "daf": fmt_fixed(r.get("max_daf")),
-               "daf_value": _f(r.get("max_daf")) or -math.inf,
-               "daf_speed": fmt_speed(r.get("speed_at_max_daf_kmh")), "daf_source": src("daf_source"),
-               "disp": fmt_fixed(r.get("max_displacement_mm"), 2),
-               "disp_speed": fmt_speed(r.get("speed_at_max_displacement_kmh")),
-               "acc": fmt_fixed(r.get("max_acceleration_ms2")),
-               "acc_value": _f(r.get("max_acceleration_ms2")) or -math.inf,
-               "acc_speed": fmt_speed(r.get("speed_at_max_acceleration_kmh")),
-               "acc_source": src("acceleration_source"),
-               "body": fmt_fixed(r.get("max_body_acceleration_ms2")),
-               "unloading": fmt_fixed(r.get("max_wheel_unloading")),
-               "governing": False}
+
+        row = {
+            "train": str(r["train"]),
+            "daf": fmt_fixed(r.get("max_daf")),
+            "daf_value": _f(r.get("max_daf")) or -math.inf,
+            "daf_speed": fmt_speed(r.get("speed_at_max_daf_kmh")),
+            "daf_source": src("daf_source"),
+            "disp": fmt_fixed(r.get("max_displacement_mm"), 2),
+            "disp_speed": fmt_speed(r.get("speed_at_max_displacement_kmh")),
+            "acc": fmt_fixed(r.get("max_acceleration_ms2")),
+            "acc_value": _f(r.get("max_acceleration_ms2")) or -math.inf,
+            "acc_speed": fmt_speed(r.get("speed_at_max_acceleration_kmh")),
+            "acc_source": src("acceleration_source"),
+            "body": fmt_fixed(r.get("max_body_acceleration_ms2")),
+            "unloading": fmt_fixed(r.get("max_wheel_unloading")),
+            "governing": False,
+        }
         out.append(row)
     return out
 
 
 def _design_model(report: CheckReport) -> str:
-    models = set(report.sweeps["model"].unique()) if report.sweeps is not None and len(report.sweeps) else set()
+    models = (
+        set(report.sweeps["model"].unique())
+        if report.sweeps is not None and len(report.sweeps)
+        else set()
+    )
     m = report.project.analysis.model
     if m in models:
         return m
@@ -408,18 +483,28 @@ def _resonance(report: CheckReport, speeds: np.ndarray) -> list[dict[str, Any]]:
         v = _f(r.get("speed_kmh"))
         inside = v is not None and speeds.size > 0 and speeds.min() <= v <= speeds.max()
         lv = _f(r.get("characteristic_length_m"))
-        rows.append({"train": str(r.get("train", "")), "order": int(r.get("order", 0)),
-                     "speed_kmh": fmt_speed(v), "speed_value": v,
-                     "speed_ms": fmt_num(v / 3.6 if v is not None else None),
-                     "length_m": fmt_num(lv), "in_range": bool(inside),
-                     "frequency_hz": fmt_num(_f(r.get("frequency_hz"))
-                                             if r.get("frequency_hz") is not None
-                                             else report.project.bridge.frequency_hz(1))})
+        rows.append(
+            {
+                "train": str(r.get("train", "")),
+                "order": int(r.get("order", 0)),
+                "speed_kmh": fmt_speed(v),
+                "speed_value": v,
+                "speed_ms": fmt_num(v / 3.6 if v is not None else None),
+                "length_m": fmt_num(lv),
+                "in_range": bool(inside),
+                "frequency_hz": fmt_num(
+                    _f(r.get("frequency_hz"))
+                    if r.get("frequency_hz") is not None
+                    else report.project.bridge.frequency_hz(1)
+                ),
+            }
+        )
     return rows
 
 
-def _cross_check(report: CheckReport, settings: Mapping[str, Any], with_figures: bool
-                 ) -> dict[str, Any]:
+def _cross_check(
+    report: CheckReport, settings: Mapping[str, Any], with_figures: bool
+) -> dict[str, Any]:
     p = report.project
     requested = p.analysis.cross_check == "vbi"
     no_vehicle = [str(t.name) for t in p.trains if not t.has_vehicle_data]
@@ -429,43 +514,69 @@ def _cross_check(report: CheckReport, settings: Mapping[str, Any], with_figures:
     if ran:
         for r in _rows(df.sort_values(["train", "order", "speed_kmh"])):
             dev = _f(r.get("deviation_rate"))
-            rows.append({"train": str(r["train"]), "order": int(r["order"]),
-                         "speed": fmt_speed(r["speed_kmh"]),
-                         "acc_ml": fmt_fixed(r.get("max_acceleration_ml_ms2")),
-                         "acc_vbi": fmt_fixed(r.get("max_acceleration_vbi_ms2")),
-                         "daf_corrected": fmt_fixed(r.get("daf_corrected")),
-                         "daf_vbi": fmt_fixed(r.get("daf_vbi")),
-                         "deviation": fmt_pct(dev, 2),
-                         "envelops": bool(r.get("envelops"))})
+            rows.append(
+                {
+                    "train": str(r["train"]),
+                    "order": int(r["order"]),
+                    "speed": fmt_speed(r["speed_kmh"]),
+                    "acc_ml": fmt_fixed(r.get("max_acceleration_ml_ms2")),
+                    "acc_vbi": fmt_fixed(r.get("max_acceleration_vbi_ms2")),
+                    "daf_corrected": fmt_fixed(r.get("daf_corrected")),
+                    "daf_vbi": fmt_fixed(r.get("daf_vbi")),
+                    "deviation": fmt_pct(dev, 2),
+                    "envelops": bool(r.get("envelops")),
+                }
+            )
         for (train, order), g in df.groupby(["train", "order"], sort=True):
-            curves[f"{train}, i = {order}"] = (g["speed_kmh"].astype(float).tolist(),
-                                               g["deviation_rate"].astype(float).tolist(),
-                                               g["envelops"].astype(bool).tolist())
+            curves[f"{train}, i = {order}"] = (
+                g["speed_kmh"].astype(float).tolist(),
+                g["deviation_rate"].astype(float).tolist(),
+                g["envelops"].astype(bool).tolist(),
+            )
     recorded = settings.get("not_checked") or []
-    not_checked = [{"train": str(x[0]), "reason": str(x[1])} for x in recorded
-                   if isinstance(x, (list, tuple)) and len(x) >= 2]
+    not_checked = [
+        {"train": str(x[0]), "reason": str(x[1])}
+        for x in recorded
+        if isinstance(x, (list, tuple)) and len(x) >= 2
+    ]
     n_miss = sum(not r["envelops"] for r in rows)
     dev_all = [float(x) for x in df["deviation_rate"]] if ran else []
     return {
         "requested": requested,
         "ran": ran,
-        "reason": ("" if ran else
-                   "not requested (analysis.cross_check = \"none\")" if not requested else
-                   "no train has vehicle data (HSLM and axle-load trains cannot be cross-checked)"
-                   if len(no_vehicle) == len(p.trains) else
-                   "no resonance speed of a train with vehicle data lies in the checked range"),
+        "reason": (
+            ""
+            if ran
+            else 'not requested (analysis.cross_check = "none")'
+            if not requested
+            else "no train has vehicle data (HSLM and axle-load trains cannot be cross-checked)"
+            if len(no_vehicle) == len(p.trains)
+            else "no resonance speed of a train with vehicle data lies in the checked range"
+        ),
         "no_vehicle_trains": no_vehicle,
         "not_checked": not_checked,
         "settings": [
-            {"quantity": "Speed band around each V_res,i",
-             "value": f"{fmt_num(settings['band_low'], 3)} … {fmt_num(settings['band_high'], 3)}"
-                      " × V_res,i", "unit": ""},
-            {"quantity": "Speed step", "value": fmt_value(settings.get("step_kmh", "as the sweep")),
-             "unit": "km/h"},
-            {"quantity": "Resonance orders", "value": fmt_value(settings.get("orders", "all in range")),
-             "unit": ""},
-            {"quantity": "Status when the corrected model does not envelop VBI",
-             "value": str(settings.get("on_miss", "warn")), "unit": ""},
+            {
+                "quantity": "Speed band around each V_res,i",
+                "value": f"{fmt_num(settings['band_low'], 3)} … {fmt_num(settings['band_high'], 3)}"
+                " × V_res,i",
+                "unit": "",
+            },
+            {
+                "quantity": "Speed step",
+                "value": fmt_value(settings.get("step_kmh", "as the sweep")),
+                "unit": "km/h",
+            },
+            {
+                "quantity": "Resonance orders",
+                "value": fmt_value(settings.get("orders", "all in range")),
+                "unit": "",
+            },
+            {
+                "quantity": "Status when the corrected model does not envelop VBI",
+                "value": str(settings.get("on_miss", "warn")),
+                "unit": "",
+            },
         ],
         "rows": rows,
         "has_acc": ran and "max_acceleration_vbi_ms2" in df,
@@ -477,8 +588,9 @@ def _cross_check(report: CheckReport, settings: Mapping[str, Any], with_figures:
     }
 
 
-def _histories(report: CheckReport, limit: float | None, with_figures: bool,
-               train: str | None) -> list[dict[str, Any]]:
+def _histories(
+    report: CheckReport, limit: float | None, with_figures: bool, train: str | None
+) -> list[dict[str, Any]]:
     """Time histories of the governing train (all of them when it has none), at most 3."""
     items = list(report.histories.items())
     mine = [kv for kv in items if train is not None and str(getattr(kv[1], "train", "")) == train]
@@ -494,21 +606,24 @@ def _histories(report: CheckReport, limit: float | None, with_figures: bool,
         if acc is not None:
             acc = np.asarray(acc, dtype=float)
             acc = acc[:, j] if acc.ndim == 2 else acc
-        out.append({
-            "label": str(label),
-            "model": figs.MODEL_LABELS.get(str(resp.model), str(resp.model)),
-            "speed": fmt_speed(resp.speed_m_s * 3.6),
-            "max_disp": fmt_num(resp.max_displacement_m * 1e3),
-            "max_acc": fmt_num(resp.max_acceleration_m_s2),
-            "figure": figs.history_figure(str(label), resp.time_s, disp * 1e3, acc, limit)
-            if with_figures else "",
-        })
+        out.append(
+            {
+                "label": str(label),
+                "model": figs.MODEL_LABELS.get(str(resp.model), str(resp.model)),
+                "speed": fmt_speed(resp.speed_m_s * 3.6),
+                "max_disp": fmt_num(resp.max_displacement_m * 1e3),
+                "max_acc": fmt_num(resp.max_acceleration_m_s2),
+                "figure": figs.history_figure(str(label), resp.time_s, disp * 1e3, acc, limit)
+                if with_figures
+                else "",
+            }
+        )
     return out
 
 
 def build_context(report: CheckReport, *, figures: bool = True) -> dict[str, Any]:
     """The template context of ``report`` (plain data; figures as sanitised SVG strings)."""
-    figs.reset_ids()      # figure ids numbered per document: deterministic output
+    figs.reset_ids()  # figure ids numbered per document: deterministic output
     p = report.project
     sweeps = report.sweeps
     speeds = np.asarray(p.analysis.speeds, dtype=float)
@@ -518,8 +633,9 @@ def build_context(report: CheckReport, *, figures: bool = True) -> dict[str, Any
 
     checks = [_result_row(r) for r in report.results]
     flat = _flatten(checks)
-    counts = {k: sum(1 for r in flat if r["status"] == k and r["level"] == 0)
-              for k in STATUS_LABELS}
+    counts = {
+        k: sum(1 for r in flat if r["status"] == k and r["level"] == 0) for k in STATUS_LABELS
+    }
     details = [r for r in checks if r["status"] in ("fail", "warn", "error")]
 
     resonance = _resonance(report, speeds)
@@ -531,20 +647,35 @@ def build_context(report: CheckReport, *, figures: bool = True) -> dict[str, Any
         g = max(design_rows, key=lambda m: m["daf_value"] or -math.inf)
         g["governing"] = True
         a = max(design_rows, key=lambda m: m["acc_value"] or -math.inf)
-        governing = {"model": figs.MODEL_LABELS.get(design_model, design_model),
-                     "daf": g["daf"], "daf_train": g["train"], "daf_speed": g["daf_speed"],
-                     "acc": a["acc"], "acc_train": a["train"], "acc_speed": a["acc_speed"]}
+        governing = {
+            "model": figs.MODEL_LABELS.get(design_model, design_model),
+            "daf": g["daf"],
+            "daf_train": g["train"],
+            "daf_speed": g["daf_speed"],
+            "acc": a["acc"],
+            "acc_train": a["train"],
+            "acc_speed": a["acc_speed"],
+        }
 
     design_table = _design_table(report.governing)
     if design_table:
         g = max(design_table, key=lambda m: m["daf_value"])
         a = max(design_table, key=lambda m: m["acc_value"])
         g["governing"] = True
-        governing = {"model": "design value" + (" (corrected moving load / VBI)"
-                                                if report.cross_check is not None else
-                                                f" ({figs.MODEL_LABELS.get(design_model, design_model)})"),
-                     "daf": g["daf"], "daf_train": g["train"], "daf_speed": g["daf_speed"],
-                     "acc": a["acc"], "acc_train": a["train"], "acc_speed": a["acc_speed"]}
+        governing = {
+            "model": "design value"
+            + (
+                " (corrected moving load / VBI)"
+                if report.cross_check is not None
+                else f" ({figs.MODEL_LABELS.get(design_model, design_model)})"
+            ),
+            "daf": g["daf"],
+            "daf_train": g["train"],
+            "daf_speed": g["daf_speed"],
+            "acc": a["acc"],
+            "acc_train": a["train"],
+            "acc_speed": a["acc_speed"],
+        }
     trains_names = [str(t.name) for t in p.trains]
     fig_daf, fig_acc, fig_grid = [], "", ""
     compact = len(p.trains) > COMPACT_TRAINS
@@ -553,44 +684,83 @@ def build_context(report: CheckReport, *, figures: bool = True) -> dict[str, Any
         panels = []
         for t in p.trains:
             name = str(t.name)
-            res = [(r["order"], r["speed_value"]) for r in resonance
-                   if r["train"] == name and r["speed_value"] is not None]
+            res = [
+                (r["order"], r["speed_value"])
+                for r in resonance
+                if r["train"] == name and r["speed_value"] is not None
+            ]
             v1 = next((v for i, v in res if i == 1), None)
-            band = ((corrected["band_low"] * v1, corrected["band_high"] * v1) if v1 else None)
+            band = (corrected["band_low"] * v1, corrected["band_high"] * v1) if v1 else None
             vbi = None
             if cc is not None and len(cc) and "daf_vbi" in cc:
                 sub = cc[cc["train"] == name]
                 if len(sub):
-                    vbi = (sub["speed_kmh"].astype(float).tolist(),
-                           sub["daf_vbi"].astype(float).tolist())
+                    vbi = (
+                        sub["speed_kmh"].astype(float).tolist(),
+                        sub["daf_vbi"].astype(float).tolist(),
+                    )
             curves = _curves(sweeps, name, "daf")
             if vbi is not None and p.analysis.model != "vbi":
                 curves.pop("vbi", None)  # shown as the cross-check points
-            panels.append({"train": name, "curves": curves,
-                           "resonance_kmh": res, "band_kmh": band, "vbi_points": vbi})
+            panels.append(
+                {
+                    "train": name,
+                    "curves": curves,
+                    "resonance_kmh": res,
+                    "band_kmh": band,
+                    "vbi_points": vbi,
+                }
+            )
         if compact:
             fig_grid = figs.daf_grid_figure(panels)
         else:
-            fig_daf = [{"train": q["train"],
-                        "svg": figs.daf_figure(q["train"], q["curves"], q["resonance_kmh"],
-                                               q["band_kmh"], q["vbi_points"])} for q in panels]
+            fig_daf = [
+                {
+                    "train": q["train"],
+                    "svg": figs.daf_figure(
+                        q["train"], q["curves"], q["resonance_kmh"], q["band_kmh"], q["vbi_points"]
+                    ),
+                }
+                for q in panels
+            ]
         acc_model = "moving_load" if "moving_load" in set(sweeps["model"]) else design_model
         acc_curves = {}
         for name in trains_names:
             sub = sweeps[(sweeps["train"] == name) & (sweeps["model"] == acc_model)]
             if len(sub):
                 sub = sub.sort_values("speed_kmh")
-                acc_curves[name] = (sub["speed_kmh"].astype(float).tolist(),
-                                    sub["max_acceleration_ms2"].astype(float).tolist())
-        fig_acc = figs.acceleration_figure(acc_curves, limit, limit_label,
-                                           envelope=len(acc_curves) > 4)
+                acc_curves[name] = (
+                    sub["speed_kmh"].astype(float).tolist(),
+                    sub["max_acceleration_ms2"].astype(float).tolist(),
+                )
+        fig_acc = figs.acceleration_figure(
+            acc_curves, limit, limit_label, envelope=len(acc_curves) > 4
+        )
 
-    packs = [{"name": k.name, "title": k.title, "distribution": k.distribution,
-              "version": k.version, "api_version": str(k.api_version), "rules": str(k.rules)}
-             for k in report.packs]
-    data_values = [{"key": d.key, "value": fmt_value(d.value), "unit": d.unit, "clause": d.clause,
-                    "source": d.source, "confidence": d.confidence, "unverified": d.unverified,
-                    "overridden_by": d.overridden_by} for d in report.data_values]
+    packs = [
+        {
+            "name": k.name,
+            "title": k.title,
+            "distribution": k.distribution,
+            "version": k.version,
+            "api_version": str(k.api_version),
+            "rules": str(k.rules),
+        }
+        for k in report.packs
+    ]
+    data_values = [
+        {
+            "key": d.key,
+            "value": fmt_value(d.value),
+            "unit": d.unit,
+            "clause": d.clause,
+            "source": d.source,
+            "confidence": d.confidence,
+            "unverified": d.unverified,
+            "overridden_by": d.overridden_by,
+        }
+        for d in report.data_values
+    ]
     software = {"bridgecheck": __version__, "python": platform.python_version()}
     software.update({str(k): str(v) for k, v in dict(report.software).items()})
 
@@ -611,7 +781,9 @@ def build_context(report: CheckReport, *, figures: bool = True) -> dict[str, Any
             "created": created,
             "software": f"bridgecheck {__version__}",
             "input_hash": str(p.input_hash or ""),
-            "source": str(p.source_path or "(built in Python)").replace("\\", "/").rsplit("/", 1)[-1],
+            "source": str(p.source_path or "(built in Python)")
+            .replace("\\", "/")
+            .rsplit("/", 1)[-1],
             "status": status,
             "status_label": STATUS_LABELS.get(status, status.upper()),
             "n_rules": len(checks),
@@ -639,8 +811,9 @@ def build_context(report: CheckReport, *, figures: bool = True) -> dict[str, Any
             "design_model": figs.MODEL_LABELS.get(design_model, design_model),
             "maxima": maxima,
             "design_table": design_table,
-            "has_vehicle_maxima": any(r["body"] != DASH or r["unloading"] != DASH
-                                      for r in design_table),
+            "has_vehicle_maxima": any(
+                r["body"] != DASH or r["unloading"] != DASH for r in design_table
+            ),
             "governing": governing,
             "daf_figures": fig_daf,
             "daf_grid": fig_grid,
@@ -656,10 +829,17 @@ def build_context(report: CheckReport, *, figures: bool = True) -> dict[str, Any
         "appendix": {
             "software": [{"name": k, "version": v} for k, v in software.items()],
             "data_values": data_values,
-            "train_sources": [{"name": str(t.name), "source": str(t.source),
-                               "confidence": str(t.confidence), "unverified": str(t.confidence) == "L"}
-                              for t in p.trains],
-            "timings": [{"stage": str(k), "seconds": fmt_num(v, 3)}
-                        for k, v in dict(report.timings).items()],
+            "train_sources": [
+                {
+                    "name": str(t.name),
+                    "source": str(t.source),
+                    "confidence": str(t.confidence),
+                    "unverified": str(t.confidence) == "L",
+                }
+                for t in p.trains
+            ],
+            "timings": [
+                {"stage": str(k), "seconds": fmt_num(v, 3)} for k, v in dict(report.timings).items()
+            ],
         },
     }

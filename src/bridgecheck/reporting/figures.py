@@ -28,14 +28,19 @@ from collections.abc import Iterable, Sequence
 from typing import Any
 
 import matplotlib
+import numpy as np
 from matplotlib.backends.backend_svg import FigureCanvasSVG
 from matplotlib.figure import Figure
 
-import numpy as np
-
 __all__ = [
-    "daf_figure", "daf_grid_figure", "acceleration_figure", "deviation_figure", "history_figure", "axle_figure",
-    "sanitise_svg", "MODEL_LABELS",
+    "MODEL_LABELS",
+    "acceleration_figure",
+    "axle_figure",
+    "daf_figure",
+    "daf_grid_figure",
+    "deviation_figure",
+    "history_figure",
+    "sanitise_svg",
 ]
 
 #: Full text width of the A4 report (170 mm) in inches.
@@ -56,8 +61,18 @@ _MODEL_STYLE = {
     "corrected_moving_load": dict(color="#111111", lw=1.8, ls="-"),
 }
 _MODEL_ORDER = ("moving_load", "moving_mass", "sprung_mass", "vbi", "corrected_moving_load")
-_PALETTE = ("#1f4e79", "#c55a11", "#548235", "#7030a0", "#bf9000", "#2e75b6", "#a50021",
-            "#00847e", "#7f6000", "#595959")
+_PALETTE = (
+    "#1f4e79",
+    "#c55a11",
+    "#548235",
+    "#7030a0",
+    "#bf9000",
+    "#2e75b6",
+    "#a50021",
+    "#00847e",
+    "#7f6000",
+    "#595959",
+)
 
 _RC = {
     "svg.fonttype": "path",
@@ -86,14 +101,44 @@ def reset_ids() -> None:
     global _counter
     _counter = itertools.count(1)
 
+
 # ---------------------------------------------------------------------------------- SVG safety
 _SVG_NS = "http://www.w3.org/2000/svg"
 _XLINK = "{http://www.w3.org/1999/xlink}href"
-_ALLOWED_TAGS = {"svg", "g", "path", "defs", "use", "clipPath", "rect", "circle", "ellipse",
-                 "line", "polyline", "polygon", "style", "metadata", "title", "desc", "text",
-                 "tspan", "linearGradient", "radialGradient", "stop", "pattern", "mask", "image",
-                 # metadata block written by matplotlib (RDF / Dublin Core)
-                 "RDF", "Work", "type", "date", "format", "creator", "Agent"}
+_ALLOWED_TAGS = {
+    "svg",
+    "g",
+    "path",
+    "defs",
+    "use",
+    "clipPath",
+    "rect",
+    "circle",
+    "ellipse",
+    "line",
+    "polyline",
+    "polygon",
+    "style",
+    "metadata",
+    "title",
+    "desc",
+    "text",
+    "tspan",
+    "linearGradient",
+    "radialGradient",
+    "stop",
+    "pattern",
+    "mask",
+    "image",
+    # metadata block written by matplotlib (RDF / Dublin Core)
+    "RDF",
+    "Work",
+    "type",
+    "date",
+    "format",
+    "creator",
+    "Agent",
+}
 _METADATA = re.compile(r"\s*<metadata>.*?</metadata>", re.S)
 _URL_IN_STYLE = re.compile(r"url\(\s*(?!['\"]?#)", re.I)
 
@@ -162,8 +207,9 @@ def _to_svg(fig: Figure, title: str) -> str:
     svg = _METADATA.sub("", sanitise_svg(buf.getvalue()), count=1)
     svg = _prefix_ids(svg, f"f{next(_counter)}-")
     # an accessible name; the title text is escaped by ElementTree-free string building
-    safe = (title.replace("&", "&amp;").replace("<", "&lt;").replace(">", "&gt;")
-            .replace('"', "&quot;"))
+    safe = (
+        title.replace("&", "&amp;").replace("<", "&lt;").replace(">", "&gt;").replace('"', "&quot;")
+    )
     return svg.replace("<svg ", f'<svg role="img" aria-label="{safe}" class="figure-svg" ', 1)
 
 
@@ -176,9 +222,17 @@ def _legend_right(ax: Any) -> None:
     """Legend outside the axes on the right, so it never hides a curve."""
     handles, labels = ax.get_legend_handles_labels()
     if handles:
-        ax.legend(handles, labels, loc="upper left", bbox_to_anchor=(1.01, 1.0), frameon=False,
-                  borderaxespad=0.0, handlelength=1.8, ncol=2 if len(handles) > 7 else 1,
-                  columnspacing=0.8)
+        ax.legend(
+            handles,
+            labels,
+            loc="upper left",
+            bbox_to_anchor=(1.01, 1.0),
+            frameon=False,
+            borderaxespad=0.0,
+            handlelength=1.8,
+            ncol=2 if len(handles) > 7 else 1,
+            columnspacing=0.8,
+        )
 
 
 def _speed_limits(speeds: np.ndarray) -> tuple[float, float]:
@@ -188,9 +242,13 @@ def _speed_limits(speeds: np.ndarray) -> tuple[float, float]:
 
 
 # ---------------------------------------------------------------------------------- figures
-def _draw_daf(ax: Any, curves: dict[str, tuple[Sequence[float], Sequence[float]]],
-              resonance_kmh: Sequence[tuple[int, float]], band_kmh: tuple[float, float] | None,
-              vbi_points: tuple[Sequence[float], Sequence[float]] | None) -> None:
+def _draw_daf(
+    ax: Any,
+    curves: dict[str, tuple[Sequence[float], Sequence[float]]],
+    resonance_kmh: Sequence[tuple[int, float]],
+    band_kmh: tuple[float, float] | None,
+    vbi_points: tuple[Sequence[float], Sequence[float]] | None,
+) -> None:
     all_v: list[float] = []
     order = sorted(curves, key=lambda m: _MODEL_ORDER.index(m) if m in _MODEL_ORDER else 99)
     for model in order:
@@ -200,11 +258,26 @@ def _draw_daf(ax: Any, curves: dict[str, tuple[Sequence[float], Sequence[float]]
         idx = np.argsort(v)
         all_v.extend(v.tolist())
         st = _MODEL_STYLE.get(model, dict(color="#555555", lw=1.0, ls=":"))
-        ax.plot(v[idx], d[idx], label=_mpl_text(MODEL_LABELS.get(model, model)),
-                zorder=3 if model == "corrected_moving_load" else 2, **st)
+        ax.plot(
+            v[idx],
+            d[idx],
+            label=_mpl_text(MODEL_LABELS.get(model, model)),
+            zorder=3 if model == "corrected_moving_load" else 2,
+            **st,
+        )
     if vbi_points is not None and len(vbi_points[0]):
-        ax.plot(np.asarray(vbi_points[0]), np.asarray(vbi_points[1]), ls="none", marker="o",
-                ms=2.2, mfc="none", mec="#d62728", mew=0.6, label="VBI cross-check", zorder=4)
+        ax.plot(
+            np.asarray(vbi_points[0]),
+            np.asarray(vbi_points[1]),
+            ls="none",
+            marker="o",
+            ms=2.2,
+            mfc="none",
+            mec="#d62728",
+            mew=0.6,
+            label="VBI cross-check",
+            zorder=4,
+        )
         all_v.extend(float(x) for x in vbi_points[0])
     if not all_v:
         ax.text(0.5, 0.5, "no sweep data", transform=ax.transAxes, ha="center")
@@ -212,21 +285,38 @@ def _draw_daf(ax: Any, curves: dict[str, tuple[Sequence[float], Sequence[float]]
     xlo, xhi = _speed_limits(np.asarray(all_v))
     ax.set_xlim(xlo, xhi)
     if band_kmh is not None and band_kmh[1] > xlo and band_kmh[0] < xhi:
-        ax.axvspan(band_kmh[0], band_kmh[1], color="#f4e3c1", alpha=0.7, lw=0, zorder=0,
-                   label="correction band")
+        ax.axvspan(
+            band_kmh[0],
+            band_kmh[1],
+            color="#f4e3c1",
+            alpha=0.7,
+            lw=0,
+            zorder=0,
+            label="correction band",
+        )
     for i, vr in resonance_kmh:
         if xlo <= vr <= xhi and i <= 4:  # higher orders crowd the low speeds
             ax.axvline(vr, color="#8c564b", ls=":", lw=0.8, zorder=1)
-            ax.annotate(f"V{i}", xy=(vr, 1.0), xycoords=("data", "axes fraction"),
-                        xytext=(2, -2), textcoords="offset points", va="top",
-                        fontsize=6.5, color="#8c564b")
+            ax.annotate(
+                f"V{i}",
+                xy=(vr, 1.0),
+                xycoords=("data", "axes fraction"),
+                xytext=(2, -2),
+                textcoords="offset points",
+                va="top",
+                fontsize=6.5,
+                color="#8c564b",
+            )
     _style_axes(ax)
 
 
-def daf_figure(train: str, curves: dict[str, tuple[Sequence[float], Sequence[float]]],
-               resonance_kmh: Sequence[tuple[int, float]] = (),
-               band_kmh: tuple[float, float] | None = None,
-               vbi_points: tuple[Sequence[float], Sequence[float]] | None = None) -> str:
+def daf_figure(
+    train: str,
+    curves: dict[str, tuple[Sequence[float], Sequence[float]]],
+    resonance_kmh: Sequence[tuple[int, float]] = (),
+    band_kmh: tuple[float, float] | None = None,
+    vbi_points: tuple[Sequence[float], Sequence[float]] | None = None,
+) -> str:
     """DAF against speed for one train.
 
     Args:
@@ -262,8 +352,9 @@ def daf_grid_figure(panels: Sequence[dict[str, Any]], columns: int = 2) -> str:
                 ax.set_visible(False)
                 continue
             p = panels[k]
-            _draw_daf(ax, p["curves"], p.get("resonance_kmh", ()), p.get("band_kmh"),
-                      p.get("vbi_points"))
+            _draw_daf(
+                ax, p["curves"], p.get("resonance_kmh", ()), p.get("band_kmh"), p.get("vbi_points")
+            )
             ax.set_title(_mpl_text(p["train"]), loc="left", fontsize=7.5)
             if k % columns == 0:
                 ax.set_ylabel("DAF [-]")
@@ -272,14 +363,18 @@ def daf_grid_figure(panels: Sequence[dict[str, Any]], columns: int = 2) -> str:
             ax.tick_params(labelbottom=True)
         handles, labels = axes.flat[0].get_legend_handles_labels()
         if handles:
-            fig.legend(handles, labels, loc="outside lower center", ncol=len(handles),
-                       frameon=False)
+            fig.legend(
+                handles, labels, loc="outside lower center", ncol=len(handles), frameon=False
+            )
         return _to_svg(fig, "DAF against speed, all trains")
 
 
-def acceleration_figure(curves: dict[str, tuple[Sequence[float], Sequence[float]]],
-                        limit_ms2: float | None, limit_label: str = "",
-                        envelope: bool = False) -> str:
+def acceleration_figure(
+    curves: dict[str, tuple[Sequence[float], Sequence[float]]],
+    limit_ms2: float | None,
+    limit_label: str = "",
+    envelope: bool = False,
+) -> str:
     """Peak deck acceleration against speed, one line per train, with the limit line.
 
     Args:
@@ -297,16 +392,27 @@ def acceleration_figure(curves: dict[str, tuple[Sequence[float], Sequence[float]
             v, a = np.asarray(v, dtype=float), np.asarray(a, dtype=float)
             idx = np.argsort(v)
             all_v.append(v)
-            ax.plot(v[idx], a[idx], color=_PALETTE[k % len(_PALETTE)], lw=0.7 if many else 1.1,
-                    alpha=0.8 if many else 1.0, label=_mpl_text(train))
+            ax.plot(
+                v[idx],
+                a[idx],
+                color=_PALETTE[k % len(_PALETTE)],
+                lw=0.7 if many else 1.1,
+                alpha=0.8 if many else 1.0,
+                label=_mpl_text(train),
+            )
             for s, x in zip(v.tolist(), a.tolist()):
                 env[s] = max(env.get(s, -np.inf), x)
         if envelope and env:
             sv = np.array(sorted(env))
             ax.plot(sv, [env[s] for s in sv], color="#111111", lw=1.6, label="envelope")
         if limit_ms2 is not None:
-            ax.axhline(limit_ms2, color="#c00000", ls="--", lw=1.0,
-                       label=_mpl_text(limit_label or f"limit {limit_ms2:g} m/s²"))
+            ax.axhline(
+                limit_ms2,
+                color="#c00000",
+                ls="--",
+                lw=1.0,
+                label=_mpl_text(limit_label or f"limit {limit_ms2:g} m/s²"),
+            )
         if all_v:
             ax.set_xlim(*_speed_limits(np.concatenate(all_v)))
         ax.set_ylim(bottom=0)
@@ -318,8 +424,9 @@ def acceleration_figure(curves: dict[str, tuple[Sequence[float], Sequence[float]
         return _to_svg(fig, "deck acceleration against speed")
 
 
-def deviation_figure(curves: dict[str, tuple[Sequence[float], Sequence[float], Sequence[bool]]],
-                     band: float = 0.05) -> str:
+def deviation_figure(
+    curves: dict[str, tuple[Sequence[float], Sequence[float], Sequence[bool]]], band: float = 0.05
+) -> str:
     """Deviation rate D = (DAF_corrected − DAF_VBI)/DAF_VBI (paper eq. (16)) in % against speed.
 
     Args:
@@ -336,28 +443,54 @@ def deviation_figure(curves: dict[str, tuple[Sequence[float], Sequence[float], S
             ok = np.asarray(ok, dtype=bool)
             idx = np.argsort(v)
             all_v.append(v)
-            ax.plot(v[idx], d[idx], color=_PALETTE[k % len(_PALETTE)], lw=1.0, marker="o",
-                    ms=1.8, label=_mpl_text(label))
+            ax.plot(
+                v[idx],
+                d[idx],
+                color=_PALETTE[k % len(_PALETTE)],
+                lw=1.0,
+                marker="o",
+                ms=1.8,
+                label=_mpl_text(label),
+            )
             if (~ok).any():
-                ax.plot(v[~ok], d[~ok], ls="none", marker="x", ms=4, color="#c00000", mew=0.9,
-                        label="not enveloped" if k == 0 else None)
+                ax.plot(
+                    v[~ok],
+                    d[~ok],
+                    ls="none",
+                    marker="x",
+                    ms=4,
+                    color="#c00000",
+                    mew=0.9,
+                    label="not enveloped" if k == 0 else None,
+                )
         if all_v:
             ax.set_xlim(*_speed_limits(np.concatenate(all_v)))
-        ax.axhspan(-100 * band, 100 * band, color="#dfe9f5", lw=0, zorder=0,
-                   label=f"±{100 * band:g} % band")
+        ax.axhspan(
+            -100 * band,
+            100 * band,
+            color="#dfe9f5",
+            lw=0,
+            zorder=0,
+            label=f"±{100 * band:g} % band",
+        )
         ax.axhline(0.0, color="#333333", lw=0.6)
         ax.set_xlabel("speed [km/h]")
         ax.set_ylabel("deviation rate [%]")
-        ax.set_title("Corrected moving load against VBI (eq. 16, positive = conservative)",
-                     loc="left")
+        ax.set_title(
+            "Corrected moving load against VBI (eq. 16, positive = conservative)", loc="left"
+        )
         _style_axes(ax)
         _legend_right(ax)
         return _to_svg(fig, "deviation rate against speed")
 
 
-def history_figure(label: str, time_s: Sequence[float], displacement_mm: Sequence[float],
-                   acceleration_ms2: Sequence[float] | None,
-                   limit_ms2: float | None = None) -> str:
+def history_figure(
+    label: str,
+    time_s: Sequence[float],
+    displacement_mm: Sequence[float],
+    acceleration_ms2: Sequence[float] | None,
+    limit_ms2: float | None = None,
+) -> str:
     """Midspan displacement (and acceleration) against time at the governing speed."""
     with matplotlib.rc_context(_RC):
         n = 2 if acceleration_ms2 is not None else 1
@@ -380,14 +513,21 @@ def history_figure(label: str, time_s: Sequence[float], displacement_mm: Sequenc
         return _to_svg(fig, f"time history, {label}")
 
 
-def axle_figure(train: str, positions_m: Iterable[float], loads_kn: Iterable[float],
-                characteristic_length_m: float | None = None, compact: bool = False) -> str:
+def axle_figure(
+    train: str,
+    positions_m: Iterable[float],
+    loads_kn: Iterable[float],
+    characteristic_length_m: float | None = None,
+    compact: bool = False,
+) -> str:
     """Axle diagram: each axle as a downward arrow whose length is its static load [kN]."""
     pos = np.asarray(list(positions_m), dtype=float)
     load = np.asarray(list(loads_kn), dtype=float)
     with matplotlib.rc_context(_RC):
-        fig = _new_figure(1.0 if compact else 1.25,
-                          width_in=TEXT_WIDTH_IN / 2 - 0.05 if compact else TEXT_WIDTH_IN)
+        fig = _new_figure(
+            1.0 if compact else 1.25,
+            width_in=TEXT_WIDTH_IN / 2 - 0.05 if compact else TEXT_WIDTH_IN,
+        )
         ax = fig.add_subplot()
         top = float(load.max()) if load.size else 1.0
         ax.vlines(pos, 0.0, load, color="#1f4e79", lw=0.7)

@@ -30,13 +30,21 @@ from urllib.request import url2pathname
 import jinja2
 from markupsafe import Markup
 
-from bridgecheck.runtime.resources import templates_dir
-from bridgecheck.errors import BridgecheckError, InputError
 from bridgecheck.analysis.report import CheckReport
+from bridgecheck.errors import BridgecheckError, InputError
 from bridgecheck.reporting.context import build_context, fmt_num, fmt_pct
+from bridgecheck.runtime.resources import templates_dir
 
-__all__ = ["render_html", "render_pdf", "write_report", "SafeURLFetcher", "resolve_template",
-           "PDFUnavailableError", "list_templates", "DEFAULT_TEMPLATE"]
+__all__ = [
+    "DEFAULT_TEMPLATE",
+    "PDFUnavailableError",
+    "SafeURLFetcher",
+    "list_templates",
+    "render_html",
+    "render_pdf",
+    "resolve_template",
+    "write_report",
+]
 
 log = logging.getLogger(__name__)
 DEFAULT_TEMPLATE = "base.html"
@@ -52,7 +60,9 @@ def list_templates(root: Path | None = None) -> list[str]:
     and folders that contain ``base.html``."""
     root = Path(root or templates_dir())
     names = sorted(p.name for p in root.glob("*.html"))
-    names += sorted(p.name + "/" for p in root.iterdir() if p.is_dir() and (p / "base.html").is_file())
+    names += sorted(
+        p.name + "/" for p in root.iterdir() if p.is_dir() and (p / "base.html").is_file()
+    )
     return names
 
 
@@ -74,8 +84,11 @@ def resolve_template(name: str | None, root: Path | None = None) -> tuple[Path, 
     target = (root / pure).resolve()
     if target.is_dir():
         target = target / "base.html"
-    if not target.is_relative_to(root) or not target.is_file() or target.suffix.lower() not in (
-            ".html", ".htm", ".j2"):
+    if (
+        not target.is_relative_to(root)
+        or not target.is_file()
+        or target.suffix.lower() not in (".html", ".htm", ".j2")
+    ):
         raise InputError("report.template", name, allowed)
     return target.parent, target.relative_to(root).as_posix()
 
@@ -110,8 +123,13 @@ def _template_name(report: CheckReport | Mapping[str, Any], template: str | None
     return None
 
 
-def render_html(report: CheckReport | Mapping[str, Any], template: str | None = None, *,
-                figures: bool = True, root: Path | None = None) -> str:
+def render_html(
+    report: CheckReport | Mapping[str, Any],
+    template: str | None = None,
+    *,
+    figures: bool = True,
+    root: Path | None = None,
+) -> str:
     """The report as one self-contained HTML document (CSS inline, figures as inline SVG).
 
     ``report`` is a CheckReport or a context from :func:`build_context`.
@@ -122,8 +140,11 @@ def render_html(report: CheckReport | Mapping[str, Any], template: str | None = 
     ctx = _context_for(report, figures)
     env = _environment(str(root))
     # the stylesheet next to the chosen template (a template folder may bring its own)
-    css_rel = (folder / "report.css").relative_to(root).as_posix() \
-        if (folder / "report.css").is_file() else "report.css"
+    css_rel = (
+        (folder / "report.css").relative_to(root).as_posix()
+        if (folder / "report.css").is_file()
+        else "report.css"
+    )
     try:
         return env.get_template(rel).render(ctx=ctx, stylesheet=css_rel)
     except jinja2.UndefinedError as exc:
@@ -133,22 +154,27 @@ def render_html(report: CheckReport | Mapping[str, Any], template: str | None = 
 
 
 # ---------------------------------------------------------------------------------- weasyprint
-_MISSING_LIBS = ("weasyprint needs the Pango (>= 1.44), HarfBuzz, fontconfig and GLib system "
-                 "libraries (Debian/Ubuntu: apt-get install libpango-1.0-0 libpangoft2-1.0-0 "
-                 "libharfbuzz0b libfontconfig1; macOS: brew install pango). HTML output "
-                 "(fmt='html' / --html) works without them.")
+_MISSING_LIBS = (
+    "weasyprint needs the Pango (>= 1.44), HarfBuzz, fontconfig and GLib system "
+    "libraries (Debian/Ubuntu: apt-get install libpango-1.0-0 libpangoft2-1.0-0 "
+    "libharfbuzz0b libfontconfig1; macOS: brew install pango). HTML output "
+    "(fmt='html' / --html) works without them."
+)
 
 
 @lru_cache(maxsize=1)
 def _weasyprint() -> Any:
     try:
-        import weasyprint  # noqa: PLC0415
+        import weasyprint
     except ImportError as exc:
-        raise PDFUnavailableError(f"cannot write PDF: weasyprint is not installed ({exc}). "
-                                  "Install it with: pip install weasyprint. " + _MISSING_LIBS) from None
+        raise PDFUnavailableError(
+            f"cannot write PDF: weasyprint is not installed ({exc}). "
+            "Install it with: pip install weasyprint. " + _MISSING_LIBS
+        ) from None
     except OSError as exc:  # cffi could not dlopen pango/gobject/harfbuzz
-        raise PDFUnavailableError(f"cannot write PDF: a system library is missing ({exc}). "
-                                  + _MISSING_LIBS) from None
+        raise PDFUnavailableError(
+            f"cannot write PDF: a system library is missing ({exc}). " + _MISSING_LIBS
+        ) from None
     return weasyprint
 
 
@@ -168,8 +194,12 @@ class SafeURLFetcher:
 
         class _Fetcher(base):  # type: ignore[misc, valid-type]
             def __init__(self) -> None:
-                super().__init__(timeout=1, allowed_protocols=("data", "file"),
-                                 allow_redirects=False, fail_on_errors=False)
+                super().__init__(
+                    timeout=1,
+                    allowed_protocols=("data", "file"),
+                    allow_redirects=False,
+                    fail_on_errors=False,
+                )
                 self.root = folder
                 self.requested: list[str] = []
                 self.refused: list[str] = []
@@ -187,7 +217,8 @@ class SafeURLFetcher:
                     if path.is_relative_to(self.root) and path.is_file():
                         mime = mimetypes.guess_type(path.name)[0] or "application/octet-stream"
                         return _weasyprint().urls.URLFetcherResponse(
-                            url, body=path.read_bytes(), headers={"Content-Type": mime})
+                            url, body=path.read_bytes(), headers={"Content-Type": mime}
+                        )
                     return self._refuse(url, "outside the templates folder")
                 return self._refuse(url, "network and other schemes are not fetched")
 
@@ -199,8 +230,14 @@ class SafeURLFetcher:
         return _Fetcher()
 
 
-def render_pdf(report: CheckReport | Mapping[str, Any], template: str | None = None, *,
-               html: str | None = None, fetcher: Any = None, root: Path | None = None) -> bytes:
+def render_pdf(
+    report: CheckReport | Mapping[str, Any],
+    template: str | None = None,
+    *,
+    html: str | None = None,
+    fetcher: Any = None,
+    root: Path | None = None,
+) -> bytes:
     """The report as PDF bytes (weasyprint, with :class:`SafeURLFetcher`)."""
     wp = _weasyprint()
     root = Path(root or templates_dir()).resolve()
@@ -213,9 +250,14 @@ def render_pdf(report: CheckReport | Mapping[str, Any], template: str | None = N
 
 
 # ---------------------------------------------------------------------------------- writing
-def write_report(report: CheckReport, path: str | os.PathLike[str],
-                 fmt: Literal["pdf", "html"] = "pdf", template: str | None = None,
-                 *, timings: dict[str, float] | None = None) -> Path:
+def write_report(
+    report: CheckReport,
+    path: str | os.PathLike[str],
+    fmt: Literal["pdf", "html"] = "pdf",
+    template: str | None = None,
+    *,
+    timings: dict[str, float] | None = None,
+) -> Path:
     """Render ``report`` and write it to ``path`` atomically; return the path.
 
     The output goes to a temporary file in the same folder, which is ``os.replace``-d onto
@@ -238,8 +280,14 @@ def write_report(report: CheckReport, path: str | os.PathLike[str],
     data = render_pdf(report, template, html=html) if fmt == "pdf" else html.encode("utf-8")
     t2 = time.perf_counter()
     from bridgecheck.runtime.files import atomic_write_bytes
+
     atomic_write_bytes(target, data)
     if timings is not None:
-        timings.update({"html_s": t1 - t0, "pdf_s": t2 - t1 if fmt == "pdf" else 0.0,
-                        "write_s": time.perf_counter() - t2})
+        timings.update(
+            {
+                "html_s": t1 - t0,
+                "pdf_s": t2 - t1 if fmt == "pdf" else 0.0,
+                "write_s": time.perf_counter() - t2,
+            }
+        )
     return target

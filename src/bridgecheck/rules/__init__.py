@@ -5,14 +5,45 @@ found through the ``bridgecheck.rulepacks`` entry-point group like any third-par
 """
 
 from bridgecheck.rules.context import CheckContext, Params
-from bridgecheck.rules.data import StandardDocument, StandardsData, StandardValue, load_document, load_standards
+from bridgecheck.rules.data import (
+    StandardDocument,
+    StandardsData,
+    StandardValue,
+    load_document,
+    load_standards,
+)
 from bridgecheck.rules.engine import run_packs, run_rule
-from bridgecheck.rules.registry import (API_VERSION, ENTRY_POINT_GROUP, SUPPORTED_API_VERSIONS, LoadedPack, Registry,
-                       Rule, RulePack, discover, registry_from_packs, rule)
+from bridgecheck.rules.registry import (
+    API_VERSION,
+    ENTRY_POINT_GROUP,
+    SUPPORTED_API_VERSIONS,
+    LoadedPack,
+    Registry,
+    Rule,
+    RulePack,
+    discover,
+    registry_from_packs,
+    rule,
+)
 
 __all__ = [
-    "API_VERSION", "ENTRY_POINT_GROUP", "SUPPORTED_API_VERSIONS", "CheckContext", "LoadedPack",
-    "Params", "Registry", "Rule", "RulePack", "StandardDocument", "StandardValue", "StandardsData",
-    "discover", "load_document", "load_standards", "registry_from_packs", "rule", "run_packs",
+    "API_VERSION",
+    "ENTRY_POINT_GROUP",
+    "SUPPORTED_API_VERSIONS",
+    "CheckContext",
+    "LoadedPack",
+    "Params",
+    "Registry",
+    "Rule",
+    "RulePack",
+    "StandardDocument",
+    "StandardValue",
+    "StandardsData",
+    "discover",
+    "load_document",
+    "load_standards",
+    "registry_from_packs",
+    "rule",
+    "run_packs",
     "run_rule",
 ]

@@ -20,17 +20,25 @@ from typing import Any, Literal
 import numpy as np
 import pandas as pd
 
-from bridgecheck.model.bridge import Bridge
 from bridgecheck.errors import InputError, StandardDataError
-from bridgecheck.rules.results import CheckResult, Status
-from bridgecheck.solvers.base import SolverSettings
+from bridgecheck.model.bridge import Bridge
 from bridgecheck.model.train import Train
 from bridgecheck.rules.data import StandardsData, StandardValue
 from bridgecheck.rules.registry import Rule
+from bridgecheck.rules.results import CheckResult, Status
+from bridgecheck.solvers.base import SolverSettings
 
 #: Columns of :attr:`CheckContext.design` (one row per train and speed).
-DESIGN_COLUMNS = ("train", "speed_kmh", "daf", "daf_source", "max_displacement_mm",
-                  "static_displacement_mm", "max_acceleration_ms2", "acceleration_source")
+DESIGN_COLUMNS = (
+    "train",
+    "speed_kmh",
+    "daf",
+    "daf_source",
+    "max_displacement_mm",
+    "static_displacement_mm",
+    "max_acceleration_ms2",
+    "acceleration_source",
+)
 
 
 @dataclass(frozen=True)
@@ -93,8 +101,10 @@ class CheckContext:
             return None
         k = int(np.nanargmax(np.where(np.isfinite(vals), vals, -np.inf)))
         row = df.iloc[k]
-        gov: dict[str, Any] = {"train": str(row.get("train", "")),
-                               "speed_kmh": float(row.get("speed_kmh", math.nan))}
+        gov: dict[str, Any] = {
+            "train": str(row.get("train", "")),
+            "speed_kmh": float(row.get("speed_kmh", math.nan)),
+        }
         for extra in ("daf_source", "acceleration_source", "model"):
             if extra in df.columns:
                 gov[extra] = str(row[extra])
@@ -114,15 +124,21 @@ class Params:
     def _full_key(self, key: str) -> str:
         if "/" in key:
             if key not in self.spec.data:
-                raise StandardDataError(f"rule {self.spec.id} reads {key!r}, which it did not "
-                                        "declare in @rule(data=...)")
+                raise StandardDataError(
+                    f"rule {self.spec.id} reads {key!r}, which it did not "
+                    "declare in @rule(data=...)"
+                )
             return key
         matches = [k for k in self.spec.data if k.split("/", 1)[1] == key]
         if len(matches) != 1:
             raise StandardDataError(
-                f"rule {self.spec.id}: data key {key!r} " +
-                ("is not declared in @rule(data=...)" if not matches else
-                 f"is ambiguous ({', '.join(matches)}); use the full key"))
+                f"rule {self.spec.id}: data key {key!r} "
+                + (
+                    "is not declared in @rule(data=...)"
+                    if not matches
+                    else f"is ambiguous ({', '.join(matches)}); use the full key"
+                )
+            )
         return matches[0]
 
     def get(self, key: str) -> StandardValue:
@@ -140,21 +156,33 @@ class Params:
     def _kw(self, kw: dict[str, Any]) -> dict[str, Any]:
         return {"rule_id": self.spec.id, "clause": self.spec.clause, "title": self.spec.title, **kw}
 
-    def check(self, *, demand: float, capacity: float, unit: str,
-              operator: Literal["<=", ">="] = "<=", **kw: Any) -> CheckResult:
+    def check(
+        self,
+        *,
+        demand: float,
+        capacity: float,
+        unit: str,
+        operator: Literal["<=", ">="] = "<=",
+        **kw: Any,
+    ) -> CheckResult:
         """PASS when demand ≤ capacity (≥ for ``operator=">="``); exactly at the limit passes."""
-        return CheckResult.from_demand_capacity(demand=float(demand), capacity=float(capacity),
-                                                unit=unit, operator=operator, **self._kw(kw))
+        return CheckResult.from_demand_capacity(
+            demand=float(demand),
+            capacity=float(capacity),
+            unit=unit,
+            operator=operator,
+            **self._kw(kw),
+        )
 
     def na(self, reason: str, **kw: Any) -> CheckResult:
         """Not applicable, with the reason."""
         return CheckResult.not_applicable(reason=reason, **self._kw(kw))
 
-    def info(self, *, value: float, unit: str, note: str, status: Status = Status.PASS,
-             **kw: Any) -> CheckResult:
+    def info(
+        self, *, value: float, unit: str, note: str, status: Status = Status.PASS, **kw: Any
+    ) -> CheckResult:
         """A computed quantity (no limit compared): ``demand`` = value, no capacity."""
-        return CheckResult(status=status, demand=float(value), unit=unit, note=note,
-                           **self._kw(kw))
+        return CheckResult(status=status, demand=float(value), unit=unit, note=note, **self._kw(kw))
 
     def result(self, status: Status, **kw: Any) -> CheckResult:
         return CheckResult(status=status, **self._kw(kw))
@@ -164,5 +192,6 @@ class Params:
         not 'unsafe'), with ``note``."""
         if res.status is Status.FAIL:
             from dataclasses import replace
+
             return replace(res, status=Status.WARN, note=note)
         return res

@@ -47,10 +47,23 @@ CONFIDENCE_ORDER = {"H": 2, "M": 1, "L": 0}
 
 #: Known units and their factor to SI.
 UNITS: dict[str, tuple[float, str]] = {
-    "-": (1.0, "-"), "m": (1.0, "m"), "mm": (1e-3, "m"), "Hz": (1.0, "Hz"), "s": (1.0, "s"),
-    "m/s": (1.0, "m/s"), "km/h": (1.0 / 3.6, "m/s"), "m/s2": (1.0, "m/s2"), "N": (1.0, "N"),
-    "kN": (1e3, "N"), "N/m": (1.0, "N/m"), "kN/m": (1e3, "N/m"), "%": (0.01, "-"),
-    "%/m": (0.01, "1/m"), "rad": (1.0, "rad"), "m*Hz": (1.0, "m*Hz"), "text": (1.0, "text"),
+    "-": (1.0, "-"),
+    "m": (1.0, "m"),
+    "mm": (1e-3, "m"),
+    "Hz": (1.0, "Hz"),
+    "s": (1.0, "s"),
+    "m/s": (1.0, "m/s"),
+    "km/h": (1.0 / 3.6, "m/s"),
+    "m/s2": (1.0, "m/s2"),
+    "N": (1.0, "N"),
+    "kN": (1e3, "N"),
+    "N/m": (1.0, "N/m"),
+    "kN/m": (1e3, "N/m"),
+    "%": (0.01, "-"),
+    "%/m": (0.01, "1/m"),
+    "rad": (1.0, "rad"),
+    "m*Hz": (1.0, "m*Hz"),
+    "text": (1.0, "text"),
 }
 
 _GROUP_RESERVED = ("clause", "title", "na_overridable", "source", "confidence", "note")
@@ -72,10 +85,10 @@ def weakest(tags: Iterable[str]) -> str:
 class StandardValue:
     """One value of a standards file, with its provenance."""
 
-    key: str                 # "<doc>/<group>.<name>"
-    value: Any               # as written in the file
-    unit: str                # as written in the file
-    si: Any                  # converted to SI
+    key: str  # "<doc>/<group>.<name>"
+    value: Any  # as written in the file
+    unit: str  # as written in the file
+    si: Any  # converted to SI
     si_unit: str
     clause: str
     source: str
@@ -89,9 +102,15 @@ class StandardValue:
 
     def data_value(self) -> DataValue:
         """The report's view (results.DataValue)."""
-        return DataValue(key=self.key, value=self.value, unit=self.unit, clause=self.clause,
-                         source=self.source, confidence=self.confidence,
-                         overridden_by=self.overridden_by)
+        return DataValue(
+            key=self.key,
+            value=self.value,
+            unit=self.unit,
+            clause=self.clause,
+            source=self.source,
+            confidence=self.confidence,
+            overridden_by=self.overridden_by,
+        )
 
 
 @dataclass(frozen=True)
@@ -103,8 +122,8 @@ class StandardDocument:
     edition: str
     title: str
     path: str
-    values: Mapping[str, StandardValue]          # keyed by "<group>.<name>"
-    groups: Mapping[str, Mapping[str, Any]]      # group metadata (clause, title, na_overridable)
+    values: Mapping[str, StandardValue]  # keyed by "<group>.<name>"
+    groups: Mapping[str, Mapping[str, Any]]  # group metadata (clause, title, na_overridable)
     national_annex: str = ""
 
     def keys(self) -> list[str]:
@@ -122,11 +141,15 @@ class StandardsData:
         """A value by full key ``<doc>/<group>.<name>``."""
         doc_id, _, rest = key.partition("/")
         if not rest:
-            raise StandardDataError(f"data key {key!r} is not of the form '<document>/<group>.<name>'")
+            raise StandardDataError(
+                f"data key {key!r} is not of the form '<document>/<group>.<name>'"
+            )
         doc = self.documents.get(doc_id)
         if doc is None:
-            raise StandardDataError(f"data key {key!r}: no standards document {doc_id!r} loaded "
-                                    f"(loaded: {', '.join(sorted(self.documents)) or 'none'})")
+            raise StandardDataError(
+                f"data key {key!r}: no standards document {doc_id!r} loaded "
+                f"(loaded: {', '.join(sorted(self.documents)) or 'none'})"
+            )
         try:
             return doc.values[rest]
         except KeyError:
@@ -146,8 +169,9 @@ class StandardsData:
         docs = dict(self.documents)
         for k, d in other.documents.items():
             if k in docs and docs[k].path != d.path:
-                raise StandardDataError(f"standards document {k!r} is defined twice: "
-                                        f"{docs[k].path} and {d.path}")
+                raise StandardDataError(
+                    f"standards document {k!r} is defined twice: {docs[k].path} and {d.path}"
+                )
             docs[k] = d
         return StandardsData(docs)
 
@@ -176,15 +200,25 @@ def _to_si(where: str, value: Any, factor: float) -> Any:
     raise StandardDataError(f"{where}: value {value!r} must be a number or a list of numbers")
 
 
-def _value(path: Path, doc_id: str, group: str, name: str, raw: Any, gmeta: Mapping[str, Any],
-           doc_source: str) -> StandardValue:
+def _value(
+    path: Path,
+    doc_id: str,
+    group: str,
+    name: str,
+    raw: Any,
+    gmeta: Mapping[str, Any],
+    doc_source: str,
+) -> StandardValue:
     where = f"{path}: [{group}] {name}"
     if not isinstance(raw, Mapping):
-        raise StandardDataError(f"{where}: must be a table {{ value = ..., unit = ..., "
-                                "confidence = ... }}")
+        raise StandardDataError(
+            f"{where}: must be a table {{ value = ..., unit = ..., confidence = ... }}}}"
+        )
     extra = set(raw) - set(_VALUE_KEYS)
     if extra:
-        raise StandardDataError(f"{where}: unknown keys {sorted(extra)}; allowed {list(_VALUE_KEYS)}")
+        raise StandardDataError(
+            f"{where}: unknown keys {sorted(extra)}; allowed {list(_VALUE_KEYS)}"
+        )
     for req in ("value", "unit"):
         if req not in raw:
             raise StandardDataError(f"{where}: missing '{req}'")
@@ -205,9 +239,17 @@ def _value(path: Path, doc_id: str, group: str, name: str, raw: Any, gmeta: Mapp
     else:
         si = _to_si(where, raw["value"], factor)
     clause = str(raw.get("clause", gmeta.get("clause", "")))
-    return StandardValue(key=f"{doc_id}/{group}.{name}", value=raw["value"], unit=unit, si=si,
-                         si_unit=si_unit, clause=clause, source=source, confidence=conf,
-                         note=str(raw.get("note", "")))
+    return StandardValue(
+        key=f"{doc_id}/{group}.{name}",
+        value=raw["value"],
+        unit=unit,
+        si=si,
+        si_unit=si_unit,
+        clause=clause,
+        source=source,
+        confidence=conf,
+        note=str(raw.get("note", "")),
+    )
 
 
 def _read_with_header(p: Path, allowed: Any) -> tuple[dict[str, Any], Mapping[str, Any]]:
@@ -221,8 +263,10 @@ def _read_with_header(p: Path, allowed: Any) -> tuple[dict[str, Any], Mapping[st
     if extra:
         raise StandardDataError(f"{p}: [document] has unknown keys {sorted(extra)}")
     if doc.get("schema") != SCHEMA_VERSION:
-        raise StandardDataError(f"{p}: [document] schema = {doc.get('schema')!r}; this bridgecheck "
-                                f"reads schema {SCHEMA_VERSION}")
+        raise StandardDataError(
+            f"{p}: [document] schema = {doc.get('schema')!r}; this bridgecheck "
+            f"reads schema {SCHEMA_VERSION}"
+        )
     return data, doc
 
 
@@ -251,14 +295,23 @@ def load_document(path: str | Path) -> StandardDocument:
         if not names:
             raise StandardDataError(f"{p}: [{group}] holds no values")
         for bad in set(na) - set(names):
-            raise StandardDataError(f"{p}: [{group}] na_overridable names {bad!r}, not a value here")
+            raise StandardDataError(
+                f"{p}: [{group}] na_overridable names {bad!r}, not a value here"
+            )
         groups[group] = gmeta
         for name in names:
-            values[f"{group}.{name}"] = _value(p, doc_id, group, name, body[name], gmeta,
-                                               str(doc.get("source", "")))
-    return StandardDocument(id=doc_id, document=doc["document"], edition=str(doc.get("edition", "")),
-                            title=str(doc.get("title", "")), path=str(p), values=values,
-                            groups=groups)
+            values[f"{group}.{name}"] = _value(
+                p, doc_id, group, name, body[name], gmeta, str(doc.get("source", ""))
+            )
+    return StandardDocument(
+        id=doc_id,
+        document=doc["document"],
+        edition=str(doc.get("edition", "")),
+        title=str(doc.get("title", "")),
+        path=str(p),
+        values=values,
+        groups=groups,
+    )
 
 
 def apply_overlay(base: StandardDocument, path: str | Path) -> StandardDocument:
@@ -266,8 +319,9 @@ def apply_overlay(base: StandardDocument, path: str | Path) -> StandardDocument:
     p = Path(path)
     data, doc = _read_with_header(p, _NA_DOC_KEYS)
     if doc.get("base") != base.id:
-        raise StandardDataError(f"{p}: overlay base = {doc.get('base')!r} but it is applied to "
-                                f"{base.id!r}")
+        raise StandardDataError(
+            f"{p}: overlay base = {doc.get('base')!r} but it is applied to {base.id!r}"
+        )
     na_name = str(doc.get("national_annex", p.stem))
     values = dict(base.values)
     for group, body in data.items():
@@ -282,13 +336,22 @@ def apply_overlay(base: StandardDocument, path: str | Path) -> StandardDocument:
             if name not in allowed:
                 raise StandardDataError(
                     f"{p}: [{group}] {name} may not be changed by a National Annex "
-                    f"(overridable here: {', '.join(allowed) or 'none'})")
+                    f"(overridable here: {', '.join(allowed) or 'none'})"
+                )
             old = base.values[f"{group}.{name}"]
-            new = _value(p, base.id, group, name, raw, {"clause": old.clause},
-                         str(doc.get("source", f"National Annex {na_name}")))
+            new = _value(
+                p,
+                base.id,
+                group,
+                name,
+                raw,
+                {"clause": old.clause},
+                str(doc.get("source", f"National Annex {na_name}")),
+            )
             if UNITS[new.unit][1] != old.si_unit:
-                raise StandardDataError(f"{p}: [{group}] {name} unit {new.unit!r} is not compatible "
-                                        f"with {old.unit!r}")
+                raise StandardDataError(
+                    f"{p}: [{group}] {name} unit {new.unit!r} is not compatible with {old.unit!r}"
+                )
             values[f"{group}.{name}"] = replace(new, overridden_by=f"NA {na_name} ({p.name})")
     return replace(base, values=values, national_annex=na_name)
 
@@ -316,8 +379,13 @@ def load_standards(files: Mapping[str, Path], national_annex: str | None = None)
                 applied = True
         docs[doc_id] = d
     if national_annex and not applied:
-        avail = sorted({q.stem for pth in files.values() for q in (Path(pth).parent / "na").glob("*.toml")})
-        raise InputError("analysis.national_annex", national_annex,
-                         "a National Annex overlay present in standards/<document>/na/ "
-                         f"(available: {', '.join(avail) or 'none'})")
+        avail = sorted(
+            {q.stem for pth in files.values() for q in (Path(pth).parent / "na").glob("*.toml")}
+        )
+        raise InputError(
+            "analysis.national_annex",
+            national_annex,
+            "a National Annex overlay present in standards/<document>/na/ "
+            f"(available: {', '.join(avail) or 'none'})",
+        )
     return StandardsData(docs)

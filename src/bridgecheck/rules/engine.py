@@ -15,10 +15,10 @@ import traceback
 from collections.abc import Iterable
 from dataclasses import dataclass, replace
 
-from bridgecheck.rules.results import CheckResult, DataValue, Status
 from bridgecheck.rules.context import CheckContext, Params
 from bridgecheck.rules.data import StandardsData, weakest
 from bridgecheck.rules.registry import LoadedPack, Rule
+from bridgecheck.rules.results import CheckResult, DataValue, Status
 
 
 @dataclass(frozen=True)
@@ -28,8 +28,9 @@ class EngineOutput:
     seconds: dict[str, float]
 
 
-def run_rule(rule: Rule, ctx: CheckContext, data: StandardsData, pack: str = "",
-             distribution: str = "") -> tuple[CheckResult, dict[str, DataValue]]:
+def run_rule(
+    rule: Rule, ctx: CheckContext, data: StandardsData, pack: str = "", distribution: str = ""
+) -> tuple[CheckResult, dict[str, DataValue]]:
     """Run one rule; never raises (a crash is returned as an ERROR result)."""
     p = Params(rule, data, pack)
     try:
@@ -42,21 +43,37 @@ def run_rule(rule: Rule, ctx: CheckContext, data: StandardsData, pack: str = "",
         where = f"pack {pack!r}" + (f" from {distribution}" if distribution else "")
         tb = traceback.extract_tb(exc.__traceback__)
         loc = f" at {tb[-1].filename.rsplit('/', 1)[-1]}:{tb[-1].lineno}" if tb else ""
-        res = CheckResult(rule_id=rule.id, clause=rule.clause, title=rule.title,
-                          status=Status.ERROR,
-                          note=f"rule raised {type(exc).__name__}: {exc} ({where}{loc})")
+        res = CheckResult(
+            rule_id=rule.id,
+            clause=rule.clause,
+            title=rule.title,
+            status=Status.ERROR,
+            note=f"rule raised {type(exc).__name__}: {exc} ({where}{loc})",
+        )
     tags = [rule.confidence] + [v.confidence for v in p.used.values()]
     conf = weakest(tags)
     unverified = conf == "L"
     note = res.note
     low = sorted(k for k, v in p.used.items() if v.confidence == "L")
     if low:
-        note = (note + " " if note else "") + "Unverified: uses L-tagged values " + ", ".join(low) + "."
+        note = (
+            (note + " " if note else "")
+            + "Unverified: uses L-tagged values "
+            + ", ".join(low)
+            + "."
+        )
     elif rule.confidence == "L":
-        note = (note + " " if note else "") + "Unverified: the rule's clause attribution is tagged L."
-    res = replace(res, pack=pack or res.pack, confidence=conf, unverified=unverified, note=note,
-                  inputs={**dict(res.inputs),
-                          **{f"data:{k}": v.si for k, v in p.used.items()}})
+        note = (
+            note + " " if note else ""
+        ) + "Unverified: the rule's clause attribution is tagged L."
+    res = replace(
+        res,
+        pack=pack or res.pack,
+        confidence=conf,
+        unverified=unverified,
+        note=note,
+        inputs={**dict(res.inputs), **{f"data:{k}": v.si for k, v in p.used.items()}},
+    )
     return res, {k: v.data_value() for k, v in p.used.items()}
 
 
@@ -68,7 +85,9 @@ def run_packs(packs: Iterable[LoadedPack], ctx: CheckContext, data: StandardsDat
     for lp in packs:
         t0 = time.perf_counter()
         for r in lp.pack.rules:
-            res, dv = run_rule(r, ctx, data, lp.pack.name, f"{lp.distribution} {lp.version}".strip())
+            res, dv = run_rule(
+                r, ctx, data, lp.pack.name, f"{lp.distribution} {lp.version}".strip()
+            )
             results.append(res)
             used.update(dv)
         seconds[lp.pack.name] = time.perf_counter() - t0

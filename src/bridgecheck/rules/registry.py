@@ -28,8 +28,8 @@ from bridgecheck.errors import InputError, RulePackError
 from bridgecheck.rules.results import ClauseRef, PackInfo
 
 if TYPE_CHECKING:
-    from bridgecheck.rules.results import CheckResult
     from bridgecheck.rules.context import CheckContext, Params
+    from bridgecheck.rules.results import CheckResult
 
 ENTRY_POINT_GROUP = "bridgecheck.rulepacks"
 #: Rule-pack API versions this bridgecheck can run.
@@ -67,13 +67,16 @@ class Rule:
 
     def __post_init__(self) -> None:
         if not RULE_ID_RE.match(self.id):
-            raise RulePackError(f"rule id {self.id!r} does not match <pack>:<clause> "
-                                f"({RULE_ID_RE.pattern})")
+            raise RulePackError(
+                f"rule id {self.id!r} does not match <pack>:<clause> ({RULE_ID_RE.pattern})"
+            )
         for k in self.data:
             if not DATA_KEY_RE.match(k):
                 raise RulePackError(f"rule {self.id}: data key {k!r} is not '<doc>/<group>.<name>'")
         if self.confidence not in ("H", "M", "L"):
-            raise RulePackError(f"rule {self.id}: confidence {self.confidence!r} not one of H, M, L")
+            raise RulePackError(
+                f"rule {self.id}: confidence {self.confidence!r} not one of H, M, L"
+            )
 
     def __call__(self, ctx: CheckContext, p: Params) -> CheckResult:
         return self.func(ctx, p)
@@ -83,12 +86,28 @@ class Rule:
         return (self.func.__doc__ or "").strip().splitlines()[0] if self.func.__doc__ else ""
 
 
-def rule(*, id: str, clause: ClauseRef, title: str, data: Sequence[str] = (),
-         confidence: str = "H", needs: Sequence[str] = ()) -> Callable[[RuleFunc], Rule]:
+def rule(
+    *,
+    id: str,
+    clause: ClauseRef,
+    title: str,
+    data: Sequence[str] = (),
+    confidence: str = "H",
+    needs: Sequence[str] = (),
+) -> Callable[[RuleFunc], Rule]:
     """Decorator turning a pure function into a :class:`Rule`."""
+
     def wrap(func: RuleFunc) -> Rule:
-        return Rule(id=id, clause=clause, title=title, func=func, data=tuple(data),
-                    confidence=confidence, needs=tuple(needs))
+        return Rule(
+            id=id,
+            clause=clause,
+            title=title,
+            func=func,
+            data=tuple(data),
+            confidence=confidence,
+            needs=tuple(needs),
+        )
+
     return wrap
 
 
@@ -116,6 +135,7 @@ class RulePack:
 
     def data_paths(self) -> dict[str, Path]:
         from bridgecheck.runtime.resources import standards_dir
+
         root = Path(self.data_root) if self.data_root is not None else standards_dir()
         return {k: root / v for k, v in self.data_files.items()}
 
@@ -130,9 +150,14 @@ class LoadedPack:
     version: str
 
     def info(self) -> PackInfo:
-        return PackInfo(name=self.pack.name, title=self.pack.title, distribution=self.distribution,
-                        version=self.version, api_version=self.pack.api_version,
-                        rules=len(self.pack.rules))
+        return PackInfo(
+            name=self.pack.name,
+            title=self.pack.title,
+            distribution=self.distribution,
+            version=self.version,
+            api_version=self.pack.api_version,
+            rules=len(self.pack.rules),
+        )
 
 
 def normalise_name(name: str) -> str:
@@ -153,16 +178,19 @@ class Registry:
             where = f"{lp.distribution}[{lp.entry_point}]"
             prev = seen_names.get(normalise_name(lp.pack.name))
             if prev is not None:
-                raise RulePackError(f"{where}: pack name {lp.pack.name!r} is already provided by "
-                                    f"{prev.distribution}[{prev.entry_point}] (its rule ids "
-                                    "would collide)")
+                raise RulePackError(
+                    f"{where}: pack name {lp.pack.name!r} is already provided by "
+                    f"{prev.distribution}[{prev.entry_point}] (its rule ids "
+                    "would collide)"
+                )
             seen_names[normalise_name(lp.pack.name)] = lp
             for r in lp.pack.rules:
                 prev = seen_rules.get(r.id)
                 if prev is not None:
                     raise RulePackError(
                         f"{where}: duplicate rule id {r.id!r}, also defined by "
-                        f"{prev.distribution}[{prev.entry_point}] (pack {prev.pack.name!r})")
+                        f"{prev.distribution}[{prev.entry_point}] (pack {prev.pack.name!r})"
+                    )
                 seen_rules[r.id] = lp
 
     def rules(self) -> list[tuple[LoadedPack, Rule]]:
@@ -171,7 +199,9 @@ class Registry:
     def names(self) -> list[str]:
         return [lp.pack.name for lp in self.packs]
 
-    def resolve(self, names: Iterable[str], field_name: str = "analysis.standards") -> list[LoadedPack]:
+    def resolve(
+        self, names: Iterable[str], field_name: str = "analysis.standards"
+    ) -> list[LoadedPack]:
         """Map project names (``"EN1991-2"``, ``"en 1990 a2"``, ...) to packs, in the given order.
 
         Unknown names raise InputError with a did-you-mean hint.
@@ -185,15 +215,21 @@ class Registry:
             lp = table.get(normalise_name(n))
             if lp is None:
                 opts = [a for lp in self.packs for a in lp.pack.aliases] + [
-                    lp.pack.name for lp in self.packs]
-                close = difflib.get_close_matches(normalise_name(n),
-                                                  [normalise_name(o) for o in opts], n=1, cutoff=0.6)
+                    lp.pack.name for lp in self.packs
+                ]
+                close = difflib.get_close_matches(
+                    normalise_name(n), [normalise_name(o) for o in opts], n=1, cutoff=0.6
+                )
                 hint = None
                 if close:
                     match = next(o for o in opts if normalise_name(o) == close[0])
                     hint = f"did you mean {match!r}?"
-                raise InputError(f"{field_name}[{i}]", n,
-                                 "one of the installed rule packs: " + ", ".join(self.names()), hint)
+                raise InputError(
+                    f"{field_name}[{i}]",
+                    n,
+                    "one of the installed rule packs: " + ", ".join(self.names()),
+                    hint,
+                )
             if lp not in out:
                 out.append(lp)
         return out
@@ -207,21 +243,26 @@ def _load_entry_point(ep: Any) -> LoadedPack:
     try:
         obj = ep.load()
     except Exception as exc:  # any import failure of third-party code
-        raise RulePackError(f"{where}: rule pack {ep.value!r} failed to import: "
-                            f"{type(exc).__name__}: {exc}") from exc
+        raise RulePackError(
+            f"{where}: rule pack {ep.value!r} failed to import: {type(exc).__name__}: {exc}"
+        ) from exc
     if not isinstance(obj, RulePack):
-        raise RulePackError(f"{where}: {ep.value!r} is a {type(obj).__name__}, not a "
-                            "bridgecheck.rules.RulePack")
+        raise RulePackError(
+            f"{where}: {ep.value!r} is a {type(obj).__name__}, not a bridgecheck.rules.RulePack"
+        )
     if obj.api_version not in SUPPORTED_API_VERSIONS:
-        raise RulePackError(f"{where}: rule pack {obj.name!r} is written for rule-pack API "
-                            f"version {obj.api_version!r}; this bridgecheck supports "
-                            f"{', '.join(str(v) for v in sorted(SUPPORTED_API_VERSIONS))}")
+        raise RulePackError(
+            f"{where}: rule pack {obj.name!r} is written for rule-pack API "
+            f"version {obj.api_version!r}; this bridgecheck supports "
+            f"{', '.join(str(v) for v in sorted(SUPPORTED_API_VERSIONS))}"
+        )
     for r in obj.rules:
         if not isinstance(r, Rule):
             raise RulePackError(f"{where}: pack {obj.name!r} lists {r!r}, not a Rule (use @rule)")
         if not r.id.startswith(f"{obj.name}:"):
-            raise RulePackError(f"{where}: rule id {r.id!r} does not start with the pack name "
-                                f"'{obj.name}:'")
+            raise RulePackError(
+                f"{where}: rule id {r.id!r} does not start with the pack name '{obj.name}:'"
+            )
     return LoadedPack(pack=obj, entry_point=ep.name, distribution=dist_name, version=version)
 
 
@@ -233,12 +274,14 @@ def discover(group: str = ENTRY_POINT_GROUP) -> Registry:
         dist = getattr(ep, "dist", None)
         key = (ep.name, dist.name if dist is not None else "", ep.value)
         uniq.setdefault(key, ep)
-    ordered = sorted(uniq.values(), key=lambda e: (e.name, getattr(getattr(e, "dist", None),
-                                                                   "name", "") or ""))
+    ordered = sorted(
+        uniq.values(), key=lambda e: (e.name, getattr(getattr(e, "dist", None), "name", "") or "")
+    )
     return Registry(tuple(_load_entry_point(ep) for ep in ordered))
 
 
-def registry_from_packs(packs: Sequence[RulePack], distribution: str = "local",
-                        version: str = "") -> Registry:
+def registry_from_packs(
+    packs: Sequence[RulePack], distribution: str = "local", version: str = ""
+) -> Registry:
     """A registry of packs given directly (tests, notebooks)."""
     return Registry(tuple(LoadedPack(p, p.name, distribution, version) for p in packs))

@@ -83,13 +83,25 @@ class CheckResult:
         if self.status in (Status.PASS, Status.FAIL) and self.utilisation is not None:
             ok = self.utilisation <= 1.0 + 1e-12
             if ok != (self.status is Status.PASS):
-                raise InputError(f"{self.rule_id}.status", str(self.status),
-                                 f"consistent with utilisation {self.utilisation:.4g}")
+                raise InputError(
+                    f"{self.rule_id}.status",
+                    str(self.status),
+                    f"consistent with utilisation {self.utilisation:.4g}",
+                )
 
     @classmethod
-    def from_demand_capacity(cls, *, rule_id: str, clause: ClauseRef, title: str, demand: float,
-                             capacity: float, unit: str, operator: Literal["<=", ">="] = "<=",
-                             **kw: Any) -> CheckResult:
+    def from_demand_capacity(
+        cls,
+        *,
+        rule_id: str,
+        clause: ClauseRef,
+        title: str,
+        demand: float,
+        capacity: float,
+        unit: str,
+        operator: Literal["<=", ">="] = "<=",
+        **kw: Any,
+    ) -> CheckResult:
         """PASS when demand ≤ capacity (or ≥ for ``operator=">="``); exactly at the limit passes."""
         if capacity <= 0 or not math.isfinite(capacity):
             raise InputError(f"{rule_id}.capacity", capacity, "a finite number > 0")
@@ -98,18 +110,43 @@ class CheckResult:
         else:
             util = capacity / demand if demand > 0 else math.inf
         if not math.isfinite(util):
-            return cls(rule_id=rule_id, clause=clause, title=title, status=Status.FAIL,
-                       demand=demand, capacity=capacity, unit=unit, utilisation=None,
-                       note="demand is zero for a '>=' check", **kw)
+            return cls(
+                rule_id=rule_id,
+                clause=clause,
+                title=title,
+                status=Status.FAIL,
+                demand=demand,
+                capacity=capacity,
+                unit=unit,
+                utilisation=None,
+                note="demand is zero for a '>=' check",
+                **kw,
+            )
         status = Status.PASS if util <= 1.0 + 1e-12 else Status.FAIL
-        return cls(rule_id=rule_id, clause=clause, title=title, status=status, demand=demand,
-                   capacity=capacity, unit=unit, utilisation=util, **kw)
+        return cls(
+            rule_id=rule_id,
+            clause=clause,
+            title=title,
+            status=status,
+            demand=demand,
+            capacity=capacity,
+            unit=unit,
+            utilisation=util,
+            **kw,
+        )
 
     @classmethod
-    def not_applicable(cls, *, rule_id: str, clause: ClauseRef, title: str, reason: str,
-                       **kw: Any) -> CheckResult:
-        return cls(rule_id=rule_id, clause=clause, title=title, status=Status.NOT_APPLICABLE,
-                   note=reason, **kw)
+    def not_applicable(
+        cls, *, rule_id: str, clause: ClauseRef, title: str, reason: str, **kw: Any
+    ) -> CheckResult:
+        return cls(
+            rule_id=rule_id,
+            clause=clause,
+            title=title,
+            status=Status.NOT_APPLICABLE,
+            note=reason,
+            **kw,
+        )
 
     @property
     def passed(self) -> bool:
@@ -117,16 +154,25 @@ class CheckResult:
 
     def _repr_html_(self) -> str:
         """Jupyter display: one row, user text escaped."""
-        return _html_table([self])
+        return html_table([self])
 
     def as_dict(self) -> dict[str, Any]:
         """Plain, JSON-serialisable view."""
         return {
-            "rule_id": self.rule_id, "clause": str(self.clause), "title": self.title,
-            "status": str(self.status), "demand": self.demand, "capacity": self.capacity,
-            "unit": self.unit, "utilisation": self.utilisation, "governing": dict(self.governing),
-            "inputs": {k: _plain(x) for k, x in self.inputs.items()}, "note": self.note,
-            "pack": self.pack, "confidence": self.confidence, "unverified": self.unverified,
+            "rule_id": self.rule_id,
+            "clause": str(self.clause),
+            "title": self.title,
+            "status": str(self.status),
+            "demand": self.demand,
+            "capacity": self.capacity,
+            "unit": self.unit,
+            "utilisation": self.utilisation,
+            "governing": dict(self.governing),
+            "inputs": {k: _plain(x) for k, x in self.inputs.items()},
+            "note": self.note,
+            "pack": self.pack,
+            "confidence": self.confidence,
+            "unverified": self.unverified,
             "sub_results": [s.as_dict() for s in self.sub_results],
         }
 
@@ -173,10 +219,49 @@ class DataValue:
         return self.confidence == "L"
 
 
-def walk_results(results: tuple[CheckResult, ...] | list[CheckResult], depth: int = 0) -> list[tuple[CheckResult, int]]:
+def walk_results(
+    results: tuple[CheckResult, ...] | list[CheckResult], depth: int = 0
+) -> list[tuple[CheckResult, int]]:
     """Every result with its depth, sub-results after their parent (depth-first)."""
     out: list[tuple[CheckResult, int]] = []
     for r in results:
         out.append((r, depth))
         out.extend(walk_results(r.sub_results, depth + 1))
     return out
+
+
+_STATUS_COLOUR = {
+    "pass": "#2e7d32",
+    "fail": "#c62828",
+    "warn": "#e69500",
+    "n/a": "#9e9e9e",
+    "error": "#6a1b9a",
+}
+
+
+def html_table(results: list[CheckResult]) -> str:
+    """The results as an HTML table (every cell escaped), for Jupyter displays."""
+    import html
+
+    def num(x: float | None) -> str:
+        return "–" if x is None else f"{x:.4g}"
+
+    rows = []
+    for r in results:
+        st = str(r.status)
+        util = "–" if r.utilisation is None else f"{100 * r.utilisation:.0f} %"
+        flag = " (unverified)" if r.unverified else ""
+        rows.append(
+            "<tr>"
+            + "".join(f"<td>{html.escape(c)}</td>" for c in (r.rule_id, str(r.clause), r.title))
+            + f"<td style='text-align:right'>{num(r.demand)}</td>"
+            f"<td style='text-align:right'>{num(r.capacity)}</td><td>{html.escape(r.unit)}</td>"
+            f"<td style='text-align:right'>{util}</td>"
+            f"<td style='color:{_STATUS_COLOUR.get(st, '#000')};font-weight:bold'>{html.escape(st)}"
+            f"{html.escape(flag)}</td></tr>"
+        )
+    head = "".join(
+        f"<th>{h}</th>"
+        for h in ("rule", "clause", "check", "demand", "capacity", "unit", "utilisation", "status")
+    )
+    return f"<table><thead><tr>{head}</tr></thead><tbody>{''.join(rows)}</tbody></table>"

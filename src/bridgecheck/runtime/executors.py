@@ -30,14 +30,25 @@ from typing import Any
 
 from bridgecheck.errors import BridgecheckError, InputError
 
-__all__ = ["SerialExecutor", "ExecutorSpec", "open_executor", "BLAS_THREAD_VARS", "pinned_blas_env",
-           "dask_available"]
+__all__ = [
+    "BLAS_THREAD_VARS",
+    "ExecutorSpec",
+    "SerialExecutor",
+    "dask_available",
+    "open_executor",
+    "pinned_blas_env",
+]
 
 #: Environment variables read by OpenBLAS, MKL, BLIS, Apple Accelerate, numexpr and OpenMP at
 #: start-up. Set to 1 in workers (architecture guide §9.7).
-BLAS_THREAD_VARS: tuple[str, ...] = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS",
-                                     "BLIS_NUM_THREADS", "VECLIB_MAXIMUM_THREADS",
-                                     "NUMEXPR_NUM_THREADS")
+BLAS_THREAD_VARS: tuple[str, ...] = (
+    "OMP_NUM_THREADS",
+    "OPENBLAS_NUM_THREADS",
+    "MKL_NUM_THREADS",
+    "BLIS_NUM_THREADS",
+    "VECLIB_MAXIMUM_THREADS",
+    "NUMEXPR_NUM_THREADS",
+)
 
 _ENV_LOCK = threading.Lock()
 
@@ -58,7 +69,7 @@ class SerialExecutor(Executor):
         fut.set_running_or_notify_cancel()
         try:
             fut.set_result(fn(*args, **kwargs))
-        except BaseException as exc:  # noqa: BLE001 - a KeyboardInterrupt must still propagate
+        except BaseException as exc:
             if isinstance(exc, (KeyboardInterrupt, SystemExit)):
                 raise
             fut.set_exception(exc)
@@ -104,15 +115,18 @@ def pinned_blas_env() -> Iterator[None]:
 def local_pool(workers: int | None = None) -> ProcessPoolExecutor:
     """A spawn-based process pool with BLAS threads pinned to 1 (call inside pinned_blas_env)."""
     n = workers or (os.cpu_count() or 1)
-    return ProcessPoolExecutor(max_workers=n, mp_context=multiprocessing.get_context("spawn"),
-                               initializer=_pin_blas_threads)
+    return ProcessPoolExecutor(
+        max_workers=n,
+        mp_context=multiprocessing.get_context("spawn"),
+        initializer=_pin_blas_threads,
+    )
 
 
 def dask_available() -> tuple[bool, str]:
     """(True, "") when dask.distributed imports, else (False, the reason)."""
     try:
-        import distributed  # noqa: F401, PLC0415
-    except Exception as exc:  # noqa: BLE001 - any import failure means "not available"
+        import distributed  # noqa: F401
+    except Exception as exc:
         return False, f"dask.distributed cannot be imported ({type(exc).__name__}: {exc})"
     return True, ""
 
@@ -137,16 +151,21 @@ class ExecutorSpec:
     def __post_init__(self) -> None:
         if self.kind not in ("process", "serial", "dask"):
             raise InputError("executor", self.kind, "'process', 'serial' or 'dask'")
-        if self.workers is not None and (isinstance(self.workers, bool)
-                                         or not isinstance(self.workers, int)
-                                         or not 1 <= self.workers <= 1024):
+        if self.workers is not None and (
+            isinstance(self.workers, bool)
+            or not isinstance(self.workers, int)
+            or not 1 <= self.workers <= 1024
+        ):
             raise InputError("workers", self.workers, "an integer in [1, 1024]")
         if self.scheduler is not None:
             if self.kind != "dask":
                 raise InputError("scheduler", self.scheduler, "only with the dask backend")
             if not isinstance(self.scheduler, str) or "://" not in self.scheduler:
-                raise InputError("--scheduler", self.scheduler,
-                                 "a Dask scheduler address such as tcp://HOST:8786")
+                raise InputError(
+                    "--scheduler",
+                    self.scheduler,
+                    "a Dask scheduler address such as tcp://HOST:8786",
+                )
 
     def describe(self) -> str:
         if self.kind == "serial":
@@ -184,8 +203,9 @@ def open_executor(spec: ExecutorSpec | None = None) -> Iterator[Executor]:
         return
     ok, why = dask_available()
     if not ok:
-        raise BridgecheckError(f"the dask backend needs the optional extra: pip install "
-                               f"bridgecheck[dask] ({why})")
+        raise BridgecheckError(
+            f"the dask backend needs the optional extra: pip install bridgecheck[dask] ({why})"
+        )
     with _dask_client(spec) as client:
         ex = client.get_executor(pure=False)
         try:
@@ -196,20 +216,24 @@ def open_executor(spec: ExecutorSpec | None = None) -> Iterator[Executor]:
 
 @contextlib.contextmanager
 def _dask_client(spec: ExecutorSpec) -> Iterator[Any]:
-    from distributed import Client, LocalCluster  # noqa: PLC0415
+    from distributed import Client, LocalCluster
 
     if spec.scheduler:
         try:
             client = Client(spec.scheduler, timeout="10s")
         except (OSError, TimeoutError) as exc:
-            raise InputError("--scheduler", spec.scheduler, "a reachable Dask scheduler",
-                             f"{type(exc).__name__}: {exc}") from None
+            raise InputError(
+                "--scheduler",
+                spec.scheduler,
+                "a reachable Dask scheduler",
+                f"{type(exc).__name__}: {exc}",
+            ) from None
         try:
             yield client
         finally:
             client.close()
         return
-    import dask  # noqa: PLC0415
+    import dask
 
     # Worker settings for numerical batch work (the workers inherit this configuration):
     # - the statistical profiler samples every worker thread each 10 ms: diagnostics we do not
@@ -218,12 +242,22 @@ def _dask_client(spec: ExecutorSpec) -> Iterator[Any]:
     #   aggressively (and fixes the mmap threshold): every large temporary array of the solvers
     #   is then mmap-ed, page-faulted and unmapped again. Measured on this machine: the same
     #   bridge took ~45 % longer in a worker with it than without it (BENCHMARKS.md, Batch).
-    with pinned_blas_env(), dask.config.set({
-            "distributed.worker.profile.enabled": False,
-            "distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None}):
-        cluster = LocalCluster(n_workers=spec.workers or 1, threads_per_worker=1,
-                               processes=spec.dask_processes, dashboard_address=None,
-                               silence_logs=40)  # logging.ERROR
+    with (
+        pinned_blas_env(),
+        dask.config.set(
+            {
+                "distributed.worker.profile.enabled": False,
+                "distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None,
+            }
+        ),
+    ):
+        cluster = LocalCluster(
+            n_workers=spec.workers or 1,
+            threads_per_worker=1,
+            processes=spec.dask_processes,
+            dashboard_address=None,
+            silence_logs=40,
+        )  # logging.ERROR
         try:
             client = Client(cluster)
             try:

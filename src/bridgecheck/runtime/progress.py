@@ -26,9 +26,16 @@ def _fmt_eta(seconds: float) -> str:
 class Progress:
     """Callable ``(done, total)`` progress reporter (see module docstring)."""
 
-    def __init__(self, label: str = "", *, stream: TextIO | None = None, quiet: bool = False,
-                 width: int = 24, min_interval_s: float = 0.1,
-                 clock: Callable[[], float] = time.monotonic) -> None:
+    def __init__(
+        self,
+        label: str = "",
+        *,
+        stream: TextIO | None = None,
+        quiet: bool = False,
+        width: int = 24,
+        min_interval_s: float = 0.1,
+        clock: Callable[[], float] = time.monotonic,
+    ) -> None:
         self.label = label
         self.stream = stream if stream is not None else sys.stderr
         isatty = getattr(self.stream, "isatty", None)
@@ -84,7 +91,8 @@ class Progress:
             self._finished = True
 
 
-def make_progress(label: str = "", *, quiet: bool = False, stream: TextIO | None = None
-                  ) -> Progress:
+def make_progress(
+    label: str = "", *, quiet: bool = False, stream: TextIO | None = None
+) -> Progress:
     """A :class:`Progress` writing to stderr (or ``stream``); silent off a TTY or when quiet."""
     return Progress(label, stream=stream, quiet=quiet)

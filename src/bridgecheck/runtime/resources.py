@@ -9,7 +9,7 @@ force-include); then the source checkout root (editable installs, where the pack
 from __future__ import annotations
 
 import os
-from functools import lru_cache
+from functools import cache
 from pathlib import Path
 
 from bridgecheck.errors import StandardDataError
@@ -17,7 +17,7 @@ from bridgecheck.errors import StandardDataError
 _PKG = Path(__file__).resolve().parents[1]  # the bridgecheck package folder
 
 
-@lru_cache(maxsize=None)
+@cache
 def data_dir(name: str) -> Path:
     """Absolute path of the ``standards`` or ``templates`` folder."""
     env = os.environ.get(f"BRIDGECHECK_{name.upper()}_PATH")
@@ -26,7 +26,8 @@ def data_dir(name: str) -> Path:
         if c.is_dir():
             return c
     raise StandardDataError(
-        f"cannot find the '{name}' folder; looked in: " + ", ".join(str(c) for c in candidates))
+        f"cannot find the '{name}' folder; looked in: " + ", ".join(str(c) for c in candidates)
+    )
 
 
 def standards_dir() -> Path:

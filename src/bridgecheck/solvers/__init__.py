@@ -21,21 +21,36 @@ from types import ModuleType
 import numpy as np
 from numpy.typing import ArrayLike
 
-from bridgecheck.model.bridge import Bridge
 from bridgecheck.errors import InputError
+from bridgecheck.model.bridge import Bridge
 from bridgecheck.model.train import Train
-from bridgecheck.solvers.base import DISCRETISATIONS, MODELS, Response, SolverSettings, deviation_rate
+from bridgecheck.solvers.base import (
+    DISCRETISATIONS,
+    MODELS,
+    Response,
+    SolverSettings,
+    deviation_rate,
+)
 
-__all__ = ["solve", "solve_many", "solver_module", "MODELS", "DISCRETISATIONS", "Response",
-           "SolverSettings", "deviation_rate"]
+__all__ = [
+    "DISCRETISATIONS",
+    "MODELS",
+    "Response",
+    "SolverSettings",
+    "deviation_rate",
+    "solve",
+    "solve_many",
+    "solver_module",
+]
 
 
 def _module_name(model: str, discretisation: str) -> str:
     if not isinstance(model, str) or model not in MODELS:
         raise InputError("model", model, "one of " + ", ".join(MODELS))
     if not isinstance(discretisation, str) or discretisation not in DISCRETISATIONS:
-        raise InputError("settings.discretisation", discretisation,
-                         "one of " + ", ".join(DISCRETISATIONS))
+        raise InputError(
+            "settings.discretisation", discretisation, "one of " + ", ".join(DISCRETISATIONS)
+        )
     if model == "moving_load":
         return "moving_load" if discretisation == "modal" else "moving_load_fe"
     return model
@@ -51,9 +66,12 @@ def solver_module(model: str, settings: SolverSettings | None = None) -> ModuleT
         return importlib.import_module(f"{__name__}.{name}")
     except ModuleNotFoundError as exc:
         if exc.name == f"{__name__}.{name}":
-            raise InputError("model", model,
-                             f"an installed model; module bridgecheck.solvers.{name} is not "
-                             "available in this build") from None
+            raise InputError(
+                "model",
+                model,
+                f"an installed model; module bridgecheck.solvers.{name} is not "
+                "available in this build",
+            ) from None
         raise
 
 
@@ -64,17 +82,26 @@ def _check_inputs(bridge: object, train: object) -> None:
         raise InputError("train", type(train).__name__, "a bridgecheck Train")
 
 
-def solve(bridge: Bridge, train: Train, speed_m_s: float, model: str = "moving_load",
-          settings: SolverSettings | None = None) -> Response:
+def solve(
+    bridge: Bridge,
+    train: Train,
+    speed_m_s: float,
+    model: str = "moving_load",
+    settings: SolverSettings | None = None,
+) -> Response:
     """One passage of ``train`` over ``bridge`` at ``speed_m_s`` [m/s] with ``model``."""
     _check_inputs(bridge, train)
     st = SolverSettings() if settings is None else settings
     return solver_module(model, st).solve(bridge, train, speed_m_s, st)
 
 
-def solve_many(bridge: Bridge, train: Train, speeds_m_s: Sequence[float] | ArrayLike,
-               model: str = "moving_load", settings: SolverSettings | None = None
-               ) -> list[Response]:
+def solve_many(
+    bridge: Bridge,
+    train: Train,
+    speeds_m_s: Sequence[float] | ArrayLike,
+    model: str = "moving_load",
+    settings: SolverSettings | None = None,
+) -> list[Response]:
     """One :class:`Response` per speed; batched when the model module offers ``solve_many``."""
     _check_inputs(bridge, train)
     st = SolverSettings() if settings is None else settings

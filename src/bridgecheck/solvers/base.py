@@ -109,7 +109,8 @@ class Response:
         return self.speed_m_s * 3.6
 
 
-def deviation_rate(d_model: float | NDArray[np.float64],
-                   d_reference: float | NDArray[np.float64]) -> float | NDArray[np.float64]:
+def deviation_rate(
+    d_model: float | NDArray[np.float64], d_reference: float | NDArray[np.float64]
+) -> float | NDArray[np.float64]:
     """Deviation rate D = (D_i − D_VBI) / D_VBI (paper eq. (16)); the reference is usually VBI."""
     return (np.asarray(d_model) - np.asarray(d_reference)) / np.asarray(d_reference)

@@ -36,9 +36,9 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from bridgecheck.errors import InputError, SolverError
 from bridgecheck.model import validate as v
 from bridgecheck.model.bridge import Bridge
-from bridgecheck.errors import InputError, SolverError
 from bridgecheck.solvers.base import SolverSettings
 
 #: Relative allowance on the acceleration cut-off for FE frequencies (see :func:`fe_basis`).
@@ -49,11 +49,11 @@ MIN_ELEMENTS = 4
 __all__ = [
     "BridgeBasis",
     "FEBeam",
-    "fe_beam",
-    "modal_basis",
     "fe_basis",
-    "make_basis",
+    "fe_beam",
     "hermite",
+    "make_basis",
+    "modal_basis",
 ]
 
 
@@ -113,7 +113,7 @@ class BridgeBasis:
         if self.kind == "modal":
             if derivative not in (0, 1, 2):
                 raise SolverError(f"shape derivative {derivative} not available (0, 1 or 2)")
-            k = self.mode_numbers * (math.pi / L)                    # (n,) = 1..n · π/L
+            k = self.mode_numbers * (math.pi / L)  # (n,) = 1..n · π/L
             th = x * (math.pi / L)
             s1 = np.sin(th)
             c1 = np.cos(th)
@@ -140,14 +140,20 @@ class BridgeBasis:
         xi = s - e
         if self.load_model == "nodal":
             if derivative != 0:
-                raise SolverError("the 'nodal' FE load model has no shape derivatives "
-                                  "(convective terms need fe_load_model = 'consistent')")
+                raise SolverError(
+                    "the 'nodal' FE load model has no shape derivatives "
+                    "(convective terms need fe_load_model = 'consistent')"
+                )
             out = (1.0 - xi)[..., None] * self.phi_w[e] + xi[..., None] * self.phi_w[e + 1]
             out *= inside[..., None]
             return out
         h1, h2, h3, h4 = hermite(xi, h, derivative)
-        out = (h1[..., None] * self.phi_w[e] + h2[..., None] * self.phi_t[e]
-               + h3[..., None] * self.phi_w[e + 1] + h4[..., None] * self.phi_t[e + 1])
+        out = (
+            h1[..., None] * self.phi_w[e]
+            + h2[..., None] * self.phi_t[e]
+            + h3[..., None] * self.phi_w[e + 1]
+            + h4[..., None] * self.phi_t[e + 1]
+        )
         out *= inside[..., None]
         return out
 
@@ -156,8 +162,9 @@ class BridgeBasis:
         return self.shape(x_m) @ np.asarray(q, dtype=float)
 
 
-def hermite(xi: NDArray[np.float64], h: float, derivative: int = 0
-            ) -> tuple[NDArray[np.float64], ...]:
+def hermite(
+    xi: NDArray[np.float64], h: float, derivative: int = 0
+) -> tuple[NDArray[np.float64], ...]:
     """Cubic Hermite functions of a beam element of length h at local ξ = (x − x_e)/h.
 
     Ordering (w_i, θ_i, w_j, θ_j); the rotation functions carry the factor h. ``derivative``
@@ -165,14 +172,21 @@ def hermite(xi: NDArray[np.float64], h: float, derivative: int = 0
     """
     xi2 = xi * xi
     if derivative == 0:
-        return (1 - 3 * xi2 + 2 * xi2 * xi, h * (xi - 2 * xi2 + xi2 * xi),
-                3 * xi2 - 2 * xi2 * xi, h * (xi2 * xi - xi2))
+        return (
+            1 - 3 * xi2 + 2 * xi2 * xi,
+            h * (xi - 2 * xi2 + xi2 * xi),
+            3 * xi2 - 2 * xi2 * xi,
+            h * (xi2 * xi - xi2),
+        )
     if derivative == 1:
-        return ((-6 * xi + 6 * xi2) / h, 1 - 4 * xi + 3 * xi2,
-                (6 * xi - 6 * xi2) / h, 3 * xi2 - 2 * xi)
+        return (
+            (-6 * xi + 6 * xi2) / h,
+            1 - 4 * xi + 3 * xi2,
+            (6 * xi - 6 * xi2) / h,
+            3 * xi2 - 2 * xi,
+        )
     if derivative == 2:
-        return ((-6 + 12 * xi) / h ** 2, (-4 + 6 * xi) / h,
-                (6 - 12 * xi) / h ** 2, (6 * xi - 2) / h)
+        return ((-6 + 12 * xi) / h**2, (-4 + 6 * xi) / h, (6 - 12 * xi) / h**2, (6 * xi - 2) / h)
     raise SolverError(f"shape derivative {derivative} not available (0, 1 or 2)")
 
 
@@ -192,7 +206,7 @@ class FEBeam:
     damping: NDArray[np.float64]
     free: NDArray[np.int64]
     omega: NDArray[np.float64]
-    modes: NDArray[np.float64]          # (n_free, n_free) mass-normalised eigenvectors
+    modes: NDArray[np.float64]  # (n_free, n_free) mass-normalised eigenvectors
 
     @property
     def frequencies_hz(self) -> NDArray[np.float64]:
@@ -205,23 +219,28 @@ class FEBeam:
         s = min(max(x_m, 0.0), self.span_m) / h
         e = min(int(math.floor(s)), self.n_elements - 1)
         hh = hermite(np.asarray(s - e), h)
-        full[2 * e:2 * e + 4] += load_n * np.array([float(a) for a in hh])
+        full[2 * e : 2 * e + 4] += load_n * np.array([float(a) for a in hh])
         return full[self.free]
 
 
 def _n_elements(bridge: Bridge, element_size_m: float) -> int:
     h = v.positive("settings.element_size_m", element_size_m, unit="m")
     if h > bridge.span_m / MIN_ELEMENTS * (1 + 1e-9):
-        raise InputError("settings.element_size_m", element_size_m,
-                         f"an element length in (0, span/{MIN_ELEMENTS} = "
-                         f"{bridge.span_m / MIN_ELEMENTS:g}] m",
-                         f"fewer than {MIN_ELEMENTS} elements cannot represent the first modes; "
-                         "the paper uses 1 m")
+        raise InputError(
+            "settings.element_size_m",
+            element_size_m,
+            f"an element length in (0, span/{MIN_ELEMENTS} = {bridge.span_m / MIN_ELEMENTS:g}] m",
+            f"fewer than {MIN_ELEMENTS} elements cannot represent the first modes; "
+            "the paper uses 1 m",
+        )
     n = int(math.ceil(bridge.span_m / h - 1e-9))
     if n > 4000:
-        raise InputError("settings.element_size_m", element_size_m,
-                         f"at least span/4000 = {bridge.span_m / 4000:g} m",
-                         "more than 4000 elements is far beyond convergence")
+        raise InputError(
+            "settings.element_size_m",
+            element_size_m,
+            f"at least span/4000 = {bridge.span_m / 4000:g} m",
+            "more than 4000 elements is far beyond convergence",
+        )
     return n
 
 
@@ -234,14 +253,31 @@ def fe_beam(bridge: Bridge, element_size_m: float = 1.0) -> FEBeam:
     n_el = _n_elements(bridge, element_size_m)
     h = bridge.span_m / n_el
     ei, m = bridge.ei_nm2, bridge.mass_kg_per_m
-    ke = ei / h ** 3 * np.array([[12, 6 * h, -12, 6 * h],
-                                 [6 * h, 4 * h * h, -6 * h, 2 * h * h],
-                                 [-12, -6 * h, 12, -6 * h],
-                                 [6 * h, 2 * h * h, -6 * h, 4 * h * h]])
-    me = m * h / 420.0 * np.array([[156, 22 * h, 54, -13 * h],
-                                   [22 * h, 4 * h * h, 13 * h, -3 * h * h],
-                                   [54, 13 * h, 156, -22 * h],
-                                   [-13 * h, -3 * h * h, -22 * h, 4 * h * h]])
+    ke = (
+        ei
+        / h**3
+        * np.array(
+            [
+                [12, 6 * h, -12, 6 * h],
+                [6 * h, 4 * h * h, -6 * h, 2 * h * h],
+                [-12, -6 * h, 12, -6 * h],
+                [6 * h, 2 * h * h, -6 * h, 4 * h * h],
+            ]
+        )
+    )
+    me = (
+        m
+        * h
+        / 420.0
+        * np.array(
+            [
+                [156, 22 * h, 54, -13 * h],
+                [22 * h, 4 * h * h, 13 * h, -3 * h * h],
+                [54, 13 * h, 156, -22 * h],
+                [-13 * h, -3 * h * h, -22 * h, 4 * h * h],
+            ]
+        )
+    )
     nd = 2 * (n_el + 1)
     K = np.zeros((nd, nd))
     M = np.zeros((nd, nd))
@@ -254,14 +290,24 @@ def fe_beam(bridge: Bridge, element_size_m: float = 1.0) -> FEBeam:
     M = M[np.ix_(free, free)]
     # generalised symmetric eigenproblem K φ = ω² M φ, φᵀMφ = 1
     from scipy.linalg import eigh
+
     w2, phi = eigh(K, M)
     if np.any(w2 <= 0):
         raise SolverError("FE beam has a non-positive eigenvalue (check bridge data)")
     omega = np.sqrt(w2)
     Mphi = M @ phi
     C = Mphi @ np.diag(2.0 * bridge.damping_ratio * omega) @ Mphi.T
-    return FEBeam(span_m=bridge.span_m, n_elements=n_el, element_m=h, mass=M, stiffness=K,
-                  damping=C, free=free, omega=omega, modes=phi)
+    return FEBeam(
+        span_m=bridge.span_m,
+        n_elements=n_el,
+        element_m=h,
+        mass=M,
+        stiffness=K,
+        damping=C,
+        free=free,
+        omega=omega,
+        modes=phi,
+    )
 
 
 # -------------------------------------------------------------------------------- bases
@@ -271,8 +317,9 @@ def _cutoff(bridge: Bridge, cutoff_hz: float | None) -> float:
     return v.positive("settings.acceleration_cutoff_hz", cutoff_hz, unit="Hz")
 
 
-def modal_basis(bridge: Bridge, n_modes: int | None = None,
-                cutoff_hz: float | None = None) -> BridgeBasis:
+def modal_basis(
+    bridge: Bridge, n_modes: int | None = None, cutoff_hz: float | None = None
+) -> BridgeBasis:
     """Sine modes 1…n_modes (None → ``bridge.n_modes``)."""
     n = bridge.n_modes if n_modes is None else v.integer("settings.n_modes", n_modes, 1, 200)
     nums = np.arange(1, n + 1, dtype=float)
@@ -281,16 +328,28 @@ def modal_basis(bridge: Bridge, n_modes: int | None = None,
     fc = _cutoff(bridge, cutoff_hz)
     f = omega / (2 * math.pi)
     mask = f <= fc * (1 + 1e-12)
-    mask[0] = True   # the first mode always counts
-    return BridgeBasis(kind="modal", span_m=bridge.span_m, mass=mass,
-                       damping=2.0 * bridge.damping_ratio * omega * mass,
-                       stiffness=omega ** 2 * mass, frequencies_hz=f, accel_mask=mask,
-                       cutoff_hz=fc, mode_numbers=nums,
-                       info={"n_modes": n, "n_acceleration_modes": int(mask.sum())})
+    mask[0] = True  # the first mode always counts
+    return BridgeBasis(
+        kind="modal",
+        span_m=bridge.span_m,
+        mass=mass,
+        damping=2.0 * bridge.damping_ratio * omega * mass,
+        stiffness=omega**2 * mass,
+        frequencies_hz=f,
+        accel_mask=mask,
+        cutoff_hz=fc,
+        mode_numbers=nums,
+        info={"n_modes": n, "n_acceleration_modes": int(mask.sum())},
+    )
 
 
-def fe_basis(bridge: Bridge, element_size_m: float = 1.0, n_modes: int | None = None,
-             cutoff_hz: float | None = None, load_model: str = "consistent") -> BridgeBasis:
+def fe_basis(
+    bridge: Bridge,
+    element_size_m: float = 1.0,
+    n_modes: int | None = None,
+    cutoff_hz: float | None = None,
+    load_model: str = "consistent",
+) -> BridgeBasis:
     """FE beam in its mass-normalised eigenbasis (all modes, or the lowest ``n_modes``).
 
     ``load_model``: ``"consistent"`` (Hermite) or ``"nodal"`` point-load distribution.
@@ -312,15 +371,29 @@ def fe_basis(bridge: Bridge, element_size_m: float = 1.0, n_modes: int | None = 
     # (= the exact f3 when f3 governs) would drop the FE 3rd mode by a discretisation error.
     mask = f <= fc * FE_CUTOFF_TOLERANCE
     mask[0] = True
-    return BridgeBasis(kind="fe", span_m=bridge.span_m, mass=np.ones(n),
-                       damping=2.0 * bridge.damping_ratio * omega, stiffness=omega ** 2,
-                       frequencies_hz=f, accel_mask=mask, cutoff_hz=fc,
-                       element_m=beam.element_m, phi_w=phi_w, phi_t=phi_t,
-                       info={"n_elements": beam.n_elements, "element_m": beam.element_m,
-                             "n_fe_dofs": int(nfree), "n_modes": n,
-                             "n_acceleration_modes": int(mask.sum()),
-                             "damping": "modal, ζ on every FE mode", "load_model": load_model},
-                       load_model=load_model)
+    return BridgeBasis(
+        kind="fe",
+        span_m=bridge.span_m,
+        mass=np.ones(n),
+        damping=2.0 * bridge.damping_ratio * omega,
+        stiffness=omega**2,
+        frequencies_hz=f,
+        accel_mask=mask,
+        cutoff_hz=fc,
+        element_m=beam.element_m,
+        phi_w=phi_w,
+        phi_t=phi_t,
+        info={
+            "n_elements": beam.n_elements,
+            "element_m": beam.element_m,
+            "n_fe_dofs": int(nfree),
+            "n_modes": n,
+            "n_acceleration_modes": int(mask.sum()),
+            "damping": "modal, ζ on every FE mode",
+            "load_model": load_model,
+        },
+        load_model=load_model,
+    )
 
 
 def make_basis(bridge: Bridge, settings: SolverSettings) -> BridgeBasis:
@@ -328,5 +401,10 @@ def make_basis(bridge: Bridge, settings: SolverSettings) -> BridgeBasis:
     d = v.string("settings.discretisation", settings.discretisation, choices=("modal", "fe"))
     if d == "modal":
         return modal_basis(bridge, settings.n_modes, settings.acceleration_cutoff_hz)
-    return fe_basis(bridge, settings.element_size_m, settings.n_modes,
-                    settings.acceleration_cutoff_hz, settings.fe_load_model)
+    return fe_basis(
+        bridge,
+        settings.element_size_m,
+        settings.n_modes,
+        settings.acceleration_cutoff_hz,
+        settings.fe_load_model,
+    )

@@ -39,14 +39,13 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from bridgecheck.errors import InputError, SolverError
 from bridgecheck.model import validate as v
 from bridgecheck.model.bridge import Bridge
-from bridgecheck.errors import InputError, SolverError
 from bridgecheck.model.train import Train
 from bridgecheck.solvers.base import Response, SolverSettings
 
-__all__ = ["solve", "solve_many", "maxima_many", "ModalMaxima", "evaluate_history",
-           "MAX_SPEED_M_S"]
+__all__ = ["MAX_SPEED_M_S", "ModalMaxima", "evaluate_history", "maxima_many", "solve", "solve_many"]
 
 MODEL = "moving_load"
 #: Sanity limit of the speed [m/s] (900 km/h): beyond it the input is certainly a unit error.
@@ -70,21 +69,28 @@ _COARSE_ALL_MODES = False
 class _Modes:
     """Mode bookkeeping for one bridge + settings."""
 
-    n: NDArray[np.float64]            # retained modes 1..N (as floats)
-    omega: NDArray[np.float64]        # ω_n
-    acc: NDArray[np.bool_]            # modes in the deck-acceleration set
-    phi_mid: NDArray[np.float64]      # φ_n(L/2), exact zeros for even n
-    dt: float                         # coarse sampling step [s]
+    n: NDArray[np.float64]  # retained modes 1..N (as floats)
+    omega: NDArray[np.float64]  # ω_n
+    acc: NDArray[np.bool_]  # modes in the deck-acceleration set
+    phi_mid: NDArray[np.float64]  # φ_n(L/2), exact zeros for even n
+    dt: float  # coarse sampling step [s]
 
 
 def _modes(bridge: Bridge, settings: SolverSettings) -> _Modes:
-    n_modes = bridge.n_modes if settings.n_modes is None else v.integer(
-        "settings.n_modes", settings.n_modes, 1, 200)
+    n_modes = (
+        bridge.n_modes
+        if settings.n_modes is None
+        else v.integer("settings.n_modes", settings.n_modes, 1, 200)
+    )
     n = np.arange(1, n_modes + 1, dtype=float)
     omega = np.asarray(bridge.circular_frequency(n), dtype=float).reshape(-1)
-    cutoff = (bridge.acceleration_cutoff_hz() if settings.acceleration_cutoff_hz is None
-              else v.positive("settings.acceleration_cutoff_hz", settings.acceleration_cutoff_hz,
-                              unit="Hz"))
+    cutoff = (
+        bridge.acceleration_cutoff_hz()
+        if settings.acceleration_cutoff_hz is None
+        else v.positive(
+            "settings.acceleration_cutoff_hz", settings.acceleration_cutoff_hz, unit="Hz"
+        )
+    )
     f = omega / (2 * np.pi)
     acc = f <= cutoff * (1 + 1e-12)
     acc[0] = True  # at least the first mode (modes_below convention)
@@ -109,8 +115,13 @@ def _speeds(speeds_m_s: ArrayLike) -> NDArray[np.float64]:
     out = np.empty(arr.shape[0], dtype=float)
     for i, s in enumerate(arr.ravel()):
         val = s.item() if isinstance(s, np.generic) else s
-        out[i] = v.positive("speed_m_s", val, unit="m/s", maximum=MAX_SPEED_M_S,
-                            hint_max="900 km/h; is the speed in km/h where m/s was meant?")
+        out[i] = v.positive(
+            "speed_m_s",
+            val,
+            unit="m/s",
+            maximum=MAX_SPEED_M_S,
+            hint_max="900 km/h; is the speed in km/h where m/s was meant?",
+        )
     return out
 
 
@@ -119,19 +130,20 @@ def _speeds(speeds_m_s: ArrayLike) -> NDArray[np.float64]:
 class _Tables:
     """Exact modal state at every event, for a set of speeds (arrays (nv, E, M))."""
 
-    speeds: NDArray[np.float64]       # (nv,)
-    s_e: NDArray[np.float64]          # (E,) event positions of the front axle [m]
-    t_end: NDArray[np.float64]        # (nv,) passage end [s]
-    Omega: NDArray[np.float64]        # (nv, M)
-    lam_v: NDArray[np.complex128]     # (nv, M) λ_n (per speed only differs on degenerate modes)
-    C: NDArray[np.complex128]         # (nv, E, M) particular amplitude after event e
-    Y: NDArray[np.complex128]         # (nv, E, M) homogeneous amplitude just after event e
-    P_amp: NDArray[np.float64]        # (nv, M) max_e |C|
-    Q_amp: NDArray[np.float64]        # (nv, M) max_e |Y|
+    speeds: NDArray[np.float64]  # (nv,)
+    s_e: NDArray[np.float64]  # (E,) event positions of the front axle [m]
+    t_end: NDArray[np.float64]  # (nv,) passage end [s]
+    Omega: NDArray[np.float64]  # (nv, M)
+    lam_v: NDArray[np.complex128]  # (nv, M) λ_n (per speed only differs on degenerate modes)
+    C: NDArray[np.complex128]  # (nv, E, M) particular amplitude after event e
+    Y: NDArray[np.complex128]  # (nv, E, M) homogeneous amplitude just after event e
+    P_amp: NDArray[np.float64]  # (nv, M) max_e |C|
+    Q_amp: NDArray[np.float64]  # (nv, M) max_e |Y|
 
 
-def _tables(bridge: Bridge, train: Train, speeds: NDArray[np.float64], modes: _Modes,
-            t_free: float) -> _Tables:
+def _tables(
+    bridge: Bridge, train: Train, speeds: NDArray[np.float64], modes: _Modes, t_free: float
+) -> _Tables:
     L = bridge.span_m
     p = train.positions_m
     P = train.loads_n
@@ -144,44 +156,58 @@ def _tables(bridge: Bridge, train: Train, speeds: NDArray[np.float64], modes: _M
     n = modes.n
     c = 2.0 / (bridge.mass_kg_per_m * L)
     # g_e,n: jump of the modal force amplitude in the frame of the event (real)
-    sign_exit = -np.cos(n * np.pi)                       # −(−1)^n
-    g = c * P[axle][:, None] * np.where(entry[:, None], 1.0, sign_exit[None, :])   # (E, M)
+    sign_exit = -np.cos(n * np.pi)  # −(−1)^n
+    g = c * P[axle][:, None] * np.where(entry[:, None], 1.0, sign_exit[None, :])  # (E, M)
     dS = (np.where(entry, 1.0, -1.0) * c * P[axle])[:, None] * np.exp(
-        -1j * n[None, :] * np.pi * p[axle][:, None] / L)
-    S = np.cumsum(dS, axis=0)                             # (E, M), speed independent
+        -1j * n[None, :] * np.pi * p[axle][:, None] / L
+    )
+    S = np.cumsum(dS, axis=0)  # (E, M), speed independent
     # exact cancellation after the last exit (all axles off): the force is identically zero
     S[-1, :] = 0.0
     omega = modes.omega
     zeta = np.full_like(omega, float(bridge.damping_ratio))
-    Omega = speeds[:, None] * n[None, :] * np.pi / L      # (nv, M)
-    den = omega[None, :] ** 2 - Omega ** 2 + 2j * zeta[None, :] * omega[None, :] * Omega
+    Omega = speeds[:, None] * n[None, :] * np.pi / L  # (nv, M)
+    den = omega[None, :] ** 2 - Omega**2 + 2j * zeta[None, :] * omega[None, :] * Omega
     degenerate = np.abs(den) < 1e-9 * omega[None, :] ** 2
     if np.any(degenerate):
         zfix = np.where(degenerate, np.maximum(zeta[None, :], _ZETA_FLOOR), zeta[None, :])
-        den = omega[None, :] ** 2 - Omega ** 2 + 2j * zfix * omega[None, :] * Omega
+        den = omega[None, :] ** 2 - Omega**2 + 2j * zfix * omega[None, :] * Omega
         zeta_v = zfix
     else:
         zeta_v = np.broadcast_to(zeta[None, :], Omega.shape)
-    H = 1.0 / den                                          # (nv, M)
-    lam_v = omega[None, :] * (-zeta_v + 1j * np.sqrt(1.0 - zeta_v ** 2))   # (nv, M)
+    H = 1.0 / den  # (nv, M)
+    lam_v = omega[None, :] * (-zeta_v + 1j * np.sqrt(1.0 - zeta_v**2))  # (nv, M)
     wd = lam_v.imag
     z = -H.imag + 1j * (Omega * H.real + zeta_v * omega[None, :] * H.imag) / wd
     C = H[:, None, :] * S[None, :, :]
     Z = g[None, :, :] * z[:, None, :]
-    t_e = s_e[None, :] / speeds[:, None]                  # (nv, E)
+    t_e = s_e[None, :] / speeds[:, None]  # (nv, E)
     Y = np.empty_like(Z)
     Y[:, 0, :] = Z[:, 0, :]
-    decay = np.exp(lam_v[:, None, :] * np.diff(t_e, axis=1)[:, :, None])    # (nv, E-1, M)
+    decay = np.exp(lam_v[:, None, :] * np.diff(t_e, axis=1)[:, :, None])  # (nv, E-1, M)
     for e in range(1, s_e.size):
         Y[:, e, :] = Y[:, e - 1, :] * decay[:, e - 1, :] + Z[:, e, :]
     t_end = (s_e[-1] / speeds) + t_free
-    return _Tables(speeds=speeds, s_e=s_e, t_end=t_end, Omega=Omega, lam_v=lam_v, C=C, Y=Y,
-                   P_amp=np.abs(C).max(axis=1), Q_amp=np.abs(Y).max(axis=1))
+    return _Tables(
+        speeds=speeds,
+        s_e=s_e,
+        t_end=t_end,
+        Omega=Omega,
+        lam_v=lam_v,
+        C=C,
+        Y=Y,
+        P_amp=np.abs(C).max(axis=1),
+        Q_amp=np.abs(Y).max(axis=1),
+    )
 
 
-def _modal_at(tab: _Tables, iv: NDArray[np.intp], t: NDArray[np.float64],
-              cols: NDArray[np.intp], derivs: tuple[int, ...] = (0,)
-              ) -> list[NDArray[np.float64]]:
+def _modal_at(
+    tab: _Tables,
+    iv: NDArray[np.intp],
+    t: NDArray[np.float64],
+    cols: NDArray[np.intp],
+    derivs: tuple[int, ...] = (0,),
+) -> list[NDArray[np.float64]]:
     """Exact modal q, q', q'' (as requested by ``derivs``) at points (speed index, time).
 
     Returns arrays (n_points, len(cols)). Zero for t < 0.
@@ -198,15 +224,16 @@ def _modal_at(tab: _Tables, iv: NDArray[np.intp], t: NDArray[np.float64],
     out = []
     for d in derivs:
         # d-th derivative: Im((iΩ)^d C e^{iΩt}) + Re(λ^d Y e^{λτ})
-        r = ((1j * Om) ** d * Pp).imag + (lam ** d * Qh).real
+        r = ((1j * Om) ** d * Pp).imag + (lam**d * Qh).real
         r[before] = 0.0
         out.append(r)
     return out
 
 
 # ---------------------------------------------------------------------------- bounds
-def _interp_bound(tab: _Tables, h: float, cols: NDArray[np.intp], phi: NDArray[np.float64],
-                  order: int) -> NDArray[np.float64]:
+def _interp_bound(
+    tab: _Tables, h: float, cols: NDArray[np.intp], phi: NDArray[np.float64], order: int
+) -> NDArray[np.float64]:
     """Per speed: bound on (value between two samples ≤ h apart) − (larger sample value).
 
     Linear-interpolation bound per mode: min(h²/8·max|q''|, 2·max|q|) with
@@ -222,31 +249,35 @@ def _interp_bound(tab: _Tables, h: float, cols: NDArray[np.intp], phi: NDArray[n
         curv = Om2 * Pm + w2 * Qm
     else:
         amp = Om2 * Pm + w2 * Qm
-        curv = Om2 ** 2 * Pm + w2 ** 2 * Qm
+        curv = Om2**2 * Pm + w2**2 * Qm
     per_mode = np.minimum(h * h / 8.0 * curv, 2.0 * amp)
     return per_mode @ np.abs(phi)
 
 
 # ---------------------------------------------------------------------------- coarse pass
-def _coarse(tab: _Tables, dt: float, cols: NDArray[np.intp], phi_y: NDArray[np.float64],
-            phi_a: NDArray[np.float64], nsq: NDArray[np.float64]
-            ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.intp],
-                       NDArray[np.intp]]:
+def _coarse(
+    tab: _Tables,
+    dt: float,
+    cols: NDArray[np.intp],
+    phi_y: NDArray[np.float64],
+    phi_a: NDArray[np.float64],
+    nsq: NDArray[np.float64],
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.intp], NDArray[np.intp]]:
     """Sample |y| and |a| at t = k·dt (k < K_i) for every speed, from precomputed tables.
 
     Returns (abs_y, abs_a, offsets, K): flat arrays over (speed, k).
     """
     nv = tab.speeds.size
     E = tab.s_e.size
-    K = (np.floor(tab.t_end / dt + 1e-9).astype(np.intp) + 1)
+    K = np.floor(tab.t_end / dt + 1e-9).astype(np.intp) + 1
     off = np.concatenate([[0], np.cumsum(K)])
     N = int(off[-1])
     t_e = tab.s_e[None, :] / tab.speeds[:, None]
     k_e = np.ceil(t_e / dt - 1e-12).astype(np.intp)
     valid = k_e < K[:, None]
-    rows = np.flatnonzero(valid.ravel())              # events that own samples, in order
-    kabs = (off[:-1, None] + k_e).ravel()[rows]        # first flat sample of each
-    seg = np.diff(np.append(kabs, N))                  # samples owned by each event row
+    rows = np.flatnonzero(valid.ravel())  # events that own samples, in order
+    kabs = (off[:-1, None] + k_e).ravel()[rows]  # first flat sample of each
+    seg = np.diff(np.append(kabs, N))  # samples owned by each event row
     iv_r = rows // E
     m = np.arange(N, dtype=np.intp) - np.repeat(kabs, seg)
     iv_s = np.repeat(iv_r, seg)
@@ -258,14 +289,14 @@ def _coarse(tab: _Tables, dt: float, cols: NDArray[np.intp], phi_y: NDArray[np.f
     m_tab = np.arange(T) - roff[:-1][iv_tab]
     Om = tab.Omega[:, cols]
     lam = tab.lam_v[:, cols]
-    rho = np.exp(1j * Om[iv_tab] * (m_tab * dt)[:, None])            # (T, M)
-    rdec = np.exp(lam[iv_tab] * (m_tab * dt)[:, None])               # (T, M)
+    rho = np.exp(1j * Om[iv_tab] * (m_tab * dt)[:, None])  # (T, M)
+    rdec = np.exp(lam[iv_tab] * (m_tab * dt)[:, None])  # (T, M)
     Cf = tab.C[:, :, cols].reshape(nv * E, cols.size)[rows]
     Yf = tab.Y[:, :, cols].reshape(nv * E, cols.size)[rows]
     ke_f = k_e.ravel()[rows]
     te_f = t_e.ravel()[rows]
-    Cp = Cf * np.exp(1j * Om[iv_r] * (ke_f * dt)[:, None])      # particular, at sample k_e
-    Wh = Yf * np.exp(lam[iv_r] * (ke_f * dt - te_f)[:, None])   # homogeneous, at sample k_e
+    Cp = Cf * np.exp(1j * Om[iv_r] * (ke_f * dt)[:, None])  # particular, at sample k_e
+    Wh = Yf * np.exp(lam[iv_r] * (ke_f * dt - te_f)[:, None])  # homogeneous, at sample k_e
     ti = m + np.repeat(roff[:-1][iv_r], seg)
     Pp = np.repeat(Cp, seg, axis=0)
     Pp *= np.take(rho, ti, axis=0)
@@ -276,7 +307,7 @@ def _coarse(tab: _Tables, dt: float, cols: NDArray[np.intp], phi_y: NDArray[np.f
     y = Pim @ phi_y + Qre @ phi_y
     if np.any(phi_a != 0):
         Om1sq = tab.Omega[:, 0] ** 2
-        l2 = lam ** 2                       # λ² per speed (differs only on degenerate modes)
+        l2 = lam**2  # λ² per speed (differs only on degenerate modes)
         a = -(Om1sq[iv_s]) * (Pim @ (nsq * phi_a))
         if np.all(l2 == l2[:1]):
             a += Qre @ (l2[0].real * phi_a) - Qh.imag @ (l2[0].imag * phi_a)
@@ -301,15 +332,16 @@ class ModalMaxima:
     displacement_error_bound_m: NDArray[np.float64]
     acceleration_error_bound_m_s2: NDArray[np.float64]
     static_displacement_m: float
-    n_windows_displacement: NDArray[np.float64]   # diagnostics: refined windows per speed
-    n_stage1_points: NDArray[np.float64]          # diagnostics: stage-1 candidate points
+    n_windows_displacement: NDArray[np.float64]  # diagnostics: refined windows per speed
+    n_stage1_points: NDArray[np.float64]  # diagnostics: stage-1 candidate points
     n_modes: int
     n_acceleration_modes: int
     time_step_s: float
 
 
-def _group_best(iv: NDArray[np.intp], val: NDArray[np.float64], t: NDArray[np.float64],
-                nv: int) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.intp]]:
+def _group_best(
+    iv: NDArray[np.intp], val: NDArray[np.float64], t: NDArray[np.float64], nv: int
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.intp]]:
     """Per speed index (``iv`` sorted, non-decreasing): max value, its time and its position
     in the input (first occurrence; −1 where a speed has no entry)."""
     best = np.full(nv, -np.inf)
@@ -334,10 +366,18 @@ def _group_best(iv: NDArray[np.intp], val: NDArray[np.float64], t: NDArray[np.fl
     return best, tb, pos
 
 
-def _refine(tab: _Tables, cols: NDArray[np.intp], phi: NDArray[np.float64], deriv: int,
-            cand_iv: NDArray[np.intp], cand_t: NDArray[np.float64], half: float, h: float,
-            best_in: NDArray[np.float64], t_in: NDArray[np.float64]
-            ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+def _refine(
+    tab: _Tables,
+    cols: NDArray[np.intp],
+    phi: NDArray[np.float64],
+    deriv: int,
+    cand_iv: NDArray[np.intp],
+    cand_t: NDArray[np.float64],
+    half: float,
+    h: float,
+    best_in: NDArray[np.float64],
+    t_in: NDArray[np.float64],
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Fine exact re-sampling of windows [t−half, t+half] and a parabolic polish."""
     nv = tab.speeds.size
     if cand_iv.size == 0:
@@ -355,8 +395,8 @@ def _refine(tab: _Tables, cols: NDArray[np.intp], phi: NDArray[np.float64], deri
     chunk = max(1, _BLOCK_SAMPLES // max(1, cols.size))
     vals = np.empty(tt.size)
     for s in range(0, tt.size, chunk):
-        (q,) = _modal_at(tab, ii[s:s + chunk], tt[s:s + chunk], cols, (deriv,))
-        vals[s:s + chunk] = q @ phi
+        (q,) = _modal_at(tab, ii[s : s + chunk], tt[s : s + chunk], cols, (deriv,))
+        vals[s : s + chunk] = q @ phi
     av = np.abs(vals)
     b, tbest, pos = _group_best(ii, av, tt, nv)
     better = b > best
@@ -413,19 +453,25 @@ def _maxima_tables(tab: _Tables, modes: _Modes) -> dict[str, NDArray[np.float64]
     phi_ac = np.where(np.isin(cols, acc_cols), modes.phi_mid[cols], 0.0)
     nsq = modes.n[cols] ** 2
     omitted = np.setdiff1d(mid_cols, cols)
-    B = ((tab.P_amp[:, omitted] + tab.Q_amp[:, omitted]) @ np.abs(modes.phi_mid[omitted])
-         if omitted.size else np.zeros(nv))
+    B = (
+        (tab.P_amp[:, omitted] + tab.Q_amp[:, omitted]) @ np.abs(modes.phi_mid[omitted])
+        if omitted.size
+        else np.zeros(nv)
+    )
     margin_c = _interp_bound(tab, dt, cols, phi_yc, 0)
     margin_full = _interp_bound(tab, dt, mid_cols, phi_y, 0)
     margin_a = _interp_bound(tab, dt, acc_cols, phi_acc, 2)
     # extra points: event times (acceleration kinks) and the passage end
     ex_iv = np.repeat(np.arange(nv), E + 1)
-    ex_t = np.concatenate([tab.s_e[None, :] / tab.speeds[:, None], tab.t_end[:, None]],
-                          axis=1).ravel()
+    ex_t = np.concatenate(
+        [tab.s_e[None, :] / tab.speeds[:, None], tab.t_end[:, None]], axis=1
+    ).ravel()
     ex_t = np.minimum(ex_t, np.repeat(tab.t_end, E + 1))
     # q'' just after each event from the event tables: e^{iΩ_n t_e} = e^{inπ s_e/L} does not
     # depend on the speed, and the homogeneous part is Y_e itself
-    rot = np.exp(1j * np.pi * tab.s_e[:, None] * (tab.Omega[0, acc_cols] / (np.pi * tab.speeds[0]))[None, :])
+    rot = np.exp(
+        1j * np.pi * tab.s_e[:, None] * (tab.Omega[0, acc_cols] / (np.pi * tab.speeds[0]))[None, :]
+    )
     Om2 = tab.Omega[:, acc_cols] ** 2
     l2 = tab.lam_v[:, acc_cols] ** 2
     Ca = tab.C[:, :, acc_cols]
@@ -477,7 +523,7 @@ def _maxima_tables(tab: _Tables, modes: _Modes) -> dict[str, NDArray[np.float64]
     tp = np.concatenate([t1, tab.t_end[end_cand]])
     ivp = np.concatenate([iv1, end_cand]).astype(np.intp)
     is_end = np.concatenate([np.zeros(t1.size, bool), np.ones(end_cand.size, bool)])
-    kp = np.concatenate([k1, K[end_cand]])        # the end point sits after grid point K−1
+    kp = np.concatenate([k1, K[end_cand]])  # the end point sits after grid point K−1
     t_lo = np.where(kp >= 1, (kp - 1) * dt, tp)
     t_lo = np.where(is_end, (K[ivp] - 1) * dt, t_lo)
     t_hi = np.where(is_end, tp, np.where(kp + 1 < K[ivp], (kp + 1) * dt, tab.t_end[ivp]))
@@ -487,14 +533,14 @@ def _maxima_tables(tab: _Tables, modes: _Modes) -> dict[str, NDArray[np.float64]
     vals = np.empty(pts_t.size)
     chunk = max(1, _BLOCK_SAMPLES // max(1, mid_cols.size))
     for s0 in range(0, pts_t.size, chunk):
-        (q,) = _modal_at(tab, pts_iv[s0:s0 + chunk], pts_t[s0:s0 + chunk], mid_cols, (0,))
-        vals[s0:s0 + chunk] = np.abs(q @ phi_y)
+        (q,) = _modal_at(tab, pts_iv[s0 : s0 + chunk], pts_t[s0 : s0 + chunk], mid_cols, (0,))
+        vals[s0 : s0 + chunk] = np.abs(q @ phi_y)
     o = np.lexsort((pts_t, pts_iv))
     bests_y, ty, _ = _group_best(pts_iv[o], vals[o], pts_t[o], nv)
     upd = np.abs(end_full) > bests_y
     bests_y[upd] = np.abs(end_full[upd])
     ty[upd] = tab.t_end[upd]
-    ub = np.maximum(np.maximum(vals[:n1], vals[n1:2 * n1]), vals[2 * n1:]) + margin_full[ivp]
+    ub = np.maximum(np.maximum(vals[:n1], vals[n1 : 2 * n1]), vals[2 * n1 :]) + margin_full[ivp]
     keep = ub >= bests_y[ivp]
     civ, ct = _dedupe(ivp[keep], tp[keep], dt)
     # acceleration extras (events, end) as candidates and in the running best
@@ -515,8 +561,10 @@ def _maxima_tables(tab: _Tables, modes: _Modes) -> dict[str, NDArray[np.float64]
     bests_y, ty = _refine(tab, mid_cols, phi_y, 0, civ, ct, dt, h_y, bests_y, ty)
     best_a, ta = _refine(tab, acc_cols, phi_acc, 2, aiv, at, dt, h_a, best_a, ta)
     return {
-        "max_displacement_m": bests_y, "time_of_max_displacement_s": ty,
-        "max_acceleration_m_s2": best_a, "time_of_max_acceleration_s": ta,
+        "max_displacement_m": bests_y,
+        "time_of_max_displacement_s": ty,
+        "max_acceleration_m_s2": best_a,
+        "time_of_max_acceleration_s": ta,
         "displacement_error_bound_m": _interp_bound(tab, h_y, mid_cols, phi_y, 0),
         "acceleration_error_bound_m_s2": _interp_bound(tab, h_a, acc_cols, phi_acc, 2),
         "n_windows_displacement": np.bincount(civ, minlength=nv).astype(float),
@@ -524,8 +572,9 @@ def _maxima_tables(tab: _Tables, modes: _Modes) -> dict[str, NDArray[np.float64]
     }
 
 
-def _dedupe(iv: NDArray[np.intp], t: NDArray[np.float64], dt: float
-            ) -> tuple[NDArray[np.intp], NDArray[np.float64]]:
+def _dedupe(
+    iv: NDArray[np.intp], t: NDArray[np.float64], dt: float
+) -> tuple[NDArray[np.intp], NDArray[np.float64]]:
     """Sort candidate window centres by (speed, time) and drop exact duplicates."""
     if iv.size == 0:
         return iv, t
@@ -537,13 +586,22 @@ def _dedupe(iv: NDArray[np.intp], t: NDArray[np.float64], dt: float
 
 
 def _subtables(tab: _Tables, sl: slice) -> _Tables:
-    return _Tables(speeds=tab.speeds[sl], s_e=tab.s_e, t_end=tab.t_end[sl],
-                   Omega=tab.Omega[sl], lam_v=tab.lam_v[sl], C=tab.C[sl], Y=tab.Y[sl],
-                   P_amp=tab.P_amp[sl], Q_amp=tab.Q_amp[sl])
+    return _Tables(
+        speeds=tab.speeds[sl],
+        s_e=tab.s_e,
+        t_end=tab.t_end[sl],
+        Omega=tab.Omega[sl],
+        lam_v=tab.lam_v[sl],
+        C=tab.C[sl],
+        Y=tab.Y[sl],
+        P_amp=tab.P_amp[sl],
+        Q_amp=tab.Q_amp[sl],
+    )
 
 
-def maxima_many(bridge: Bridge, train: Train, speeds_m_s: ArrayLike,
-                settings: SolverSettings | None = None) -> ModalMaxima:
+def maxima_many(
+    bridge: Bridge, train: Train, speeds_m_s: ArrayLike, settings: SolverSettings | None = None
+) -> ModalMaxima:
     """Midspan maxima (displacement, deck acceleration) for many speeds, exactly, vectorised.
 
     This is the engine of the (corrected) moving-load model: no time stepping, the exact modal
@@ -556,26 +614,35 @@ def maxima_many(bridge: Bridge, train: Train, speeds_m_s: ArrayLike,
     t_free = _free_time(bridge, settings)
     static = _static(bridge, train)
     n_all, n_acc = int(modes.n.size), int(modes.acc.sum())
-    keep = modes.phi_mid != 0            # even modes vanish at midspan: not needed for maxima
-    modes = _Modes(n=modes.n[keep], omega=modes.omega[keep], acc=modes.acc[keep],
-                   phi_mid=modes.phi_mid[keep], dt=modes.dt)
+    keep = modes.phi_mid != 0  # even modes vanish at midspan: not needed for maxima
+    modes = _Modes(
+        n=modes.n[keep],
+        omega=modes.omega[keep],
+        acc=modes.acc[keep],
+        phi_mid=modes.phi_mid[keep],
+        dt=modes.dt,
+    )
     out: dict[str, list[NDArray[np.float64]]] = {}
     # bound memory of the event tables: (speeds × events × modes) complex, a few arrays
     E = 2 * train.n_axles
     per = max(1, int(4_000_000 // max(1, E * modes.n.size)))
     for s in range(0, speeds.size, per):
-        tab = _tables(bridge, train, speeds[s:s + per], modes, t_free)
+        tab = _tables(bridge, train, speeds[s : s + per], modes, t_free)
         res = _maxima_tables(tab, modes)
         for k, val in res.items():
             out.setdefault(k, []).append(val)
     cat = {k: np.concatenate(val) for k, val in out.items()}
     bad = ~(np.isfinite(cat["max_displacement_m"]) & np.isfinite(cat["max_acceleration_m_s2"]))
     if np.any(bad):
-        raise SolverError("moving_load (modal): non-finite response; speeds "
-                          f"{speeds[bad][:5]} m/s")
-    return ModalMaxima(speeds_m_s=speeds, static_displacement_m=float(static),
-                       n_modes=n_all, n_acceleration_modes=n_acc,
-                       time_step_s=modes.dt, **cat)
+        raise SolverError(f"moving_load (modal): non-finite response; speeds {speeds[bad][:5]} m/s")
+    return ModalMaxima(
+        speeds_m_s=speeds,
+        static_displacement_m=float(static),
+        n_modes=n_all,
+        n_acceleration_modes=n_acc,
+        time_step_s=modes.dt,
+        **cat,
+    )
 
 
 @functools.lru_cache(maxsize=64)
@@ -588,15 +655,23 @@ def _check_settings(settings: SolverSettings) -> None:
     if not isinstance(settings, SolverSettings):
         raise InputError("settings", type(settings).__name__, "a SolverSettings instance")
     if settings.discretisation != "modal":
-        raise InputError("settings.discretisation", settings.discretisation,
-                         "'modal' for bridgecheck.solvers.moving_load (use model module "
-                         "moving_load_fe or solvers.solve(..., settings) for 'fe')")
+        raise InputError(
+            "settings.discretisation",
+            settings.discretisation,
+            "'modal' for bridgecheck.solvers.moving_load (use model module "
+            "moving_load_fe or solvers.solve(..., settings) for 'fe')",
+        )
 
 
 # ---------------------------------------------------------------------------- histories
-def evaluate_history(bridge: Bridge, train: Train, speed_m_s: float, time_s: ArrayLike,
-                     x_m: ArrayLike | None = None, settings: SolverSettings | None = None
-                     ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+def evaluate_history(
+    bridge: Bridge,
+    train: Train,
+    speed_m_s: float,
+    time_s: ArrayLike,
+    x_m: ArrayLike | None = None,
+    settings: SolverSettings | None = None,
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
     """Exact displacement, velocity and acceleration at times ``time_s`` and points ``x_m``.
 
     Arrays (n_t, n_x). Displacement and velocity use all retained modes, acceleration the modes
@@ -610,7 +685,7 @@ def evaluate_history(bridge: Bridge, train: Train, speed_m_s: float, time_s: Arr
     for j, x in enumerate(xs):
         v.in_range(f"settings.output_x_m[{j}]", float(x), 0.0, bridge.span_m, unit="m")
     t = np.asarray(time_s, dtype=float).ravel()
-    phi = np.sin(modes.n[None, :] * np.pi * xs[:, None] / bridge.span_m)     # (n_x, M)
+    phi = np.sin(modes.n[None, :] * np.pi * xs[:, None] / bridge.span_m)  # (n_x, M)
     cols = np.arange(modes.n.size)
     y = np.empty((t.size, xs.size))
     vel = np.empty_like(y)
@@ -618,11 +693,11 @@ def evaluate_history(bridge: Bridge, train: Train, speed_m_s: float, time_s: Arr
     chunk = max(1, _BLOCK_SAMPLES // modes.n.size)
     phi_a = phi * modes.acc[None, :]
     for s in range(0, t.size, chunk):
-        tt = t[s:s + chunk]
+        tt = t[s : s + chunk]
         q, qd, qdd = _modal_at(tab, np.zeros(tt.size, dtype=np.intp), tt, cols, (0, 1, 2))
-        y[s:s + chunk] = q @ phi.T
-        vel[s:s + chunk] = qd @ phi.T
-        acc[s:s + chunk] = qdd @ phi_a.T
+        y[s : s + chunk] = q @ phi.T
+        vel[s : s + chunk] = qd @ phi.T
+        acc[s : s + chunk] = qdd @ phi_a.T
     return y, vel, acc
 
 
@@ -634,8 +709,12 @@ def _history_step(bridge: Bridge, settings: SolverSettings, modes: _Modes) -> fl
 
 
 # ---------------------------------------------------------------------------- public API
-def solve_many(bridge: Bridge, train: Train, speeds_m_s: Sequence[float] | ArrayLike,
-               settings: SolverSettings | None = None) -> list[Response]:
+def solve_many(
+    bridge: Bridge,
+    train: Train,
+    speeds_m_s: Sequence[float] | ArrayLike,
+    settings: SolverSettings | None = None,
+) -> list[Response]:
     """One :class:`Response` per speed; maxima from the vectorised exact engine.
 
     Histories are added per speed when ``settings.keep_histories`` is true.
@@ -648,17 +727,20 @@ def solve_many(bridge: Bridge, train: Train, speeds_m_s: Sequence[float] | Array
     return out
 
 
-def solve(bridge: Bridge, train: Train, speed_m_s: float,
-          settings: SolverSettings | None = None) -> Response:
+def solve(
+    bridge: Bridge, train: Train, speed_m_s: float, settings: SolverSettings | None = None
+) -> Response:
     """Passage of ``train`` at ``speed_m_s`` [m/s]: exact modal moving-load solution."""
     return solve_many(bridge, train, [speed_m_s], settings)[0]
 
 
-def _response(bridge: Bridge, train: Train, speed: float, settings: SolverSettings,
-              mx: ModalMaxima, i: int) -> Response:
+def _response(
+    bridge: Bridge, train: Train, speed: float, settings: SolverSettings, mx: ModalMaxima, i: int
+) -> Response:
     modes = _modes(bridge, settings)
-    xs = np.asarray(settings.output_x_m if settings.output_x_m else (bridge.span_m / 2,),
-                    dtype=float)
+    xs = np.asarray(
+        settings.output_x_m if settings.output_x_m else (bridge.span_m / 2,), dtype=float
+    )
     t_hist = y = vel = acc = None
     if settings.keep_histories:
         dt = _history_step(bridge, settings, modes)
@@ -668,17 +750,28 @@ def _response(bridge: Bridge, train: Train, speed: float, settings: SolverSettin
             t_hist = np.append(t_hist, t_end)
         y, vel, acc = evaluate_history(bridge, train, speed, t_hist, xs, settings)
     info: dict[str, object] = {
-        "discretisation": "modal", "method": "exact modal solution, event propagation",
-        "n_modes": mx.n_modes, "n_acceleration_modes": mx.n_acceleration_modes,
+        "discretisation": "modal",
+        "method": "exact modal solution, event propagation",
+        "n_modes": mx.n_modes,
+        "n_acceleration_modes": mx.n_acceleration_modes,
         "coarse_time_step_s": mx.time_step_s,
         "max_displacement_error_bound_m": float(mx.displacement_error_bound_m[i]),
         "max_acceleration_error_bound_m_s2": float(mx.acceleration_error_bound_m_s2[i]),
     }
     return Response(
-        model=MODEL, train=train.name, speed_m_s=speed, x_m=xs, time_s=t_hist,
-        displacement_m=y, velocity_m_s=vel, acceleration_m_s2=acc,
+        model=MODEL,
+        train=train.name,
+        speed_m_s=speed,
+        x_m=xs,
+        time_s=t_hist,
+        displacement_m=y,
+        velocity_m_s=vel,
+        acceleration_m_s2=acc,
         max_displacement_m=float(mx.max_displacement_m[i]),
         time_of_max_displacement_s=float(mx.time_of_max_displacement_s[i]),
         max_acceleration_m_s2=float(mx.max_acceleration_m_s2[i]),
         time_of_max_acceleration_s=float(mx.time_of_max_acceleration_s[i]),
-        static_displacement_m=mx.static_displacement_m, settings=settings, info=info)
+        static_displacement_m=mx.static_displacement_m,
+        settings=settings,
+        info=info,
+    )

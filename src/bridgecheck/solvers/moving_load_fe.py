@@ -18,26 +18,42 @@ from bridgecheck.model.train import Train
 from bridgecheck.solvers.base import Response, SolverSettings
 from bridgecheck.solvers.newmark import VehicleSystem, run_passages
 
-__all__ = ["solve", "solve_many", "MODEL"]
+__all__ = ["MODEL", "solve", "solve_many"]
 
 MODEL = "moving_load"
 
 
 def _system(train: Train) -> VehicleSystem:
     n = train.n_axles
-    return VehicleSystem(axle_positions_m=train.positions_m, static_loads_n=train.loads_n,
-                         wheel_mass_kg=np.zeros(n), n_w=1)
+    return VehicleSystem(
+        axle_positions_m=train.positions_m,
+        static_loads_n=train.loads_n,
+        wheel_mass_kg=np.zeros(n),
+        n_w=1,
+    )
 
 
-def solve_many(bridge: Bridge, train: Train, speeds_m_s: Sequence[float] | np.ndarray,
-               settings: SolverSettings | None = None) -> list[Response]:
+def solve_many(
+    bridge: Bridge,
+    train: Train,
+    speeds_m_s: Sequence[float] | np.ndarray,
+    settings: SolverSettings | None = None,
+) -> list[Response]:
     """One passage per speed, integrated together as a batch (common time step)."""
     st = SolverSettings(discretisation="fe") if settings is None else settings
-    return run_passages(MODEL, bridge, train, _system(train), speeds_m_s, st,
-                        info={"method": f"newmark-{st.discretisation}"})  # type: ignore[return-value]
+    return run_passages(
+        MODEL,
+        bridge,
+        train,
+        _system(train),
+        speeds_m_s,
+        st,
+        info={"method": f"newmark-{st.discretisation}"},
+    )  # type: ignore[return-value]
 
 
-def solve(bridge: Bridge, train: Train, speed_m_s: float,
-          settings: SolverSettings | None = None) -> Response:
+def solve(
+    bridge: Bridge, train: Train, speed_m_s: float, settings: SolverSettings | None = None
+) -> Response:
     """One passage of ``train`` at ``speed_m_s`` (default discretisation: FE, 1 m elements)."""
     return solve_many(bridge, train, [speed_m_s], settings)[0]

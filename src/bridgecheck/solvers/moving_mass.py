@@ -14,14 +14,14 @@ from collections.abc import Sequence
 import numpy as np
 from numpy.typing import ArrayLike
 
+from bridgecheck.errors import InputError
 from bridgecheck.model import validate as v
 from bridgecheck.model.bridge import Bridge
-from bridgecheck.errors import InputError
 from bridgecheck.model.train import Train
 from bridgecheck.solvers.base import Response, SolverSettings
 from bridgecheck.solvers.newmark import VehicleSystem, run_passages
 
-__all__ = ["solve", "solve_many", "MODEL", "system"]
+__all__ = ["MODEL", "solve", "solve_many", "system"]
 
 MODEL = "moving_mass"
 
@@ -32,27 +32,51 @@ def system(train: Train, masses_kg: ArrayLike | None = None) -> VehicleSystem:
     if masses_kg is None:
         m = train.masses_kg
     else:
-        m = np.broadcast_to(np.asarray(masses_kg, dtype=float), (n,)).copy() \
-            if np.ndim(masses_kg) == 0 or np.size(masses_kg) == n else None
+        m = (
+            np.broadcast_to(np.asarray(masses_kg, dtype=float), (n,)).copy()
+            if np.ndim(masses_kg) == 0 or np.size(masses_kg) == n
+            else None
+        )
         if m is None:
-            raise InputError("masses_kg", np.shape(masses_kg), f"one mass per axle ({n}) or a scalar")
+            raise InputError(
+                "masses_kg", np.shape(masses_kg), f"one mass per axle ({n}) or a scalar"
+            )
         for j, x in enumerate(m):
             v.non_negative(f"masses_kg[{j}]", float(x), unit="kg")
-    return VehicleSystem(axle_positions_m=train.positions_m, static_loads_n=train.loads_n,
-                         wheel_mass_kg=m, n_w=1)
+    return VehicleSystem(
+        axle_positions_m=train.positions_m, static_loads_n=train.loads_n, wheel_mass_kg=m, n_w=1
+    )
 
 
-def solve_many(bridge: Bridge, train: Train, speeds_m_s: Sequence[float] | np.ndarray,
-               settings: SolverSettings | None = None, *,
-               masses_kg: ArrayLike | None = None) -> list[Response]:
+def solve_many(
+    bridge: Bridge,
+    train: Train,
+    speeds_m_s: Sequence[float] | np.ndarray,
+    settings: SolverSettings | None = None,
+    *,
+    masses_kg: ArrayLike | None = None,
+) -> list[Response]:
     """Passages at many speeds (one batch). ``masses_kg`` overrides the axle masses (the
     gravity loads stay the train's axle loads)."""
     st = SolverSettings() if settings is None else settings
-    return run_passages(MODEL, bridge, train, system(train, masses_kg), speeds_m_s, st,
-                        info={"convective_terms": bool(st.convective_terms)})  # type: ignore[return-value]
+    return run_passages(
+        MODEL,
+        bridge,
+        train,
+        system(train, masses_kg),
+        speeds_m_s,
+        st,
+        info={"convective_terms": bool(st.convective_terms)},
+    )  # type: ignore[return-value]
 
 
-def solve(bridge: Bridge, train: Train, speed_m_s: float, settings: SolverSettings | None = None,
-          *, masses_kg: ArrayLike | None = None) -> Response:
+def solve(
+    bridge: Bridge,
+    train: Train,
+    speed_m_s: float,
+    settings: SolverSettings | None = None,
+    *,
+    masses_kg: ArrayLike | None = None,
+) -> Response:
     """One passage (paper eq. (5)–(7))."""
     return solve_many(bridge, train, [speed_m_s], settings, masses_kg=masses_kg)[0]

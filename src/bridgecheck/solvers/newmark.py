@@ -49,11 +49,11 @@ __all__ = [
     "GAMMA",
     "MAX_TIME_STEP_S",
     "STEPS_PER_PERIOD",
-    "auto_time_step",
-    "newmark_linear",
-    "VehicleSystem",
     "Passage",
+    "VehicleSystem",
+    "auto_time_step",
     "integrate",
+    "newmark_linear",
 ]
 
 GAMMA = 0.5
@@ -73,7 +73,7 @@ NYQUIST_STEPS_PER_PERIOD = 2
 #: Most time steps one passage may take (memory and time sanity limit).
 MAX_STEPS = 5_000_000
 #: Histories kept in memory by one batch at most (bytes); larger batches are split.
-HISTORY_BUDGET_BYTES = 256 * 2 ** 20
+HISTORY_BUDGET_BYTES = 256 * 2**20
 
 
 def auto_time_step(basis: BridgeBasis, vehicle_frequencies_hz: ArrayLike = ()) -> float:
@@ -93,16 +93,20 @@ def auto_time_step(basis: BridgeBasis, vehicle_frequencies_hz: ArrayLike = ()) -
     return min(MAX_TIME_STEP_S, 1.0 / (STEPS_PER_PERIOD * max(f)))
 
 
-def fastest_frequency_hz(acceleration_frequency_hz: float, speeds_m_s: ArrayLike,
-                         axle_positions_m: ArrayLike,
-                         vehicle_frequencies_hz: ArrayLike = ()) -> tuple[float, str]:
+def fastest_frequency_hz(
+    acceleration_frequency_hz: float,
+    speeds_m_s: ArrayLike,
+    axle_positions_m: ArrayLike,
+    vehicle_frequencies_hz: ArrayLike = (),
+) -> tuple[float, str]:
     """The fastest phenomenon a time step must resolve: (frequency [Hz], what it is).
 
     Candidates: the highest bridge frequency kept for deck acceleration, the vehicles'
     frequencies and the axle passing frequency ``v_max / d_min`` (closest axles).
     """
-    cands = [(float(acceleration_frequency_hz),
-              "highest bridge frequency kept for deck acceleration")]
+    cands = [
+        (float(acceleration_frequency_hz), "highest bridge frequency kept for deck acceleration")
+    ]
     vf = np.asarray(vehicle_frequencies_hz, dtype=float).ravel()
     if vf.size:
         cands.append((float(vf.max()), "highest vehicle frequency"))
@@ -111,14 +115,24 @@ def fastest_frequency_hz(acceleration_frequency_hz: float, speeds_m_s: ArrayLike
     if p.size > 1 and sp.size:
         d_min = float(np.min(np.diff(np.sort(p))))
         if d_min > 0:
-            cands.append((float(sp.max()) / d_min,
-                          f"axle passing frequency v/d = {float(sp.max()):.4g} m/s / {d_min:.4g} m"))
+            cands.append(
+                (
+                    float(sp.max()) / d_min,
+                    f"axle passing frequency v/d = {float(sp.max()):.4g} m/s / {d_min:.4g} m",
+                )
+            )
     return max(cands, key=lambda c: c[0])
 
 
-def newmark_linear(M: ArrayLike, C: ArrayLike, K: ArrayLike, F: ArrayLike, dt: float,
-                   x0: ArrayLike | None = None, v0: ArrayLike | None = None
-                   ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+def newmark_linear(
+    M: ArrayLike,
+    C: ArrayLike,
+    K: ArrayLike,
+    F: ArrayLike,
+    dt: float,
+    x0: ArrayLike | None = None,
+    v0: ArrayLike | None = None,
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
     """Reference dense Newmark (γ=1/2, β=1/4) for ``M ẍ + C ẋ + K x = F(t)``.
 
     ``F`` has shape (n_t, n) at t = 0, dt, …; returns x, ẋ, ẍ of shape (n_t, n). Used by the
@@ -143,10 +157,10 @@ def newmark_linear(M: ArrayLike, C: ArrayLike, K: ArrayLike, F: ArrayLike, dt: f
     a3 = 1 / (2 * BETA) - 1
     Khat = K + a0 * M + a1 * C
     from scipy.linalg import lu_factor, lu_solve
+
     lu = lu_factor(Khat)
     for i in range(n_t - 1):
-        r = (F[i + 1] + M @ (a0 * x[i] + a2 * xd[i] + a3 * xdd[i])
-             + C @ (a1 * x[i] + xd[i]))
+        r = F[i + 1] + M @ (a0 * x[i] + a2 * xd[i] + a3 * xdd[i]) + C @ (a1 * x[i] + xd[i])
         x[i + 1] = lu_solve(lu, r)
         xdd[i + 1] = a0 * (x[i + 1] - x[i]) - a2 * xd[i] - a3 * xdd[i]
         xd[i + 1] = xd[i] + dt * ((1 - GAMMA) * xdd[i] + GAMMA * xdd[i + 1])
@@ -201,12 +215,18 @@ class VehicleSystem:
         if n_ax % nw:
             raise SolverError(f"{n_ax} axles are not a whole number of {nw}-wheel units")
         nun, nu = self.n_units, self.n_u
-        shapes = {"static_loads_n": (self.static_loads_n, (n_ax,)),
-                  "wheel_mass_kg": (self.wheel_mass_kg, (n_ax,))}
+        shapes = {
+            "static_loads_n": (self.static_loads_n, (n_ax,)),
+            "wheel_mass_kg": (self.wheel_mass_kg, (n_ax,)),
+        }
         if nu:
-            for name, sh in (("m_uu", (nun, nu, nu)), ("c_uu", (nun, nu, nu)),
-                             ("k_uu", (nun, nu, nu)), ("c_uw", (nun, nu, nw)),
-                             ("k_uw", (nun, nu, nw))):
+            for name, sh in (
+                ("m_uu", (nun, nu, nu)),
+                ("c_uu", (nun, nu, nu)),
+                ("k_uu", (nun, nu, nu)),
+                ("c_uw", (nun, nu, nw)),
+                ("k_uw", (nun, nu, nw)),
+            ):
                 shapes[name] = (getattr(self, name), sh)
         for name in ("c_ww", "k_ww"):
             if getattr(self, name) is not None:
@@ -220,6 +240,7 @@ class VehicleSystem:
         if not self.n_u:
             return np.zeros(0)
         from scipy.linalg import eigh
+
         out = []
         for k in range(self.n_units):
             w2 = eigh(self.k_uu[k], self.m_uu[k], eigvals_only=True)
@@ -264,11 +285,22 @@ def _mv(a: NDArray[np.float64], b: NDArray[np.float64]) -> NDArray[np.float64]:
     return np.matmul(a, b[..., None])[..., 0]
 
 
-def integrate(basis: BridgeBasis, system: VehicleSystem, speeds_m_s: ArrayLike, dt: float,
-              n_steps: ArrayLike, *, x_out_m: ArrayLike, x_mid_m: float | None = None,
-              front_x0_m: float = 0.0, convective: bool = False, keep_histories: bool = True,
-              keep_states: bool = False, q0: ArrayLike | None = None,
-              qd0: ArrayLike | None = None) -> list[Passage]:
+def integrate(
+    basis: BridgeBasis,
+    system: VehicleSystem,
+    speeds_m_s: ArrayLike,
+    dt: float,
+    n_steps: ArrayLike,
+    *,
+    x_out_m: ArrayLike,
+    x_mid_m: float | None = None,
+    front_x0_m: float = 0.0,
+    convective: bool = False,
+    keep_histories: bool = True,
+    keep_states: bool = False,
+    q0: ArrayLike | None = None,
+    qd0: ArrayLike | None = None,
+) -> list[Passage]:
     """Integrate the coupled system for many speeds at once (see the module docstring).
 
     Args:
@@ -314,17 +346,41 @@ def integrate(basis: BridgeBasis, system: VehicleSystem, speeds_m_s: ArrayLike, 
     else:
         chunks.append(order)
     for ch in chunks:
-        res = _integrate_batch(basis, system, speeds[ch], dt, ns_all[ch], x_out, x_mid_m,
-                               front_x0_m, convective, keep_histories, keep_states, q0, qd0)
+        res = _integrate_batch(
+            basis,
+            system,
+            speeds[ch],
+            dt,
+            ns_all[ch],
+            x_out,
+            x_mid_m,
+            front_x0_m,
+            convective,
+            keep_histories,
+            keep_states,
+            q0,
+            qd0,
+        )
         for i, r in zip(ch, res):
             out[int(i)] = r
     return out  # type: ignore[return-value]
 
 
-def _integrate_batch(basis: BridgeBasis, sysm: VehicleSystem, v: NDArray[np.float64], dt: float,
-                     nsteps: NDArray[np.int64], x_out: NDArray[np.float64],
-                     x_mid: float | None, x0: float, conv: bool, keep_h: bool, keep_s: bool,
-                     q0: ArrayLike | None, qd0: ArrayLike | None) -> list[Passage]:
+def _integrate_batch(
+    basis: BridgeBasis,
+    sysm: VehicleSystem,
+    v: NDArray[np.float64],
+    dt: float,
+    nsteps: NDArray[np.int64],
+    x_out: NDArray[np.float64],
+    x_mid: float | None,
+    x0: float,
+    conv: bool,
+    keep_h: bool,
+    keep_s: bool,
+    q0: ArrayLike | None,
+    qd0: ArrayLike | None,
+) -> list[Passage]:
     # speeds sorted so that the active ones are always a prefix
     order = np.argsort(-nsteps, kind="stable")
     v = v[order]
@@ -355,8 +411,8 @@ def _integrate_batch(basis: BridgeBasis, sysm: VehicleSystem, v: NDArray[np.floa
     if nu:
         A = sysm.k_uu + a0 * sysm.m_uu + a1 * sysm.c_uu
         Ainv = np.linalg.inv(A)
-        Bu = sysm.k_uw + a1 * sysm.c_uw                     # (nun, nu, nw)
-        Bw = np.swapaxes(Bu, 1, 2)                          # (nun, nw, nu)
+        Bu = sysm.k_uw + a1 * sysm.c_uw  # (nun, nu, nw)
+        Bw = np.swapaxes(Bu, 1, 2)  # (nun, nw, nu)
         cwu = np.swapaxes(sysm.c_uw, 1, 2)
         kwu = np.swapaxes(sysm.k_uw, 1, 2)
         AinvBu = Ainv @ Bu
@@ -368,10 +424,10 @@ def _integrate_batch(basis: BridgeBasis, sysm: VehicleSystem, v: NDArray[np.floa
         cwuT, kwuT, BwT = tr(cwu), tr(kwu), tr(Bw)
         AinvBuT, AinvCuwT = tr(AinvBu), tr(AinvCuw)
     # output rows
-    phi_out = basis.shape(x_out)                             # (nx, nb)
+    phi_out = basis.shape(x_out)  # (nx, nb)
     phi_out_acc = phi_out * basis.accel_mask
     xm = 0.5 * basis.span_m if x_mid is None else float(x_mid)
-    phi_mid = basis.shape(np.array(xm))                      # (nb,)
+    phi_mid = basis.shape(np.array(xm))  # (nb,)
     phi_mid_acc = phi_mid * basis.accel_mask
     nx = x_out.size
     nmax = int(nsteps.max()) if ns else 0
@@ -428,15 +484,15 @@ def _integrate_batch(basis: BridgeBasis, sysm: VehicleSystem, v: NDArray[np.floa
         t = (n + 1) * dt
         vv = v[:na]
         qa, qda, qdda = q[:na], qd[:na], qdd[:na]
-        x = vv[:, None] * t + x_start                        # (na, n_ax)
-        G = basis.shape(x)                                   # (na, n_ax, nb)
+        x = vv[:, None] * t + x_start  # (na, n_ax)
+        G = basis.shape(x)  # (na, n_ax, nb)
         qt = a0 * qa + a2 * qda + qdda
         qh = a1 * qa + qda
         if lti:
             Rq = mb * qt + cb * qh + np.matmul(P, G)
             qn = Rq / S0
         else:
-            W = np.matmul(G, np.stack((qt, qh), axis=2))     # (na, n_ax, 2)
+            W = np.matmul(G, np.stack((qt, qh), axis=2))  # (na, n_ax, 2)
             wqt = W[..., 0]
             wqh = W[..., 1]
             rw = P + mw * wqt
@@ -485,7 +541,7 @@ def _integrate_batch(basis: BridgeBasis, sysm: VehicleSystem, v: NDArray[np.floa
         tmaxa[:na] = np.where(up, t, tmaxa[:na])
         if rec_veh:
             st = np.stack((qn, qdn, qddn), axis=2)
-            Wn = np.matmul(G, st)                            # (na, n_ax, 3): w, ẇ, ẅ (= G·)
+            Wn = np.matmul(G, st)  # (na, n_ax, 3): w, ẇ, ẅ (= G·)
             w_, wd_, wdd_ = Wn[..., 0], Wn[..., 1], Wn[..., 2]
             if conv:
                 W1 = np.matmul(G1, st[..., :2])
@@ -526,24 +582,34 @@ def _integrate_batch(basis: BridgeBasis, sysm: VehicleSystem, v: NDArray[np.floa
         tt = np.arange(k) * dt - t_off
         st: dict[str, NDArray[np.float64]] = {}
         if keep_s:
-            st = {"q": sq[:k, i].copy(), "qd": sqd[:k, i].copy(),
-                  "u": su[:k, i].copy(), "ud": sud[:k, i].copy()}
+            st = {
+                "q": sq[:k, i].copy(),
+                "qd": sqd[:k, i].copy(),
+                "u": su[:k, i].copy(),
+                "ud": sud[:k, i].copy(),
+            }
         res[i] = Passage(
-            speed_m_s=float(v[i]), time_s=tt if keep_h else None,
+            speed_m_s=float(v[i]),
+            time_s=tt if keep_h else None,
             displacement_m=hd[:k, i].copy() if keep_h else None,
             velocity_m_s=hv[:k, i].copy() if keep_h else None,
             acceleration_m_s2=ha[:k, i].copy() if keep_h else None,
-            max_displacement_m=float(maxd[i]), time_of_max_displacement_s=float(tmaxd[i] - t_off),
+            max_displacement_m=float(maxd[i]),
+            time_of_max_displacement_s=float(tmaxd[i] - t_off),
             max_acceleration_m_s2=float(maxa[i]),
-            time_of_max_acceleration_s=float(tmaxa[i] - t_off), n_steps=k - 1,
-            body_acceleration_m_s2=(hb[:k, i].copy() if keep_h and rec_veh and body_max is not None
-                                    else None),
+            time_of_max_acceleration_s=float(tmaxa[i] - t_off),
+            n_steps=k - 1,
+            body_acceleration_m_s2=(
+                hb[:k, i].copy() if keep_h and rec_veh and body_max is not None else None
+            ),
             contact_force_n=hf[:k, i].copy() if keep_h and rec_veh else None,
-            max_body_acceleration_m_s2=(body_max[i].copy() if rec_veh and body_max is not None
-                                        else None),
+            max_body_acceleration_m_s2=(
+                body_max[i].copy() if rec_veh and body_max is not None else None
+            ),
             min_contact_force_n=fmin[i].copy() if rec_veh else None,
             max_contact_force_n=fmax[i].copy() if rec_veh else None,
-            states=st)
+            states=st,
+        )
     back = np.empty(ns, dtype=np.int64)
     back[order] = np.arange(ns)
     return [res[int(j)] for j in back]
@@ -555,20 +621,35 @@ def check_speeds(speeds_m_s: ArrayLike) -> NDArray[np.float64]:
     try:
         s = np.atleast_1d(np.asarray(speeds_m_s, dtype=float))
     except (TypeError, ValueError):
-        raise InputError("speed_m_s", speeds_m_s, "a number or a sequence of numbers (m/s)") from None
+        raise InputError(
+            "speed_m_s", speeds_m_s, "a number or a sequence of numbers (m/s)"
+        ) from None
     if s.ndim != 1 or s.size == 0:
         raise InputError("speed_m_s", speeds_m_s, "a number or a non-empty 1-D sequence (m/s)")
     bad = ~np.isfinite(s) | (s <= 0) | (s > 200.0)
     if np.any(bad):
-        raise InputError("speed_m_s", float(s[np.argmax(bad)]),
-                         "a finite speed in (0, 200] m/s", "is the value in km/h? use kmh_to_ms")
+        raise InputError(
+            "speed_m_s",
+            float(s[np.argmax(bad)]),
+            "a finite speed in (0, 200] m/s",
+            "is the value in km/h? use kmh_to_ms",
+        )
     return s
 
 
-def run_passages(model: str, bridge: object, train: object, system: VehicleSystem,
-                 speeds_m_s: ArrayLike, settings: object, *,
-                 vehicle_frequencies_hz: ArrayLike = (), per_car_body: bool = True,
-                 info: dict[str, object] | None = None, front_x0_m: float = 0.0) -> list[object]:
+def run_passages(
+    model: str,
+    bridge: object,
+    train: object,
+    system: VehicleSystem,
+    speeds_m_s: ArrayLike,
+    settings: object,
+    *,
+    vehicle_frequencies_hz: ArrayLike = (),
+    per_car_body: bool = True,
+    info: dict[str, object] | None = None,
+    front_x0_m: float = 0.0,
+) -> list[object]:
     """Settings → basis, time step and durations; integrate; wrap into :class:`Response`.
 
     Passage: from the first axle at x = 0 (or ``front_x0_m`` < 0 on the approach) until
@@ -587,55 +668,88 @@ def run_passages(model: str, bridge: object, train: object, system: VehicleSyste
     else:
         dt = vd.positive("settings.time_step_s", st.time_step_s, unit="s", maximum=0.1)
         dt_rule = "given"
-    f_fast, what = fastest_frequency_hz(basis.highest_acceleration_frequency_hz, speeds,
-                                        train.positions_m,  # type: ignore[attr-defined]
-                                        vehicle_frequencies_hz)
+    f_fast, what = fastest_frequency_hz(
+        basis.highest_acceleration_frequency_hz,
+        speeds,
+        train.positions_m,  # type: ignore[attr-defined]
+        vehicle_frequencies_hz,
+    )
     warnings: list[str] = []
     if st.time_step_s is not None:
         # refusal: the bridge and the loading only (a stiff vehicle part, e.g. a vanishing
         # sprung mass in a limit study, is integrated stably by the average-acceleration rule)
-        f_hard, what_hard = fastest_frequency_hz(basis.highest_acceleration_frequency_hz,
-                                                 speeds, train.positions_m)  # type: ignore[attr-defined]
+        f_hard, what_hard = fastest_frequency_hz(
+            basis.highest_acceleration_frequency_hz, speeds, train.positions_m
+        )  # type: ignore[attr-defined]
         if dt > 1.0 / (NYQUIST_STEPS_PER_PERIOD * f_hard) * (1 + 1e-9):
-            raise InputError("settings.time_step_s", st.time_step_s,
-                             f"at most {1.0 / (MIN_STEPS_PER_PERIOD * f_hard):.4g} s "
-                             f"({MIN_STEPS_PER_PERIOD} steps per period of the {what_hard}, "
-                             f"{f_hard:.4g} Hz; under {NYQUIST_STEPS_PER_PERIOD} it aliases)",
-                             "leave time_step_s unset for the automatic step")
+            raise InputError(
+                "settings.time_step_s",
+                st.time_step_s,
+                f"at most {1.0 / (MIN_STEPS_PER_PERIOD * f_hard):.4g} s "
+                f"({MIN_STEPS_PER_PERIOD} steps per period of the {what_hard}, "
+                f"{f_hard:.4g} Hz; under {NYQUIST_STEPS_PER_PERIOD} it aliases)",
+                "leave time_step_s unset for the automatic step",
+            )
         if dt > 1.0 / (MIN_STEPS_PER_PERIOD * f_fast) * (1 + 1e-9):
-            warnings.append(f"time_step_s = {dt:g} s gives {1.0 / (dt * f_fast):.3g} steps per "
-                            f"period of the {what} ({f_fast:.4g} Hz), fewer than "
-                            f"{MIN_STEPS_PER_PERIOD}: under-resolved")
+            warnings.append(
+                f"time_step_s = {dt:g} s gives {1.0 / (dt * f_fast):.3g} steps per "
+                f"period of the {what} ({f_fast:.4g} Hz), fewer than "
+                f"{MIN_STEPS_PER_PERIOD}: under-resolved"
+            )
     L = bridge.span_m  # type: ignore[attr-defined]
     f1 = bridge.first_frequency_hz  # type: ignore[attr-defined]
-    free = 2.0 / f1 if st.free_vibration_s is None else vd.non_negative(
-        "settings.free_vibration_s", st.free_vibration_s, unit="s")
+    free = (
+        2.0 / f1
+        if st.free_vibration_s is None
+        else vd.non_negative("settings.free_vibration_s", st.free_vibration_s, unit="s")
+    )
     dur = (L + train.length_m - front_x0_m) / speeds + free  # type: ignore[attr-defined]
     nsteps = np.ceil(dur / dt - 1e-9).astype(np.int64)
     if int(nsteps.max()) > MAX_STEPS:
         long_free = free > float(dur.max()) - free
-        raise InputError("settings.free_vibration_s" if long_free else "settings.time_step_s",
-                         free if long_free else dt,
-                         f"a passage of at most {MAX_STEPS} time steps (this one needs "
-                         f"{int(nsteps.max())}: {float(dur.max()):.4g} s at {dt:.3g} s)")
+        raise InputError(
+            "settings.free_vibration_s" if long_free else "settings.time_step_s",
+            free if long_free else dt,
+            f"a passage of at most {MAX_STEPS} time steps (this one needs "
+            f"{int(nsteps.max())}: {float(dur.max()):.4g} s at {dt:.3g} s)",
+        )
     if st.output_x_m:
-        x_out = np.array([vd.in_range(f"settings.output_x_m[{i}]", x, 0.0, L, unit="m")
-                          for i, x in enumerate(st.output_x_m)])
+        x_out = np.array(
+            [
+                vd.in_range(f"settings.output_x_m[{i}]", x, 0.0, L, unit="m")
+                for i, x in enumerate(st.output_x_m)
+            ]
+        )
     else:
         x_out = np.array([0.5 * L])
     static = bridge.max_static_deflection(train)[0]  # type: ignore[attr-defined]
-    passages = integrate(basis, system, speeds, dt, nsteps, x_out_m=x_out,
-                         convective=bool(st.convective_terms), keep_histories=st.keep_histories,
-                         front_x0_m=front_x0_m)
+    passages = integrate(
+        basis,
+        system,
+        speeds,
+        dt,
+        nsteps,
+        x_out_m=x_out,
+        convective=bool(st.convective_terms),
+        keep_histories=st.keep_histories,
+        front_x0_m=front_x0_m,
+    )
     for ps in passages:
         if not (math.isfinite(ps.max_displacement_m) and math.isfinite(ps.max_acceleration_m_s2)):
-            raise SolverError(f"{model}: non-finite response at {ps.speed_m_s * 3.6:.6g} km/h "
-                              "(the integration diverged)")
-    base_info: dict[str, object] = {"time_step_s": dt, "time_step_rule": dt_rule,
-                                    "fastest_frequency_hz": f_fast,
-                                    "discretisation": basis.kind, "n_coordinates": basis.n,
-                                    "acceleration_cutoff_hz": basis.cutoff_hz,
-                                    "free_vibration_s": free, **basis.info}
+            raise SolverError(
+                f"{model}: non-finite response at {ps.speed_m_s * 3.6:.6g} km/h "
+                "(the integration diverged)"
+            )
+    base_info: dict[str, object] = {
+        "time_step_s": dt,
+        "time_step_rule": dt_rule,
+        "fastest_frequency_hz": f_fast,
+        "discretisation": basis.kind,
+        "n_coordinates": basis.n,
+        "acceleration_cutoff_hz": basis.cutoff_hz,
+        "free_vibration_s": free,
+        **basis.info,
+    }
     if info:
         base_info.update(info)
     if warnings:
@@ -656,13 +770,27 @@ def run_passages(model: str, bridge: object, train: object, system: VehicleSyste
                 body = ps.body_acceleration_m_s2
                 if body is None:
                     body = np.zeros((ps.contact_force_n.shape[0], 0))
-                veh = VehicleResponse(body_acceleration_m_s2=body, contact_force_n=ps.contact_force_n)
-        out.append(Response(
-            model=model, train=train.name, speed_m_s=ps.speed_m_s, x_m=x_out,  # type: ignore[attr-defined]
-            time_s=ps.time_s, displacement_m=ps.displacement_m, velocity_m_s=ps.velocity_m_s,
-            acceleration_m_s2=ps.acceleration_m_s2, max_displacement_m=ps.max_displacement_m,
-            time_of_max_displacement_s=ps.time_of_max_displacement_s,
-            max_acceleration_m_s2=ps.max_acceleration_m_s2,
-            time_of_max_acceleration_s=ps.time_of_max_acceleration_s,
-            static_displacement_m=static, vehicle=veh, settings=st, info=inf))
+                veh = VehicleResponse(
+                    body_acceleration_m_s2=body, contact_force_n=ps.contact_force_n
+                )
+        out.append(
+            Response(
+                model=model,
+                train=train.name,
+                speed_m_s=ps.speed_m_s,
+                x_m=x_out,  # type: ignore[attr-defined]
+                time_s=ps.time_s,
+                displacement_m=ps.displacement_m,
+                velocity_m_s=ps.velocity_m_s,
+                acceleration_m_s2=ps.acceleration_m_s2,
+                max_displacement_m=ps.max_displacement_m,
+                time_of_max_displacement_s=ps.time_of_max_displacement_s,
+                max_acceleration_m_s2=ps.max_acceleration_m_s2,
+                time_of_max_acceleration_s=ps.time_of_max_acceleration_s,
+                static_displacement_m=static,
+                vehicle=veh,
+                settings=st,
+                info=inf,
+            )
+        )
     return out

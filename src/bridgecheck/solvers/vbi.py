@@ -28,23 +28,35 @@ from collections.abc import Sequence
 import numpy as np
 from numpy.typing import NDArray
 
-from bridgecheck.model.bridge import Bridge
 from bridgecheck.errors import InputError
+from bridgecheck.model.bridge import Bridge
 from bridgecheck.model.train import Train, Vehicle
-from bridgecheck.units import GRAVITY_M_S2
 from bridgecheck.solvers.base import Response, SolverSettings
 from bridgecheck.solvers.newmark import VehicleSystem, run_passages
+from bridgecheck.units import GRAVITY_M_S2
 
-__all__ = ["solve", "solve_many", "MODEL", "car_matrices", "system", "static_contact_forces"]
+__all__ = ["MODEL", "car_matrices", "solve", "solve_many", "static_contact_forces", "system"]
 
 MODEL = "vbi"
 
 #: DOF order of a car: 6 free DOFs, then the 4 wheelsets.
-DOF_NAMES = ("z_body", "pitch_body", "z_bogie1", "pitch_bogie1", "z_bogie2", "pitch_bogie2",
-             "z_wheel1", "z_wheel2", "z_wheel3", "z_wheel4")
+DOF_NAMES = (
+    "z_body",
+    "pitch_body",
+    "z_bogie1",
+    "pitch_bogie1",
+    "z_bogie2",
+    "pitch_bogie2",
+    "z_wheel1",
+    "z_wheel2",
+    "z_wheel3",
+    "z_wheel4",
+)
 
 
-def car_matrices(veh: Vehicle) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+def car_matrices(
+    veh: Vehicle,
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
     """10×10 mass, damping and stiffness of one car (DOF order :data:`DOF_NAMES`).
 
     Built from the elongations of the eight springs: secondary ``d = z_c + ξ_iθ_c − z_ti``
@@ -53,9 +65,17 @@ def car_matrices(veh: Vehicle) -> tuple[NDArray[np.float64], NDArray[np.float64]
     """
     lc = 0.5 * veh.bogie_spacing_m
     lw = 0.5 * veh.wheelbase_m
-    M = np.diag([veh.body_mass_kg, veh.body_pitch_inertia_kgm2,
-                 veh.bogie_mass_kg, veh.bogie_pitch_inertia_kgm2,
-                 veh.bogie_mass_kg, veh.bogie_pitch_inertia_kgm2] + [veh.wheelset_mass_kg] * 4)
+    M = np.diag(
+        [
+            veh.body_mass_kg,
+            veh.body_pitch_inertia_kgm2,
+            veh.bogie_mass_kg,
+            veh.bogie_pitch_inertia_kgm2,
+            veh.bogie_mass_kg,
+            veh.bogie_pitch_inertia_kgm2,
+        ]
+        + [veh.wheelset_mass_kg] * 4
+    )
     K = np.zeros((10, 10))
     C = np.zeros((10, 10))
     for i, xi in enumerate((lc, -lc)):
@@ -78,7 +98,7 @@ def static_contact_forces(veh: Vehicle, g: float = GRAVITY_M_S2) -> NDArray[np.f
     (gravity of the wheelset plus the primary spring force) — the car's own static state.
     """
     M, _, K = car_matrices(veh)
-    grav = g * np.diag(M) * np.array([1, 0, 1, 0, 1, 0, 1, 1, 1, 1.0])   # no weight on pitch DOFs
+    grav = g * np.diag(M) * np.array([1, 0, 1, 0, 1, 0, 1, 1, 1, 1.0])  # no weight on pitch DOFs
     u = np.linalg.solve(K[:6, :6], grav[:6])
     return grav[6:] - K[6:, :6] @ u
 
@@ -86,15 +106,21 @@ def static_contact_forces(veh: Vehicle, g: float = GRAVITY_M_S2) -> NDArray[np.f
 def system(train: Train) -> VehicleSystem:
     """Core description: one unit per car (6 free DOFs, 4 wheels)."""
     if not train.has_vehicle_data:
-        raise InputError(f"train[{train.name}].vehicles", "(none)",
-                         "a train built from 10-DOF vehicles (Train.from_vehicles or the library)",
-                         "HSLM and axle-list trains carry loads only")
+        raise InputError(
+            f"train[{train.name}].vehicles",
+            "(none)",
+            "a train built from 10-DOF vehicles (Train.from_vehicles or the library)",
+            "HSLM and axle-list trains carry loads only",
+        )
     nc = len(train.vehicles)
     for k in range(nc):
         ax = train.car_axles(k)
         if ax.size != 4 or not np.array_equal(ax, np.arange(4 * k, 4 * k + 4)):
-            raise InputError(f"train[{train.name}].axle_car", list(train.axle_car),
-                             "four consecutive axles per car, cars front to back")
+            raise InputError(
+                f"train[{train.name}].axle_car",
+                list(train.axle_car),
+                "four consecutive axles per car, cars front to back",
+            )
     mats = [car_matrices(veh) for veh in train.vehicles]
     f = slice(0, 6)
     w = slice(6, 10)
@@ -102,16 +128,30 @@ def system(train: Train) -> VehicleSystem:
     Cs = np.stack([c for _, c, _ in mats])
     Ks = np.stack([k for _, _, k in mats])
     mw = np.concatenate([np.diag(m)[6:] for m, _, _ in mats])
-    return VehicleSystem(axle_positions_m=train.positions_m, static_loads_n=train.loads_n,
-                         wheel_mass_kg=mw, n_w=4,
-                         m_uu=Ms[:, f, f], c_uu=Cs[:, f, f], k_uu=Ks[:, f, f],
-                         c_uw=Cs[:, f, w], k_uw=Ks[:, f, w], c_ww=Cs[:, w, w], k_ww=Ks[:, w, w],
-                         body_dof=0)
+    return VehicleSystem(
+        axle_positions_m=train.positions_m,
+        static_loads_n=train.loads_n,
+        wheel_mass_kg=mw,
+        n_w=4,
+        m_uu=Ms[:, f, f],
+        c_uu=Cs[:, f, f],
+        k_uu=Ks[:, f, f],
+        c_uw=Cs[:, f, w],
+        k_uw=Ks[:, f, w],
+        c_ww=Cs[:, w, w],
+        k_ww=Ks[:, w, w],
+        body_dof=0,
+    )
 
 
-def solve_many(bridge: Bridge, train: Train, speeds_m_s: Sequence[float] | np.ndarray,
-               settings: SolverSettings | None = None, *,
-               lead_in_m: float = 0.0) -> list[Response]:
+def solve_many(
+    bridge: Bridge,
+    train: Train,
+    speeds_m_s: Sequence[float] | np.ndarray,
+    settings: SolverSettings | None = None,
+    *,
+    lead_in_m: float = 0.0,
+) -> list[Response]:
     """Passages at many speeds, integrated as one batch.
 
     ``lead_in_m`` ≥ 0 starts the train that far before the bridge (times then start at
@@ -126,13 +166,26 @@ def solve_many(bridge: Bridge, train: Train, speeds_m_s: Sequence[float] | np.nd
     mism = float(np.max(np.abs(own - train.loads_n) / train.loads_n))
     if lead_in_m < 0 or not np.isfinite(lead_in_m):
         raise InputError("lead_in_m", lead_in_m, "a finite distance >= 0 (m)")
-    return run_passages(MODEL, bridge, train, sysm, speeds_m_s, st,
-                        vehicle_frequencies_hz=sysm.static_frequencies_hz(),
-                        info={"static_load_mismatch": mism, "coupling": "monolithic Newmark"},
-                        front_x0_m=-float(lead_in_m))  # type: ignore[return-value]
+    return run_passages(
+        MODEL,
+        bridge,
+        train,
+        sysm,
+        speeds_m_s,
+        st,
+        vehicle_frequencies_hz=sysm.static_frequencies_hz(),
+        info={"static_load_mismatch": mism, "coupling": "monolithic Newmark"},
+        front_x0_m=-float(lead_in_m),
+    )  # type: ignore[return-value]
 
 
-def solve(bridge: Bridge, train: Train, speed_m_s: float,
-          settings: SolverSettings | None = None, *, lead_in_m: float = 0.0) -> Response:
+def solve(
+    bridge: Bridge,
+    train: Train,
+    speed_m_s: float,
+    settings: SolverSettings | None = None,
+    *,
+    lead_in_m: float = 0.0,
+) -> Response:
     """One passage of a train of 10-DOF cars (paper §2.4)."""
     return solve_many(bridge, train, [speed_m_s], settings, lead_in_m=lead_in_m)[0]

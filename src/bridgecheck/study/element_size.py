@@ -17,9 +17,9 @@ import numpy as np
 import pandas as pd
 
 from bridgecheck.model.bridge import Bridge
+from bridgecheck.model.train import Train
 from bridgecheck.solvers import moving_load_fe
 from bridgecheck.solvers.base import SolverSettings
-from bridgecheck.model.train import Train
 
 __all__ = ["PAPER_ELEMENT_SIZES_M", "element_size_study"]
 
@@ -27,12 +27,17 @@ __all__ = ["PAPER_ELEMENT_SIZES_M", "element_size_study"]
 PAPER_ELEMENT_SIZES_M: tuple[float, ...] = (0.1, 0.5, 1.0, 2.0, 4.0, 8.0)
 
 
-def element_size_study(bridge: Bridge, train: Train,
-                       speeds_kmh: Sequence[float] | np.ndarray = tuple(range(50, 351, 5)),
-                       element_sizes_m: Sequence[float] = PAPER_ELEMENT_SIZES_M, *,
-                       n_modes: int = 30, reference_modes: int = 30,
-                       time_step_s: float | None = None,
-                       load_model: str = "consistent") -> pd.DataFrame:
+def element_size_study(
+    bridge: Bridge,
+    train: Train,
+    speeds_kmh: Sequence[float] | np.ndarray = tuple(range(50, 351, 5)),
+    element_sizes_m: Sequence[float] = PAPER_ELEMENT_SIZES_M,
+    *,
+    n_modes: int = 30,
+    reference_modes: int = 30,
+    time_step_s: float | None = None,
+    load_model: str = "consistent",
+) -> pd.DataFrame:
     """Max midspan displacement vs speed for each element size (paper Fig. 5).
 
     ``load_model`` selects how point loads reach the FE nodes (``"consistent"`` Hermite, exact;
@@ -43,21 +48,41 @@ def element_size_study(bridge: Bridge, train: Train,
     (100·(FE − reference)/reference).
     """
     speeds = np.asarray(speeds_kmh, dtype=float) / 3.6
-    ref = moving_load_fe.solve_many(bridge, train, speeds, SolverSettings(
-        discretisation="modal", n_modes=reference_modes, keep_histories=False,
-        time_step_s=time_step_s))
+    ref = moving_load_fe.solve_many(
+        bridge,
+        train,
+        speeds,
+        SolverSettings(
+            discretisation="modal",
+            n_modes=reference_modes,
+            keep_histories=False,
+            time_step_s=time_step_s,
+        ),
+    )
     ref_mm = np.array([r.max_displacement_m * 1e3 for r in ref])
     rows = []
     for h in element_sizes_m:
-        st = SolverSettings(discretisation="fe", element_size_m=float(h), n_modes=n_modes,
-                            keep_histories=False, time_step_s=time_step_s,
-                            fe_load_model=load_model)  # type: ignore[arg-type]
+        st = SolverSettings(
+            discretisation="fe",
+            element_size_m=float(h),
+            n_modes=n_modes,
+            keep_histories=False,
+            time_step_s=time_step_s,
+            fe_load_model=load_model,
+        )  # type: ignore[arg-type]
         res = moving_load_fe.solve_many(bridge, train, speeds, st)
         for r, rm in zip(res, ref_mm):
             d = r.max_displacement_m * 1e3
-            rows.append({"load_model": load_model,
-                         "element_size_m": float(h), "n_elements": int(r.info["n_elements"]),
-                         "speed_kmh": round(r.speed_kmh, 9), "max_displacement_mm": d,
-                         "daf": r.daf, "reference_mm": rm,
-                         "error_pct": 100.0 * (d - rm) / rm})
+            rows.append(
+                {
+                    "load_model": load_model,
+                    "element_size_m": float(h),
+                    "n_elements": int(r.info["n_elements"]),
+                    "speed_kmh": round(r.speed_kmh, 9),
+                    "max_displacement_mm": d,
+                    "daf": r.daf,
+                    "reference_mm": rm,
+                    "error_pct": 100.0 * (d - rm) / rm,
+                }
+            )
     return pd.DataFrame(rows)

@@ -1,8 +1,15 @@
 """EN 1991-2:2003 (+AC:2010) §6.4 rule pack: dynamic analysis of railway bridges."""
 
-from bridgecheck.rules.registry import RulePack
-from bridgecheck.packs.en1991_2 import annex_c, clause_6_4_4, clause_6_4_5_2, clause_6_4_6_2, clause_6_4_6_3_1, clause_6_4_6_5
+from bridgecheck.packs.en1991_2 import (
+    annex_c,
+    clause_6_4_4,
+    clause_6_4_5_2,
+    clause_6_4_6_2,
+    clause_6_4_6_3_1,
+    clause_6_4_6_5,
+)
 from bridgecheck.packs.en1991_2._keys import DOC
+from bridgecheck.rules.registry import RulePack
 
 PACK = RulePack(
     name="en1991-2",

@@ -2,12 +2,12 @@
 
 from __future__ import annotations
 
-from bridgecheck.rules.results import ClauseRef, CheckResult, Status
-from bridgecheck.rules.context import CheckContext, Params
-from bridgecheck.rules.registry import rule
 from bridgecheck.packs._common import frequency_band_check
 from bridgecheck.packs.en1991_2._keys import DOCUMENT, EDITION, FREQ, keys
 from bridgecheck.packs.en1991_2._shared import frequency_limits, frequency_range_m
+from bridgecheck.rules.context import CheckContext, Params
+from bridgecheck.rules.registry import rule
+from bridgecheck.rules.results import CheckResult, ClauseRef, Status
 
 _OUTSIDE = "a dynamic analysis is required (EN 1991-2 Figure 6.9); bridgecheck performs one"
 
@@ -21,8 +21,13 @@ def _frequency(ctx: CheckContext, p: Params) -> CheckResult:
     return frequency_band_check(ctx, p, lower, upper, _OUTSIDE)
 
 
-@rule(id="en1991-2:6.4.4-fig6.10", clause=ClauseRef(DOCUMENT, EDITION, "6.4.4", item="Figure 6.10"),
-      title="First bending frequency within the limits of Figure 6.10", data=FREQ, confidence="M")
+@rule(
+    id="en1991-2:6.4.4-fig6.10",
+    clause=ClauseRef(DOCUMENT, EDITION, "6.4.4", item="Figure 6.10"),
+    title="First bending frequency within the limits of Figure 6.10",
+    data=FREQ,
+    confidence="M",
+)
 def first_frequency_limits(ctx: CheckContext, p: Params) -> CheckResult:
     """n0,lower(L) ≤ n0 ≤ n0,upper(L) (EN 1991-2 6.4.4 Figure 6.10; design-codes.md §2.2, M).
 
@@ -32,10 +37,13 @@ def first_frequency_limits(ctx: CheckContext, p: Params) -> CheckResult:
     return _frequency(ctx, p)
 
 
-@rule(id="en1991-2:6.4.4-fig6.9", clause=ClauseRef(DOCUMENT, EDITION, "6.4.4", item="Figure 6.9"),
-      title="Is a dynamic analysis required? (flow chart)",
-      data=FREQ + keys("flow_chart", "speed_threshold", "long_span", "torsion_ratio"),
-      confidence="M")
+@rule(
+    id="en1991-2:6.4.4-fig6.9",
+    clause=ClauseRef(DOCUMENT, EDITION, "6.4.4", item="Figure 6.9"),
+    title="Is a dynamic analysis required? (flow chart)",
+    data=FREQ + keys("flow_chart", "speed_threshold", "long_span", "torsion_ratio"),
+    confidence="M",
+)
 def dynamic_analysis_required(ctx: CheckContext, p: Params) -> CheckResult:
     """Walk the Figure 6.9 flow chart for a simply supported line-beam span.
 
@@ -50,18 +58,33 @@ def dynamic_analysis_required(ctx: CheckContext, p: Params) -> CheckResult:
     L = ctx.bridge.span_m
     freq = _frequency(ctx, p)
     subs = (freq,)
-    path: list[str] = [f"V = {v_kmh:g} km/h " + ("≤" if v_kmh <= v_lim_kmh + 1e-9 else ">")
-                       + f" {v_lim_kmh:g} km/h", "simply supported (not continuous)",
-                       "simple structure (note 1, assumed)"]
-    inputs = {"max_line_speed_kmh": v_kmh, "span_m": L, "n0_hz": ctx.bridge.first_frequency_hz,
-              "torsion_ratio_required": p.value("flow_chart.torsion_ratio")}
+    path: list[str] = [
+        f"V = {v_kmh:g} km/h "
+        + ("≤" if v_kmh <= v_lim_kmh + 1e-9 else ">")
+        + f" {v_lim_kmh:g} km/h",
+        "simply supported (not continuous)",
+        "simple structure (note 1, assumed)",
+    ]
+    inputs = {
+        "max_line_speed_kmh": v_kmh,
+        "span_m": L,
+        "n0_hz": ctx.bridge.first_frequency_hz,
+        "torsion_ratio_required": p.value("flow_chart.torsion_ratio"),
+    }
 
     def decided(required: bool) -> CheckResult:
-        text = ("dynamic analysis REQUIRED (6.4.6): performed by bridgecheck"
-                if required else "dynamic analysis not required; Φ with static LM71 suffices "
-                "(bridgecheck performs the dynamic analysis anyway)")
-        return p.result(Status.PASS, note=" → ".join(path) + " → " + text, sub_results=subs,
-                        inputs={**inputs, "dynamic_analysis_required": required, "path": path})
+        text = (
+            "dynamic analysis REQUIRED (6.4.6): performed by bridgecheck"
+            if required
+            else "dynamic analysis not required; Φ with static LM71 suffices "
+            "(bridgecheck performs the dynamic analysis anyway)"
+        )
+        return p.result(
+            Status.PASS,
+            note=" → ".join(path) + " → " + text,
+            sub_results=subs,
+            inputs={**inputs, "dynamic_analysis_required": required, "path": path},
+        )
 
     if freq.status is Status.NOT_APPLICABLE:
         return p.na("cannot walk Figure 6.9: " + freq.note, sub_results=subs, inputs=inputs)
@@ -70,13 +93,16 @@ def dynamic_analysis_required(ctx: CheckContext, p: Params) -> CheckResult:
     if v_kmh <= v_lim_kmh + 1e-9:
         return decided(not within)
     long_span = p.value("flow_chart.long_span")
-    if L >= long_span:
+    if long_span <= L:
         path.insert(3, f"L = {L:g} m ≥ {long_span:g} m")
         return decided(not within)
     path.insert(3, f"L = {L:g} m < {long_span:g} m")
     if not within:
         return decided(True)
-    return p.na(" → ".join(path) + " → needs nT > 1.2·n0 (first torsional frequency, not an input "
-                "of bridgecheck) and the Annex F (v/n0)lim tables (not implemented): undecidable; "
-                "the dynamic analysis is performed regardless", sub_results=subs,
-                inputs={**inputs, "path": path})
+    return p.na(
+        " → ".join(path) + " → needs nT > 1.2·n0 (first torsional frequency, not an input "
+        "of bridgecheck) and the Annex F (v/n0)lim tables (not implemented): undecidable; "
+        "the dynamic analysis is performed regardless",
+        sub_results=subs,
+        inputs={**inputs, "path": path},
+    )

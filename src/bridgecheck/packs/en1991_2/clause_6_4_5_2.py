@@ -2,17 +2,20 @@
 
 from __future__ import annotations
 
-from bridgecheck.rules.results import ClauseRef, CheckResult
-from bridgecheck.rules.context import CheckContext, Params
-from bridgecheck.rules.registry import rule
 from bridgecheck.packs.en1991_2 import formulas as F
 from bridgecheck.packs.en1991_2._keys import DOCUMENT, EDITION, PHI
 from bridgecheck.packs.en1991_2._shared import phi
+from bridgecheck.rules.context import CheckContext, Params
+from bridgecheck.rules.registry import rule
+from bridgecheck.rules.results import CheckResult, ClauseRef
 
 
-@rule(id="en1991-2:6.4.5.2", clause=ClauseRef(DOCUMENT, EDITION, "6.4.5.2", "(2)",
-                                               item="Eqs. (6.4), (6.5)"),
-      title="Dynamic factor Φ for LM71 (computed)", data=PHI)
+@rule(
+    id="en1991-2:6.4.5.2",
+    clause=ClauseRef(DOCUMENT, EDITION, "6.4.5.2", "(2)", item="Eqs. (6.4), (6.5)"),
+    title="Dynamic factor Φ for LM71 (computed)",
+    data=PHI,
+)
 def dynamic_factor(ctx: CheckContext, p: Params) -> CheckResult:
     """Φ2 = 1.44/(√LΦ − 0.2) + 0.82 ∈ [1.00, 1.67] (careful maintenance) or
     Φ3 = 2.16/(√LΦ − 0.2) + 0.73 ∈ [1.00, 2.00] (standard maintenance, the default);
@@ -21,7 +24,10 @@ def dynamic_factor(ctx: CheckContext, p: Params) -> CheckResult:
     """
     l_phi = F.determinant_length_simple_span(ctx.bridge.span_m)
     val, name = phi(p, l_phi, ctx.track_maintenance)
-    return p.info(value=val, unit="-", note=f"{name} = {val:.4f} with LΦ = {l_phi:g} m "
-                  f"({ctx.track_maintenance} track maintenance); does not cover resonance",
-                  inputs={"L_phi_m": l_phi, "track_maintenance": ctx.track_maintenance,
-                          "factor": name})
+    return p.info(
+        value=val,
+        unit="-",
+        note=f"{name} = {val:.4f} with LΦ = {l_phi:g} m "
+        f"({ctx.track_maintenance} track maintenance); does not cover resonance",
+        inputs={"L_phi_m": l_phi, "track_maintenance": ctx.track_maintenance, "factor": name},
+    )

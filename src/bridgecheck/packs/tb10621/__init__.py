@@ -4,12 +4,19 @@ The standard's text was not reachable (design-codes.md §4): every limit is a re
 and is shown as unverified; only the ZK live load is M.
 """
 
-from bridgecheck.rules.registry import RulePack
 from bridgecheck.packs.tb10621 import limits
+from bridgecheck.rules.registry import RulePack
 
 PACK = RulePack(
-    name="tb10621", title="TB 10621-2014 — high-speed railway bridge dynamic and stiffness limits (L)",
-    rules=(limits.deck_acceleration, limits.car_body_acceleration, limits.wheel_unloading,
-           limits.vertical_deflection, limits.first_frequency),
-    data_files={limits.DOC: "tb10621/2014.toml"}, aliases=("TB10621", "TB 10621", "TB10621-2014"),
+    name="tb10621",
+    title="TB 10621-2014 — high-speed railway bridge dynamic and stiffness limits (L)",
+    rules=(
+        limits.deck_acceleration,
+        limits.car_body_acceleration,
+        limits.wheel_unloading,
+        limits.vertical_deflection,
+        limits.first_frequency,
+    ),
+    data_files={limits.DOC: "tb10621/2014.toml"},
+    aliases=("TB10621", "TB 10621", "TB10621-2014"),
 )

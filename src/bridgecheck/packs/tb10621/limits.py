@@ -5,11 +5,15 @@ from __future__ import annotations
 import bisect
 from dataclasses import replace
 
-from bridgecheck.rules.results import ClauseRef, CheckResult
+from bridgecheck.packs._common import (
+    deck_acceleration_check,
+    frequency_band_check,
+    vbi_maximum_check,
+)
+from bridgecheck.packs.en1991_2 import formulas as F
 from bridgecheck.rules.context import CheckContext, Params
 from bridgecheck.rules.registry import rule
-from bridgecheck.packs._common import deck_acceleration_check, frequency_band_check, vbi_maximum_check
-from bridgecheck.packs.en1991_2 import formulas as F
+from bridgecheck.rules.results import CheckResult, ClauseRef
 
 DOC = "tb10621"
 
@@ -22,8 +26,13 @@ def _k(group: str, *names: str) -> tuple[str, ...]:
     return tuple(f"{DOC}/{group}.{n}" for n in names)
 
 
-def deflection_ratio(design_speed_kmh: float, span_m: float, speeds_kmh: tuple[float, ...],
-                     span_breaks_m: tuple[float, ...], ratios: tuple[tuple[float, ...], ...]) -> float | None:
+def deflection_ratio(
+    design_speed_kmh: float,
+    span_m: float,
+    speeds_kmh: tuple[float, ...],
+    span_breaks_m: tuple[float, ...],
+    ratios: tuple[tuple[float, ...], ...],
+) -> float | None:
     """n of the L/n deflection limit: row = the smallest tabulated design speed ≥ the line's,
     column by span (L ≤ 40, 40 < L ≤ 80, L > 80 m). None when the speed is outside the table."""
     if design_speed_kmh > speeds_kmh[-1] + 1e-9 or design_speed_kmh < speeds_kmh[0] - 1e-9:
@@ -33,60 +42,109 @@ def deflection_ratio(design_speed_kmh: float, span_m: float, speeds_kmh: tuple[f
     return float(ratios[row][col])
 
 
-@rule(id="tb10621:deck-acceleration", clause=_c(), title="Deck vertical acceleration (TB 10621)",
-      data=_k("deck_acceleration", "ballasted", "ballastless"), confidence="L")
+@rule(
+    id="tb10621:deck-acceleration",
+    clause=_c(),
+    title="Deck vertical acceleration (TB 10621)",
+    data=_k("deck_acceleration", "ballasted", "ballastless"),
+    confidence="L",
+)
 def deck_acceleration(ctx: CheckContext, p: Params) -> CheckResult:
     """max |a_deck| ≤ 3.5 m/s² ballasted / 5.0 m/s² ballastless (L)."""
-    return deck_acceleration_check(ctx, p, "deck_acceleration.ballasted",
-                                   "deck_acceleration.ballastless")
+    return deck_acceleration_check(
+        ctx, p, "deck_acceleration.ballasted", "deck_acceleration.ballastless"
+    )
 
 
-@rule(id="tb10621:car-body-acceleration", clause=_c(),
-      title="Car-body vertical acceleration (TB 10621, VBI)",
-      data=_k("car_body", "vertical_acceleration"), confidence="L")
+@rule(
+    id="tb10621:car-body-acceleration",
+    clause=_c(),
+    title="Car-body vertical acceleration (TB 10621, VBI)",
+    data=_k("car_body", "vertical_acceleration"),
+    confidence="L",
+)
 def car_body_acceleration(ctx: CheckContext, p: Params) -> CheckResult:
     """max vertical car-body acceleration from the VBI model ≤ 1.3 m/s² (L)."""
-    return vbi_maximum_check(ctx, p, "max_body_acceleration_ms2", "car_body.vertical_acceleration",
-                             "m/s2", "car-body acceleration")
+    return vbi_maximum_check(
+        ctx,
+        p,
+        "max_body_acceleration_ms2",
+        "car_body.vertical_acceleration",
+        "m/s2",
+        "car-body acceleration",
+    )
 
 
-@rule(id="tb10621:wheel-unloading", clause=_c(), title="Wheel-load reduction rate ΔP/P (TB 10621, VBI)",
-      data=_k("wheel_unloading", "ratio_limit"), confidence="L")
+@rule(
+    id="tb10621:wheel-unloading",
+    clause=_c(),
+    title="Wheel-load reduction rate ΔP/P (TB 10621, VBI)",
+    data=_k("wheel_unloading", "ratio_limit"),
+    confidence="L",
+)
 def wheel_unloading(ctx: CheckContext, p: Params) -> CheckResult:
     """max ΔP/P = (P_static − P_min)/P_static over axles, from the VBI contact forces ≤ 0.6 (L)."""
-    return vbi_maximum_check(ctx, p, "max_wheel_unloading", "wheel_unloading.ratio_limit", "-",
-                             "wheel unloading ΔP/P")
+    return vbi_maximum_check(
+        ctx, p, "max_wheel_unloading", "wheel_unloading.ratio_limit", "-", "wheel unloading ΔP/P"
+    )
 
 
-@rule(id="tb10621:deflection", clause=_c("7.3"),
-      title="Vertical deflection under static ZK load ≤ L/n (TB 10621 table)",
-      data=_k("zk_load", "axle_load", "axle_count", "axle_spacing", "distributed_load", "clear_gap")
-      + _k("deflection", "design_speeds", "span_breaks", "span_ratios"), confidence="L")
+@rule(
+    id="tb10621:deflection",
+    clause=_c("7.3"),
+    title="Vertical deflection under static ZK load ≤ L/n (TB 10621 table)",
+    data=_k("zk_load", "axle_load", "axle_count", "axle_spacing", "distributed_load", "clear_gap")
+    + _k("deflection", "design_speeds", "span_breaks", "span_ratios"),
+    confidence="L",
+)
 def vertical_deflection(ctx: CheckContext, p: Params) -> CheckResult:
     """δ_ZK (midspan, static ZK = 4 × 200 kN at 1.6 m + 64 kN/m beyond 0.8 m, M) ≤ L/n with n from
     the recalled table by design speed (= maximum line speed) and span (L). The table is for
     ≥ 3 simple double-track spans; the span-arrangement multipliers are not applied (stated).
     """
     speeds = tuple(s * 3.6 for s in p.value("deflection.design_speeds"))
-    n = deflection_ratio(ctx.max_line_speed_kmh, ctx.bridge.span_m, speeds,
-                         p.value("deflection.span_breaks"), p.value("deflection.span_ratios"))
+    n = deflection_ratio(
+        ctx.max_line_speed_kmh,
+        ctx.bridge.span_m,
+        speeds,
+        p.value("deflection.span_breaks"),
+        p.value("deflection.span_ratios"),
+    )
     if n is None:
-        return p.na(f"design speed {ctx.max_line_speed_kmh:g} km/h outside the recalled table "
-                    f"({speeds[0]:.0f}–{speeds[-1]:.0f} km/h)")
-    zk = F.load_model_effects(ctx.bridge, p.value("zk_load.axle_load"),
-                              int(p.value("zk_load.axle_count")), p.value("zk_load.axle_spacing"),
-                              p.value("zk_load.distributed_load"), p.value("zk_load.clear_gap"))
+        return p.na(
+            f"design speed {ctx.max_line_speed_kmh:g} km/h outside the recalled table "
+            f"({speeds[0]:.0f}–{speeds[-1]:.0f} km/h)"
+        )
+    zk = F.load_model_effects(
+        ctx.bridge,
+        p.value("zk_load.axle_load"),
+        int(p.value("zk_load.axle_count")),
+        p.value("zk_load.axle_spacing"),
+        p.value("zk_load.distributed_load"),
+        p.value("zk_load.clear_gap"),
+    )
     L = ctx.bridge.span_m
-    res = p.check(demand=zk["deflection_m"] * 1e3, capacity=L / n * 1e3, unit="mm",
-                  governing={"train": "ZK", "x_m": L / 2},
-                  inputs={"span_ratio_n": n, "design_speed_kmh": ctx.max_line_speed_kmh})
-    return replace(res, note=f"L/{n:g} = {L / n * 1e3:.2f} mm; multipliers for the span "
-                             "arrangement (single span, continuous) not applied")
+    res = p.check(
+        demand=zk["deflection_m"] * 1e3,
+        capacity=L / n * 1e3,
+        unit="mm",
+        governing={"train": "ZK", "x_m": L / 2},
+        inputs={"span_ratio_n": n, "design_speed_kmh": ctx.max_line_speed_kmh},
+    )
+    return replace(
+        res,
+        note=f"L/{n:g} = {L / n * 1e3:.2f} mm; multipliers for the span "
+        "arrangement (single span, continuous) not applied",
+    )
 
 
-@rule(id="tb10621:frequency", clause=_c(), title="First vertical frequency n0 ≥ C/L (TB 10621)",
-      data=_k("frequency", "design_speeds", "spans", "coefficients", "span_tolerance"),
-      confidence="L")
+@rule(
+    id="tb10621:frequency",
+    clause=_c(),
+    title="First vertical frequency n0 ≥ C/L (TB 10621)",
+    data=_k("frequency", "design_speeds", "spans", "coefficients", "span_tolerance"),
+    confidence="L",
+)
 def first_frequency(ctx: CheckContext, p: Params) -> CheckResult:
     """n0 ≥ C/L for the common spans; only the 32 m / 350 km/h point (C = 150 m·Hz) is recalled
     (L). Below the limit → WARN: a train–bridge coupling analysis is needed (bridgecheck runs one).
@@ -99,11 +157,20 @@ def first_frequency(ctx: CheckContext, p: Params) -> CheckResult:
     col = next((j for j, s in enumerate(spans) if abs(s - L) <= tol), None)
     row = next((i for i, s in enumerate(speeds) if v <= s + 1e-9), None)
     if col is None or row is None:
-        return p.na(f"no recalled value for span {L:g} m at {v:g} km/h (only "
-                    + ", ".join(f"{s:g} m" for s in spans) + " up to "
-                    + ", ".join(f"{s:.0f} km/h" for s in speeds) + "); check the printed table")
+        return p.na(
+            f"no recalled value for span {L:g} m at {v:g} km/h (only "
+            + ", ".join(f"{s:g} m" for s in spans)
+            + " up to "
+            + ", ".join(f"{s:.0f} km/h" for s in speeds)
+            + "); check the printed table"
+        )
     c = p.value("frequency.coefficients")[row][col]
     n0_min = c / L
-    res = frequency_band_check(ctx, p, n0_min, float("inf"), "a train–bridge coupling analysis "
-                               "is required (bridgecheck performs one)")
+    res = frequency_band_check(
+        ctx,
+        p,
+        n0_min,
+        float("inf"),
+        "a train–bridge coupling analysis is required (bridgecheck performs one)",
+    )
     return replace(res, inputs={**res.inputs, "C_m_hz": c})

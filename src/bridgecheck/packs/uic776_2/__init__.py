@@ -1,11 +1,11 @@
 """UIC 776-2 (2009) rule pack. EN 1991-2 §6.4 derives from UIC 776-2 / ERRI D214; the numbers are
 the EN ones and their clause attribution in UIC 776-2 is NOT verified (all tagged L)."""
 
-from bridgecheck.rules.results import ClauseRef, CheckResult
-from bridgecheck.rules.context import CheckContext, Params
-from bridgecheck.rules.registry import RulePack, rule
 from bridgecheck.packs._common import deck_acceleration_check, frequency_band_check
 from bridgecheck.packs.en1991_2._shared import frequency_limits, frequency_range_m
+from bridgecheck.rules.context import CheckContext, Params
+from bridgecheck.rules.registry import RulePack, rule
+from bridgecheck.rules.results import CheckResult, ClauseRef
 
 DOC = "uic776-2"
 CLAUSE = ClauseRef("UIC 776-2", "2009", "", item="clause not verified")
@@ -15,21 +15,38 @@ def _k(group: str, *names: str) -> tuple[str, ...]:
     return tuple(f"{DOC}/{group}.{n}" for n in names)
 
 
-@rule(id="uic776-2:deck-acceleration", clause=CLAUSE,
-      title="Peak vertical deck acceleration (UIC 776-2 limits, unverified)",
-      data=_k("deck_acceleration", "ballasted", "ballastless"), confidence="L")
+@rule(
+    id="uic776-2:deck-acceleration",
+    clause=CLAUSE,
+    title="Peak vertical deck acceleration (UIC 776-2 limits, unverified)",
+    data=_k("deck_acceleration", "ballasted", "ballastless"),
+    confidence="L",
+)
 def deck_acceleration(ctx: CheckContext, p: Params) -> CheckResult:
     """max |a_deck| ≤ 3.5 m/s² ballasted / 5.0 m/s² ballastless (values assumed equal to
     EN 1990 A2.4.4.2.1; L)."""
-    return deck_acceleration_check(ctx, p, "deck_acceleration.ballasted",
-                                   "deck_acceleration.ballastless")
+    return deck_acceleration_check(
+        ctx, p, "deck_acceleration.ballasted", "deck_acceleration.ballastless"
+    )
 
 
-@rule(id="uic776-2:frequency-limits", clause=CLAUSE,
-      title="First bending frequency within the n0 limits (UIC 776-2, unverified)",
-      data=_k("frequency_limits", "upper_coefficient", "upper_exponent", "lower_short_coefficient",
-              "lower_long_coefficient", "lower_long_exponent", "lower_break", "span_min",
-              "span_max"), confidence="L")
+@rule(
+    id="uic776-2:frequency-limits",
+    clause=CLAUSE,
+    title="First bending frequency within the n0 limits (UIC 776-2, unverified)",
+    data=_k(
+        "frequency_limits",
+        "upper_coefficient",
+        "upper_exponent",
+        "lower_short_coefficient",
+        "lower_long_coefficient",
+        "lower_long_exponent",
+        "lower_break",
+        "span_min",
+        "span_max",
+    ),
+    confidence="L",
+)
 def frequency_limits_rule(ctx: CheckContext, p: Params) -> CheckResult:
     """Same limits as EN 1991-2 Figure 6.10 (ERRI D214 origin; L). Outside → WARN (dynamic
     analysis required; bridgecheck performs one)."""
@@ -42,7 +59,9 @@ def frequency_limits_rule(ctx: CheckContext, p: Params) -> CheckResult:
 
 
 PACK = RulePack(
-    name="uic776-2", title="UIC 776-2 (2009) — interaction train/track/bridge (unverified attribution)",
+    name="uic776-2",
+    title="UIC 776-2 (2009) — interaction train/track/bridge (unverified attribution)",
     rules=(deck_acceleration, frequency_limits_rule),
-    data_files={DOC: "uic776-2/2009.toml"}, aliases=("UIC776-2", "UIC 776-2", "UIC776"),
+    data_files={DOC: "uic776-2/2009.toml"},
+    aliases=("UIC776-2", "UIC 776-2", "UIC776"),
 )
