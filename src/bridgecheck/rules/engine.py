@@ -69,6 +69,7 @@ def run_rule(
     res = replace(
         res,
         pack=pack or res.pack,
+        quantity=res.quantity or rule.quantity,
         confidence=conf,
         unverified=unverified,
         note=note,

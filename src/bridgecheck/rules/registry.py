@@ -25,6 +25,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from bridgecheck.errors import InputError, RulePackError
+from bridgecheck.rules.quantities import is_quantity_name
 from bridgecheck.rules.results import ClauseRef, PackInfo
 
 if TYPE_CHECKING:
@@ -55,6 +56,9 @@ class Rule:
         confidence: confidence of the rule's attribution/logic itself (e.g. "M" for a flow chart
             branch reconstructed from memory); combined with the data used.
         needs: free-text list of the context tables used (documentation).
+        quantity: what the rule checks (:mod:`bridgecheck.rules.quantities`), e.g.
+            ``"deck_acceleration"``; the core and the report find results by it, never by id.
+            Empty for a rule that checks no single quantity.
     """
 
     id: str
@@ -64,6 +68,7 @@ class Rule:
     data: tuple[str, ...] = ()
     confidence: str = "H"
     needs: tuple[str, ...] = ()
+    quantity: str = ""
 
     def __post_init__(self) -> None:
         if not RULE_ID_RE.match(self.id):
@@ -73,6 +78,10 @@ class Rule:
         for k in self.data:
             if not DATA_KEY_RE.match(k):
                 raise RulePackError(f"rule {self.id}: data key {k!r} is not '<doc>/<group>.<name>'")
+        if self.quantity and not is_quantity_name(self.quantity):
+            raise RulePackError(
+                f"rule {self.id}: quantity {self.quantity!r} is not lower-case words joined by '_'"
+            )
         if self.confidence not in ("H", "M", "L"):
             raise RulePackError(
                 f"rule {self.id}: confidence {self.confidence!r} not one of H, M, L"
@@ -94,6 +103,7 @@ def rule(
     data: Sequence[str] = (),
     confidence: str = "H",
     needs: Sequence[str] = (),
+    quantity: str = "",
 ) -> Callable[[RuleFunc], Rule]:
     """Decorator turning a pure function into a :class:`Rule`."""
 
@@ -106,6 +116,7 @@ def rule(
             data=tuple(data),
             confidence=confidence,
             needs=tuple(needs),
+            quantity=quantity,
         )
 
     return wrap

@@ -57,6 +57,8 @@ class CheckResult:
         pack: rule pack name; confidence: weakest H/M/L tag of the data used; unverified: True when
             any value used is tagged L (shown as unverified in reports).
         sub_results: results of a composite check (e.g. the EN 1991-2 Figure 6.9 flow chart).
+        quantity: what was checked (:mod:`bridgecheck.rules.quantities`), copied from the rule by
+            the engine; the report finds limits by it.
     """
 
     rule_id: str
@@ -74,6 +76,7 @@ class CheckResult:
     confidence: str = "H"
     unverified: bool = False
     sub_results: tuple[CheckResult, ...] = ()
+    quantity: str = ""
 
     def __post_init__(self) -> None:
         for name in ("demand", "capacity", "utilisation"):
