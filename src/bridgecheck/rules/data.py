@@ -389,3 +389,56 @@ def load_standards(files: Mapping[str, Path], national_annex: str | None = None)
             f"(available: {', '.join(avail) or 'none'})",
         )
     return StandardsData(docs)
+
+
+# ---------------------------------------------------------------- built-in documents
+#: The standards files bridgecheck ships, by document id (paths relative to ``standards/``).
+#: The built-in packs name their data files from here, and code outside a check (project
+#: defaults, the solver's default acceleration cut-off, batch defaults) reads its numbers through
+#: :func:`builtin_value`, so that every code or paper number has one home.
+BUILTIN_DOCUMENTS: Mapping[str, str] = {
+    "en1991-2": "en1991-2/2003+AC-2010.toml",
+    "en1990-a2": "en1990-a2/2002+A1-2005.toml",
+    "uic776-2": "uic776-2/2009.toml",
+    "tb10621": "tb10621/2014.toml",
+    "paper": "paper/corrected_model.toml",
+}
+
+
+def _builtin_path(doc_id: str) -> Path:
+    from bridgecheck.runtime.resources import standards_dir
+
+    rel = BUILTIN_DOCUMENTS.get(doc_id)
+    if rel is None:
+        raise StandardDataError(
+            f"no built-in standards document {doc_id!r} "
+            f"(built-in: {', '.join(sorted(BUILTIN_DOCUMENTS))})"
+        )
+    return standards_dir() / rel
+
+
+_BUILTIN_CACHE: dict[Path, StandardDocument] = {}
+
+
+def builtin_document(doc_id: str) -> StandardDocument:
+    """A built-in standards document (base edition, no National Annex), parsed once per path."""
+    path = _builtin_path(doc_id)
+    doc = _BUILTIN_CACHE.get(path)
+    if doc is None:
+        doc = load_document(path)
+        _BUILTIN_CACHE[path] = doc
+    return doc
+
+
+def builtin_value(key: str) -> StandardValue:
+    """A value of a built-in document by full key ``<doc>/<group>.<name>`` (``.si`` is SI)."""
+    doc_id, _, rest = key.partition("/")
+    return StandardsData({doc_id: builtin_document(doc_id)}).get(f"{doc_id}/{rest}")
+
+
+def clear_caches() -> None:
+    """Forget parsed built-in documents and the located data folders (tests that edit a copy)."""
+    from bridgecheck.runtime.resources import data_dir
+
+    _BUILTIN_CACHE.clear()
+    data_dir.cache_clear()
