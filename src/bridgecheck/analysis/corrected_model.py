@@ -1,15 +1,18 @@
 """The corrected moving-load model (the seed paper's proposal, §3.3 Figure 18 and Conclusions (2)).
 
-The moving-load dynamic coefficient is multiplied by ``factor_in_band`` (1.10) for speeds in
-``[band_low, band_high] × V_res,1`` (0.90–1.05, both ends inclusive) and by ``factor_elsewhere``
-(1.05) at every other speed, with ``V_res,1 = f1·L_V`` (paper eq. (15), i = 1; L_V the train's
-characteristic length). The load effects derived from the dynamic coefficient (the maximum
-midspan displacement) are multiplied by the same factor; the static displacement is not, and the
-deck acceleration is not corrected (the paper corrects the dynamic coefficient only and warns,
-Conclusions (1), that simplified models do not reproduce acceleration).
+The moving-load dynamic coefficient is multiplied by ``factor_in_band`` for speeds in
+``[band_low, band_high] × V_res,1`` (both ends inclusive) and by ``factor_elsewhere`` at every
+other speed, with ``V_res,1 = f1·L_V`` (paper eq. (15), i = 1; L_V the train's characteristic
+length). The paper proposes 1.10 in 0.90–1.05 × V_res,1 and 1.05 elsewhere. The load effects
+derived from the dynamic coefficient (the maximum midspan displacement) are multiplied by the
+same factor; the static displacement is not, and the deck acceleration is not corrected (the
+paper corrects the dynamic coefficient only and warns, Conclusions (1), that simplified models do
+not reproduce acceleration).
 
-The numbers come from ``standards/paper/corrected_model.toml``; a project may override each in
-``[corrected_model]``; :attr:`CorrectedModel.sources` says where every value came from.
+The numbers come from ``standards/paper/corrected_model.toml`` (group ``[corrected_model]``, read
+through :data:`DATA_KEYS`; a bare ``CorrectedModel()`` takes the built-in values); a project may
+override each in ``[corrected_model]``; :attr:`CorrectedModel.sources` says where every value came
+from.
 """
 
 from __future__ import annotations
@@ -22,9 +25,10 @@ import numpy as np
 import pandas as pd
 from numpy.typing import ArrayLike, NDArray
 
+from bridgecheck.analysis.resonance import resonance_speed_kmh
 from bridgecheck.errors import InputError
 from bridgecheck.model.train import Train
-from bridgecheck.rules.data import StandardsData, StandardValue
+from bridgecheck.rules.data import StandardsData, StandardValue, builtin_value, weakest
 
 DATA_KEYS = {
     "factor_in_band": "paper/corrected_model.factor_in_band",
@@ -36,14 +40,24 @@ DATA_KEYS = {
 EDGE_RTOL = 1e-9
 
 
+def builtin_setting(name: str) -> float:
+    """The built-in (standards/) value of one setting, e.g. ``builtin_setting("band_low")``."""
+    return float(builtin_value(DATA_KEYS[name]).si)
+
+
+def _default(name: str) -> Any:
+    return field(default_factory=lambda: builtin_setting(name))
+
+
 @dataclass(frozen=True)
 class CorrectedModel:
-    """Factors and band of the corrected moving-load model, with provenance."""
+    """Factors and band of the corrected moving-load model, with provenance (defaults: the
+    built-in standards values, see :func:`builtin_setting`)."""
 
-    factor_in_band: float = 1.10
-    factor_elsewhere: float = 1.05
-    band_low: float = 0.90
-    band_high: float = 1.05
+    factor_in_band: float = _default("factor_in_band")
+    factor_elsewhere: float = _default("factor_elsewhere")
+    band_low: float = _default("band_low")
+    band_high: float = _default("band_high")
     sources: Mapping[str, str] = field(default_factory=dict)
     confidence: str = "H"
 
@@ -80,8 +94,6 @@ class CorrectedModel:
                 vals[name] = float(sv.si)
                 sources[name] = f"{sv.source} [{key}, {sv.confidence}]"
                 confs.append(sv.confidence)
-        from bridgecheck.rules.data import weakest
-
         return cls(**vals, sources=sources, confidence=weakest(confs))
 
     def band_kmh(self, v_res1_kmh: float) -> tuple[float, float]:
@@ -116,10 +128,10 @@ class CorrectedModel:
 
 
 def first_resonance_kmh(train: Train, first_frequency_hz: float) -> float | None:
-    """V_res,1 = 3.6·f1·L_V [km/h] (paper eq. (15), i = 1), None without L_V."""
+    """V_res,1 = f1·L_V [km/h] (paper eq. (15), i = 1), None without L_V."""
     if train.characteristic_length_m is None:
         return None
-    return 3.6 * first_frequency_hz * train.characteristic_length_m
+    return resonance_speed_kmh(first_frequency_hz, train.characteristic_length_m, 1)
 
 
 def apply(sweep_df: pd.DataFrame, model: CorrectedModel, v_res1_kmh: float | None) -> pd.DataFrame:

@@ -2,11 +2,12 @@
 
 For each resonance order i whose ``V_res,i = f1·L_V/i`` (paper eq. (15)) lies inside the checked
 speed range (and i ≤ ``orders``), the VBI model is run over ``[band_low, band_high] × V_res,i``
-(default 0.80–1.20, the band where the paper found the simplified models unreliable, §3.3 and
-Conclusions (3)), clipped to the checked range, every ``step_kmh`` plus a finer grid (step/2.5)
-within ±``fine_band`` of V_res,i. Per speed the table gives the corrected moving-load DAF, the VBI
-DAF, the deviation rate ``D = (DAF_corrected − DAF_VBI)/DAF_VBI`` (paper eq. (16)) and whether
-the corrected model envelops VBI (D ≥ 0). Where it does not, the check is WARN or FAIL
+(``paper/cross_check.band_low`` / ``band_high`` in standards/, 0.80–1.20 in the paper: the band
+where it found the simplified models unreliable, §3.3 and Conclusions (3)), clipped to the
+checked range, every ``step_kmh`` plus a finer grid (step/2.5) within ±``fine_band`` of V_res,i.
+Per speed the table gives the corrected moving-load DAF, the VBI DAF, the deviation rate
+``D = (DAF_corrected − DAF_VBI)/DAF_VBI`` (paper eq. (16)) and whether the corrected model
+envelops VBI (D ≥ 0). Where it does not, the check is WARN or FAIL
 (``on_miss``) and the VBI value governs the design DAF.
 
 A train without vehicle data (HSLM, axle lists) cannot be cross-checked; the table and the result
@@ -17,16 +18,17 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
 import pandas as pd
 
+from bridgecheck.analysis.resonance import resonance_speed_kmh
 from bridgecheck.errors import InputError
 from bridgecheck.model import validate as v
 from bridgecheck.model.train import Train
-from bridgecheck.rules.data import StandardsData, weakest
+from bridgecheck.rules.data import StandardsData, builtin_value, weakest
 from bridgecheck.rules.results import CheckResult, ClauseRef, Status
 from bridgecheck.solvers.base import deviation_rate
 
@@ -52,10 +54,18 @@ TABLE_COLUMNS = (
 )
 
 
+def builtin_band(name: str) -> float:
+    """The built-in (standards/) ``band_low`` or ``band_high`` of the cross-check."""
+    return float(builtin_value(DATA_KEYS[name]).si)
+
+
 @dataclass(frozen=True)
 class CrossCheckSettings:
-    band_low: float = 0.80
-    band_high: float = 1.20
+    """Band, speed step and status policy of the VBI cross-check, with provenance (defaults: the
+    built-in standards band and the bridgecheck defaults :data:`DEFAULTS`)."""
+
+    band_low: float = field(default_factory=lambda: builtin_band("band_low"))
+    band_high: float = field(default_factory=lambda: builtin_band("band_high"))
     step_kmh: float = 5.0
     on_miss: str = "warn"
     orders: int = 4
@@ -132,7 +142,7 @@ def bands(
     out = []
     i = 1
     while True:
-        vr = 3.6 * first_frequency_hz * train.characteristic_length_m / i
+        vr = resonance_speed_kmh(first_frequency_hz, train.characteristic_length_m, i)
         if vr < lo:
             break
         inside = vr <= hi
@@ -165,8 +175,8 @@ def plan_speeds(
     range_kmh: tuple[float, float],
     settings: CrossCheckSettings,
 ) -> np.ndarray:
-    """VBI speeds [km/h]: multiples of step_kmh inside each band, both band ends, a step/5 grid
-    within ±fine_band·V_res,i (step/2.5) and V_res,i itself (rounded to 1e-6 km/h, sorted, unique)."""
+    """VBI speeds [km/h]: multiples of step_kmh inside each band, both band ends, a step/2.5 grid
+    within ±fine_band·V_res,i and V_res,i itself (rounded to 1e-6 km/h, sorted, unique)."""
     parts: list[np.ndarray] = []
     h = settings.step_kmh
     for b in bands(train, first_frequency_hz, range_kmh, settings):
@@ -251,7 +261,7 @@ def result(
     """The cross-check as a CheckResult: utilisation = max DAF_VBI/DAF_model over compared speeds;
     not enveloped → WARN or FAIL per ``on_miss`` (the VBI value governs the design DAF)."""
     skipped = "; ".join(f"{n}: {why}" for n, why in not_checked)
-    base = {
+    base: dict[str, Any] = {
         "rule_id": RULE_ID,
         "clause": CLAUSE,
         "title": TITLE,
@@ -265,52 +275,47 @@ def result(
             + (skipped or "no VBI speeds (no resonance order inside the checked range)"),
             **base,
         )
-    ratio = (done["daf_vbi"] / done["daf_corrected"]).to_numpy(dtype=float)
-    k = int(np.argmax(ratio))
-    row = done.iloc[k]
+    worst = done.iloc[int(np.argmax((done["daf_vbi"] / done["daf_corrected"]).to_numpy(float)))]
     n_miss = int((~done["envelops"].astype(bool)).sum())
-    gov = {
-        "train": str(row["train"]),
-        "speed_kmh": float(row["speed_kmh"]),
-        "order": int(row["order"]),
-        "model": "vbi",
-    }
-    inputs = {
-        "speeds_compared": len(done),
-        "speeds_not_enveloped": n_miss,
-        "min_deviation_rate": float(done["deviation_rate"].min()),
-        "max_abs_acceleration_deviation_rate": float(
-            np.nanmax(np.abs(done["acceleration_deviation_rate"].to_numpy(dtype=float)))
-        )
-        if done["acceleration_deviation_rate"].notna().any()
-        else None,
-        **{f"setting:{k2}": v2 for k2, v2 in settings.as_dict().items() if k2 != "sources"},
-    }
     res = CheckResult.from_demand_capacity(
-        demand=float(row["daf_vbi"]),
-        capacity=float(row["daf_corrected"]),
+        demand=float(worst["daf_vbi"]),
+        capacity=float(worst["daf_corrected"]),
         unit="-",
-        governing=gov,
-        inputs=inputs,
+        governing={
+            "train": str(worst["train"]),
+            "speed_kmh": float(worst["speed_kmh"]),
+            "order": int(worst["order"]),
+            "model": "vbi",
+        },
+        inputs=_result_inputs(done, settings, n_miss),
         **base,
     )
     tail = f"; not cross-checked: {skipped}" if skipped else ""
     if res.status is Status.FAIL:
-        from dataclasses import replace
-
-        status = Status.FAIL if settings.on_miss == "fail" else Status.WARN
         return replace(
             res,
-            status=status,
+            status=Status.FAIL if settings.on_miss == "fail" else Status.WARN,
             note=f"the {model_label} model does NOT envelop VBI at {n_miss} of "
-            f"{len(done)} speeds (worst D = {float(row['deviation_rate']):+.2%} at "
-            f"{float(row['speed_kmh']):g} km/h, order {int(row['order'])}); the "
+            f"{len(done)} speeds (worst D = {float(worst['deviation_rate']):+.2%} at "
+            f"{float(worst['speed_kmh']):g} km/h, order {int(worst['order'])}); the "
             f"VBI DAF governs there" + tail,
         )
-    from dataclasses import replace
-
     return replace(
         res,
         note=f"the {model_label} model envelops VBI at all {len(done)} speeds "
         f"(min D = {float(done['deviation_rate'].min()):+.2%})" + tail,
     )
+
+
+def _result_inputs(done: pd.DataFrame, settings: CrossCheckSettings, n_miss: int) -> dict[str, Any]:
+    """The traceability inputs of the cross-check result."""
+    acc_dev = done["acceleration_deviation_rate"].to_numpy(dtype=float)
+    return {
+        "speeds_compared": len(done),
+        "speeds_not_enveloped": n_miss,
+        "min_deviation_rate": float(done["deviation_rate"].min()),
+        "max_abs_acceleration_deviation_rate": float(np.nanmax(np.abs(acc_dev)))
+        if done["acceleration_deviation_rate"].notna().any()
+        else None,
+        **{f"setting:{k}": v for k, v in settings.as_dict().items() if k != "sources"},
+    }

@@ -5,7 +5,8 @@ inputs, never on the executor; each chunk is a pure, picklable function call; th
 back in plan order. A serial run and a process-pool run therefore give the same DataFrame bit for
 bit (issue #3: "the results are identical to a serial run").
 
-Resonance speeds for the refined grid: ``V_i = f1·d/i`` (paper eq. (15); EN 1991-2 6.4.6.2(3)).
+Resonance speeds for the refined grid: ``V_i = f1·d/i`` (paper eq. (15); EN 1991-2 6.4.6.2(3)),
+from :mod:`bridgecheck.analysis.resonance` (the one implementation of eq. (15)).
 """
 
 from __future__ import annotations
@@ -21,6 +22,7 @@ import numpy as np
 import pandas as pd
 from numpy.typing import ArrayLike, NDArray
 
+from bridgecheck.analysis.resonance import MAX_ORDER, resonance_speed_kmh
 from bridgecheck.errors import InputError, SolverError
 from bridgecheck.model import validate as v
 from bridgecheck.model.bridge import Bridge
@@ -33,7 +35,6 @@ __all__ = [
     "default_executor",
     "envelope",
     "refined_speed_grid",
-    "resonance_speeds_kmh",
     "speed_grid",
     "sweep",
     "sweep_many",
@@ -98,16 +99,6 @@ def speed_grid(from_kmh: float, to_kmh: float, step_kmh: float) -> NDArray[np.fl
     return np.round(grid, 9)
 
 
-def resonance_speeds_kmh(
-    first_frequency_hz: float, characteristic_length_m: float, orders: Iterable[int] = (1, 2, 3, 4)
-) -> NDArray[np.float64]:
-    """V_i = 3.6·f1·d/i [km/h] (paper eq. (15))."""
-    f1 = v.positive("first_frequency_hz", first_frequency_hz, unit="Hz")
-    d = v.positive("characteristic_length_m", characteristic_length_m, unit="m")
-    ii = [v.integer("orders[]", i, 1, 1000) for i in orders]
-    return np.array([3.6 * f1 * d / i for i in ii], dtype=float)
-
-
 def refined_speed_grid(
     from_kmh: float,
     to_kmh: float,
@@ -128,8 +119,11 @@ def refined_speed_grid(
         else v.positive("speeds.fine_step_kmh", fine_step_kmh, unit="km/h")
     )
     bd = v.in_range("speeds.band", band, 0.0, 0.5, lo_open=True)
+    f1 = v.positive("first_frequency_hz", first_frequency_hz, unit="Hz")
+    d = v.positive("characteristic_length_m", characteristic_length_m, unit="m")
     parts = [base]
-    for vr in resonance_speeds_kmh(first_frequency_hz, characteristic_length_m, orders):
+    for i in orders:
+        vr = resonance_speed_kmh(f1, d, v.integer("orders[]", i, 1, MAX_ORDER))
         lo, hi = max(base[0], vr * (1 - bd)), min(base[-1], vr * (1 + bd))
         if hi < lo:
             continue

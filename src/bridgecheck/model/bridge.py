@@ -12,9 +12,11 @@ Moving Loads*, 1999, ch. 1; Clough & Penzien ch. 18):
 
 from __future__ import annotations
 
+import itertools
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Literal
+from typing import TYPE_CHECKING, Literal, cast
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -24,12 +26,74 @@ from bridgecheck.model import validate as v
 
 if TYPE_CHECKING:
     from bridgecheck.model.train import Train
+    from bridgecheck.rules.data import StandardsData, StandardValue
 
 TrackType = Literal["ballasted", "ballastless"]
 TRACK_TYPES: tuple[str, ...] = ("ballasted", "ballastless")
 
 #: Relative tolerance allowed between a given mass per metre and a given first frequency.
 MASS_FREQUENCY_TOLERANCE = 0.01
+
+#: Standards keys of the frequency range of the deck-acceleration check (EN 1990 A2.4.4.2.1(4)P).
+CUTOFF_KEYS = {
+    "minimum_hz": "en1990-a2/deck_acceleration.cutoff_min",
+    "f1_factor": "en1990-a2/deck_acceleration.cutoff_f1_factor",
+    "mode": "en1990-a2/deck_acceleration.cutoff_mode",
+}
+
+
+@dataclass(frozen=True)
+class AccelerationCutoff:
+    """The highest frequency kept for deck acceleration, ``max(minimum_hz, f1_factor·f1, f_mode)``
+    (EN 1990 A2.4.4.2.1(4)P [EN1990-A2]; the numbers live in standards/, :data:`CUTOFF_KEYS`).
+
+    Attributes:
+        minimum_hz: lower bound of the cut-off [Hz].
+        f1_factor: multiple of the first frequency that must be covered [-].
+        mode: the mode whose frequency must be covered (the third in EN 1990).
+        clause: the clause the values come from (for report text).
+    """
+
+    minimum_hz: float
+    f1_factor: float
+    mode: int
+    clause: str = ""
+
+    @classmethod
+    def from_values(cls, value: Callable[[str], StandardValue]) -> AccelerationCutoff:
+        """From a lookup ``key -> StandardValue`` (e.g. ``StandardsData.get``)."""
+        vals = {name: value(key) for name, key in CUTOFF_KEYS.items()}
+        return cls(
+            minimum_hz=float(vals["minimum_hz"].si),
+            f1_factor=float(vals["f1_factor"].si),
+            mode=int(vals["mode"].si),
+            clause=vals["minimum_hz"].clause,
+        )
+
+    @classmethod
+    def from_data(cls, data: StandardsData | None = None) -> AccelerationCutoff:
+        """From loaded standards data when it holds EN 1990 A2 (a check's data, with its National
+        Annex), else from the built-in standards file."""
+        if data is not None and all(key in data for key in CUTOFF_KEYS.values()):
+            return cls.from_values(data.get)
+        from bridgecheck.rules.data import builtin_value
+
+        return cls.from_values(builtin_value)
+
+    def of(self, bridge: Bridge) -> float:
+        """The cut-off frequency of ``bridge`` [Hz]."""
+        return max(
+            self.minimum_hz,
+            self.f1_factor * bridge.first_frequency_hz,
+            float(bridge.frequency_hz(self.mode)),
+        )
+
+    def formula(self) -> str:
+        """The rule as text built from the values, e.g. ``max(30 Hz, 1.5·f₁, f₃)``."""
+        sub = str.maketrans("0123456789", "₀₁₂₃₄₅₆₇₈₉")
+        return (
+            f"max({self.minimum_hz:g} Hz, {self.f1_factor:g}·f₁, f{str(self.mode).translate(sub)})"
+        )
 
 
 @dataclass(frozen=True)
@@ -165,10 +229,10 @@ class Bridge:
             ei_nm2=ei,
             mass_kg_per_m=m,
             damping_ratio=damping_ratio,
-            track=track,
+            track=cast(TrackType, track),  # validated by __post_init__
             n_modes=n_modes,
             name=name,
-        )  # type: ignore[arg-type]
+        )
 
     # ------------------------------------------------------------------ modal properties
     def circular_frequency(self, mode: int | ArrayLike = 1) -> float | NDArray[np.float64]:
@@ -210,15 +274,16 @@ class Bridge:
         return self.mass_kg_per_m * self.span_m
 
     def acceleration_cutoff_hz(self) -> float:
-        """Highest frequency to keep for deck acceleration: max(30 Hz, 1.5·f1, f3).
+        """Highest frequency to keep for deck acceleration: max(30 Hz, 1.5·f1, f3) with the
+        built-in standards values (:class:`AccelerationCutoff`).
 
         EN 1990:2002+A1:2005 A2.4.4.2.1(4)P (frequency range of the acceleration check).
         """
-        return max(30.0, 1.5 * self.first_frequency_hz, float(self.frequency_hz(3)))
+        return AccelerationCutoff.from_data().of(self)
 
     def modes_below(self, cutoff_hz: float) -> int:
         """Number of modes with f_n ≤ cutoff_hz (at least 1); f_n = n² f1 for a uniform beam."""
-        n = int(math.floor(math.sqrt(cutoff_hz / self.first_frequency_hz) + 1e-9))
+        n = math.floor(math.sqrt(cutoff_hz / self.first_frequency_hz) + 1e-9)
         return max(1, n)
 
     # ------------------------------------------------------------------ statics (exact)
@@ -262,7 +327,7 @@ class Bridge:
         pts, wts = np.polynomial.legendre.leggauss(3)
         total = 0.0
         edges = sorted({lo, hi, min(max(float(x_m), lo), hi)})
-        for a0, a1 in zip(edges[:-1], edges[1:]):
+        for a0, a1 in itertools.pairwise(edges):
             if a1 <= a0:
                 continue
             s = 0.5 * (a1 - a0) * pts + 0.5 * (a1 + a0)
@@ -313,7 +378,11 @@ def _span(value: object) -> float:
 
 
 def _max_over_positions(
-    influence, span: float, x: float, train: Train, degree: int = 3
+    influence: Callable[[NDArray[np.float64]], NDArray[np.float64]],
+    span: float,
+    x: float,
+    train: Train,
+    degree: int = 3,
 ) -> tuple[float, float]:
     p = train.positions_m
     loads = train.loads_n
@@ -325,7 +394,7 @@ def _max_over_positions(
 
     best_val, best_s = 0.0, float(breaks[0])
     nodes = np.linspace(0.0, 1.0, degree + 1)
-    for s0, s1 in zip(breaks[:-1], breaks[1:]):
+    for s0, s1 in itertools.pairwise(breaks):
         if s1 - s0 <= 1e-12:
             continue
         ss = s0 + (s1 - s0) * nodes
