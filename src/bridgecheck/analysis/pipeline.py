@@ -1,131 +1,273 @@
-"""``bridgecheck.check(project) -> CheckReport``: sweeps, corrected model, VBI cross-check, rules.
+"""``bridgecheck.check(project) -> CheckReport``: the check pipeline, one stage per function.
 
-Stages (timed in ``CheckReport.timings``):
+:func:`check` reads top to bottom as the stages below. Each stage is a function with typed inputs
+and a frozen result, so a feature that needs another step (bounds on mass and stiffness, rail
+irregularities, continuous girders) adds to one stage without touching the others.
 
-1. resolve the rule packs named in ``analysis.standards`` (entry points, did-you-mean on typos)
-   and load their standards data (with the National Annex overlay if one is named);
-2. sweep the analysis model over the checked speeds (plus the cross-check speeds) for every
-   train; with the default ``corrected_moving_load`` the moving-load sweep is corrected
-   (:mod:`bridgecheck.analysis.corrected_model`);
-3. VBI cross-check near each resonance in range (:mod:`bridgecheck.analysis.cross_check`); where VBI is not
-   enveloped, the VBI value governs the design DAF;
-4. time histories at the governing speed; 5. every rule of every selected pack.
+1. :func:`prepare` → :class:`Setup`: the rule packs named in ``analysis.standards`` (entry
+   points, did-you-mean on typos), their standards data (with the National Annex overlay if one is
+   named), the corrected-model factors, the cross-check settings and the deck-acceleration
+   cut-off frequency (EN 1990 A2.4.4.2.1 from the loaded data).
+2. :func:`plan_sweeps` → :class:`SweepPlan`: the checked speeds, the model swept and, per train,
+   the VBI speeds of the cross-check (or why a train cannot be cross-checked).
+3. :func:`run_sweeps` → :class:`SweepResults`: the analysis model over the checked speeds (plus
+   the cross-check speeds) and VBI at the cross-check speeds.
+4. :func:`correct_rows`: the corrected moving-load rows
+   (:mod:`bridgecheck.analysis.corrected_model`) or the swept rows for another model.
+5. :func:`cross_check_table`: VBI against the analysis model near each resonance in range
+   (:mod:`bridgecheck.analysis.cross_check`).
+6. :func:`design_values` → :class:`DesignValues`: per train and speed the design DAF and deck
+   acceleration (VBI governs where it was run and is larger) and the governing cases.
+7. :func:`collect_tables` → :class:`AnalysisTables`: every table the rules and the report see.
+8. :func:`time_histories`: time histories at the governing speed.
+9. :func:`run_rules` → :class:`RuleResults`: the pipeline's own records (corrected model,
+   cross-check) and every rule of every selected pack.
+10. :func:`assemble_report`: provenance, settings and timings → :class:`CheckReport`.
+
+Stage durations are recorded in ``CheckReport.timings``.
 """
 
 from __future__ import annotations
 
+import contextlib
 import platform
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator, Mapping
 from concurrent.futures import Executor
-from dataclasses import replace
+from dataclasses import dataclass, field, replace
 from datetime import UTC, datetime
 from importlib import metadata
 from typing import Any
 
 import numpy as np
 import pandas as pd
+from numpy.typing import NDArray
 
 from bridgecheck.analysis import corrected_model as corr
 from bridgecheck.analysis import cross_check as xc
 from bridgecheck.analysis.report import CheckReport
+from bridgecheck.analysis.resonance import resonance_speed_kmh
 from bridgecheck.errors import InputError, SolverError
+from bridgecheck.model.bridge import AccelerationCutoff, Bridge
 from bridgecheck.model.project import Project
+from bridgecheck.model.train import Train
 from bridgecheck.rules.context import CheckContext
 from bridgecheck.rules.data import StandardsData, load_standards
-from bridgecheck.rules.engine import run_packs
+from bridgecheck.rules.engine import EngineOutput, run_packs
+from bridgecheck.rules.quantities import DECK_ACCELERATION
 from bridgecheck.rules.registry import LoadedPack, Registry, discover
-from bridgecheck.rules.results import CheckResult, ClauseRef, DataValue, PackInfo, Status
+from bridgecheck.rules.results import (
+    CheckResult,
+    ClauseRef,
+    DataValue,
+    PackInfo,
+    Status,
+    walk_results,
+)
+from bridgecheck.solvers.base import Response, SolverSettings
+from bridgecheck.units import kmh_to_ms
 
 PAPER_DATA = {"paper": "paper/corrected_model.toml"}
 MAX_RESONANCE_ORDERS = 10
+#: Speeds are matched between sweeps after rounding to this many decimals of a km/h.
+SPEED_DECIMALS = 6
+CORRECTED = "corrected_moving_load"
 
 
-def _sweep(
-    bridge: Any,
-    trains: list[Any],
-    speeds: np.ndarray,
-    model: str,
-    settings: Any,
-    executor: Any,
-    progress: Callable[[int, int], None] | None,
-) -> pd.DataFrame:
-    from bridgecheck.analysis.sweeps import sweep_many
+# ------------------------------------------------------------------------------ stage results
+@dataclass(frozen=True, eq=False)
+class Setup:
+    """Stage 1: what the check runs with.
 
-    return sweep_many(bridge, trains, speeds, model, settings, executor, progress)
+    Attributes:
+        packs: the resolved rule packs, in the order of ``analysis.standards``.
+        data: their standards data and the paper's (National Annex overlay applied).
+        corrected: factors and band of the corrected moving-load model, with provenance.
+        cross: the VBI cross-check settings, with provenance.
+        acceleration_cutoff_hz: highest frequency kept for deck acceleration (``solver`` setting,
+            else EN 1990 A2.4.4.2.1 from ``data``).
+        solver: the project's solver settings with that cut-off made explicit, so the solvers and
+            the rules use the same number.
+    """
+
+    packs: tuple[LoadedPack, ...]
+    data: StandardsData
+    corrected: corr.CorrectedModel
+    cross: xc.CrossCheckSettings
+    acceleration_cutoff_hz: float
+    solver: SolverSettings
 
 
-def _solve(bridge: Any, train: Any, speed_m_s: float, model: str, settings: Any) -> Any:
-    from bridgecheck.solvers import solve
+@dataclass(frozen=True, eq=False)
+class SweepPlan:
+    """Stage 2: which model is swept at which speeds.
 
-    return solve(bridge, train, speed_m_s, model, settings)
+    Attributes:
+        grid_kmh: the checked speeds [km/h].
+        analysis_model: ``analysis.model`` (e.g. ``corrected_moving_load``).
+        sweep_model: the solver model swept (``moving_load`` for the corrected model).
+        cross_check: True when VBI is run to cross-check the analysis model.
+        vbi_speeds_kmh: per train, the speeds of its VBI cross-check [km/h].
+        not_checked: (train, reason) of the trains that cannot be cross-checked.
+    """
+
+    grid_kmh: NDArray[np.float64]
+    analysis_model: str
+    sweep_model: str
+    cross_check: bool
+    vbi_speeds_kmh: Mapping[str, NDArray[np.float64]] = field(default_factory=dict)
+    not_checked: tuple[tuple[str, str], ...] = ()
+
+    @property
+    def range_kmh(self) -> tuple[float, float]:
+        return float(self.grid_kmh.min()), float(self.grid_kmh.max())
+
+    @property
+    def corrected(self) -> bool:
+        return self.analysis_model == CORRECTED
+
+    def speeds_for(self, train: str) -> NDArray[np.float64]:
+        """The analysis-model speeds of one train: the grid plus its cross-check speeds."""
+        extra = self.vbi_speeds_kmh.get(train)
+        if extra is None:
+            return self.grid_kmh
+        return np.unique(np.round(np.concatenate([self.grid_kmh, extra]), SPEED_DECIMALS))
 
 
-def _packages() -> dict[str, str]:
-    out = {"python": platform.python_version()}
-    for name in ("bridgecheck", "numpy", "scipy", "pandas", "jinja2", "weasyprint", "matplotlib"):
+@dataclass(frozen=True, eq=False)
+class SweepResults:
+    """Stage 3: the swept rows (each with ``in_grid``: the speed is one of the checked speeds).
+
+    Attributes:
+        raw: the swept model's rows over the grid and the cross-check speeds.
+        vbi: VBI rows (the analysis itself when the model is VBI, plus the cross-check speeds), or
+            None when VBI was not run.
+    """
+
+    raw: pd.DataFrame
+    vbi: pd.DataFrame | None
+
+    @property
+    def vbi_rows(self) -> pd.DataFrame | None:
+        """Only the rows with ``model == "vbi"`` (None when VBI was not run)."""
+        if self.vbi is None:
+            return None
+        return self.vbi[self.vbi["model"] == "vbi"]
+
+
+@dataclass(frozen=True, eq=False)
+class DesignValues:
+    """Stage 6: the design table (per train and speed) and the governing case of each train."""
+
+    table: pd.DataFrame
+    governing: pd.DataFrame
+
+
+@dataclass(frozen=True, eq=False)
+class AnalysisTables:
+    """Stage 7: every table the rules and the report see.
+
+    Attributes:
+        sweeps: every sweep row (swept model, corrected rows, VBI cross-check rows).
+        model_rows: the analysis model's rows (corrected moving load by default).
+        vbi: VBI rows only, or None.
+        cross_check: the cross-check table, or None when no cross-check was asked for.
+        design: see :class:`DesignValues`; governing: its governing cases.
+        resonance: resonance speeds per train (paper eq. (15)).
+    """
+
+    sweeps: pd.DataFrame
+    model_rows: pd.DataFrame
+    vbi: pd.DataFrame | None
+    cross_check: pd.DataFrame | None
+    design: pd.DataFrame
+    governing: pd.DataFrame
+    resonance: pd.DataFrame
+
+
+@dataclass(frozen=True, eq=False)
+class RuleResults:
+    """Stage 9: the pipeline's own records and the packs' results.
+
+    Attributes:
+        method: results of the method itself (corrected model applied, VBI cross-check).
+        packs: what the rule engine returned for the selected packs.
+    """
+
+    method: tuple[CheckResult, ...]
+    packs: EngineOutput
+
+    @property
+    def all(self) -> tuple[CheckResult, ...]:
+        return self.method + self.packs.results
+
+
+class _Stopwatch:
+    """Seconds per named stage, in the order the stages ran."""
+
+    def __init__(self) -> None:
+        self.seconds: dict[str, float] = {}
+        self.start = time.perf_counter()
+
+    @contextlib.contextmanager
+    def __call__(self, name: str) -> Iterator[None]:
+        t0 = time.perf_counter()
         try:
-            out[name] = metadata.version(name)
-        except metadata.PackageNotFoundError:
-            pass
-    return out
+            yield
+        finally:
+            self.seconds[name] = time.perf_counter() - t0
+
+    def total(self) -> float:
+        return time.perf_counter() - self.start
 
 
-def _resonance_table(project: Project) -> pd.DataFrame:
-    rows = []
-    f1 = project.bridge.first_frequency_hz
-    sp = project.analysis.speeds_kmh
-    lo, hi = float(sp.min()), float(sp.max())
-    for t in project.trains:
-        if t.characteristic_length_m is None:
-            continue
-        for i in range(1, MAX_RESONANCE_ORDERS + 1):
-            v = 3.6 * f1 * t.characteristic_length_m / i
-            rows.append(
-                {
-                    "train": t.name,
-                    "order": i,
-                    "speed_kmh": v,
-                    "speed_m_s": v / 3.6,
-                    "characteristic_length_m": t.characteristic_length_m,
-                    "frequency_hz": f1,
-                    "in_range": bool(lo <= v <= hi),
-                }
-            )
-            if v < lo:
-                break
-    return pd.DataFrame(
-        rows,
-        columns=[
-            "train",
-            "order",
-            "speed_kmh",
-            "speed_m_s",
-            "characteristic_length_m",
-            "frequency_hz",
-            "in_range",
-        ],
+# ------------------------------------------------------------------------------ the pipeline
+def check(
+    project: Project,
+    executor: Executor | str | None = None,
+    progress: Callable[[int, int], None] | None = None,
+    *,
+    registry: Registry | None = None,
+) -> CheckReport:
+    """Run every check of ``project`` and return its :class:`CheckReport`.
+
+    Args:
+        project: from :func:`bridgecheck.model.project.load_project`.
+        executor: a ``concurrent.futures.Executor`` (used, not shut down) or ``"serial"``; None →
+            the project's ``[solver] serial/workers`` settings (a process pool by default).
+        progress: ``callable(done, total)`` over sweep tasks.
+        registry: rule packs to use (default: every installed ``bridgecheck.rulepacks`` pack).
+    """
+    if not isinstance(project, Project):
+        raise InputError("project", type(project).__name__, "a Project from load_project()")
+    clock = _Stopwatch()
+    with clock("setup_s"):
+        setup = prepare(project, registry)
+    plan = plan_sweeps(project, setup)
+    with _sweep_executor(project, executor) as ex:
+        swept = run_sweeps(project, setup, plan, ex, progress, clock)
+        model_rows = correct_rows(project, setup, plan, swept)
+        cross = cross_check_table(project, setup, plan, model_rows, swept)
+        design = design_values(plan, model_rows, swept)
+    tables = collect_tables(project, plan, swept, model_rows, cross, design)
+    with clock("histories_s"):
+        histories = time_histories(project, setup, plan, tables.governing)
+    with clock("rules_s"):
+        rules = run_rules(project, setup, plan, tables)
+    return assemble_report(
+        project, setup, plan, tables, histories, rules, _executor_label(ex), clock
     )
 
 
-def _executor(project: Project, executor: Executor | str | None) -> tuple[Any, Executor | None]:
-    """(executor argument for sweeps, pool we own and must shut down)."""
-    if executor is not None:
-        return executor, None
-    if project.serial or project.workers == 1:
-        return "serial", None
-    from bridgecheck.analysis.sweeps import default_executor
-
-    pool = default_executor(project.workers)
-    return pool, pool
-
-
+# ------------------------------------------------------------------------------ 1. setup
 def resolve_packs(project: Project, registry: Registry | None = None) -> list[LoadedPack]:
+    """The rule packs named in ``analysis.standards`` (InputError with a hint on typos)."""
     reg = discover() if registry is None else registry
     return reg.resolve(project.analysis.standards)
 
 
 def load_data(packs: list[LoadedPack], national_annex: str | None = None) -> StandardsData:
+    """The standards data of ``packs`` and of the paper, with the National Annex overlay."""
     files: dict[str, Any] = {}
     for lp in packs:
         for k, pth in lp.pack.data_paths().items():
@@ -143,249 +285,209 @@ def load_data(packs: list[LoadedPack], national_annex: str | None = None) -> Sta
     return load_standards(files, national_annex)
 
 
-def check(
-    project: Project,
-    executor: Executor | str | None = None,
-    progress: Callable[[int, int], None] | None = None,
-    *,
-    registry: Registry | None = None,
-) -> CheckReport:
-    """Run every check of ``project`` and return the :class:`~bridgecheck.rules.results.CheckReport`.
-
-    Args:
-        project: from :func:`bridgecheck.model.project.load_project`.
-        executor: a ``concurrent.futures.Executor`` (used, not shut down) or ``"serial"``; None →
-            the project's ``[solver] serial/workers`` settings (a process pool by default).
-        progress: ``callable(done, total)`` over sweep tasks.
-        registry: rule packs to use (default: every installed ``bridgecheck.rulepacks`` pack).
-    """
-    if not isinstance(project, Project):
-        raise InputError("project", type(project).__name__, "a Project from load_project()")
-    timings: dict[str, float] = {}
-    t_all = time.perf_counter()
-
-    t0 = time.perf_counter()
+def prepare(project: Project, registry: Registry | None = None) -> Setup:
+    """Stage 1: packs, standards data, corrected-model and cross-check settings, cut-off."""
     packs = resolve_packs(project, registry)
     data = load_data(packs, project.analysis.national_annex)
-    cm = corr.CorrectedModel.from_data(data, project.corrected_model)
-    xs = xc.CrossCheckSettings.from_data(data, project.cross_check)
-    timings["setup_s"] = time.perf_counter() - t0
+    cutoff = project.solver.acceleration_cutoff_hz
+    if cutoff is None:
+        cutoff = AccelerationCutoff.from_data(data).of(project.bridge)
+    return Setup(
+        packs=tuple(packs),
+        data=data,
+        corrected=corr.CorrectedModel.from_data(data, project.corrected_model),
+        cross=xc.CrossCheckSettings.from_data(data, project.cross_check),
+        acceleration_cutoff_hz=float(cutoff),
+        solver=replace(project.solver, acceleration_cutoff_hz=float(cutoff)),
+    )
 
+
+# ------------------------------------------------------------------------------ 2. plan
+def plan_sweeps(project: Project, setup: Setup) -> SweepPlan:
+    """Stage 2: the checked speeds, the swept model and the cross-check speeds per train."""
     a = project.analysis
-    bridge = project.bridge
-    trains = list(project.trains)
-    f1 = bridge.first_frequency_hz
     grid = a.speeds_kmh
-    rng = (float(grid.min()), float(grid.max()))
     want_xc = a.cross_check == "vbi" and a.model != "vbi"
-    xc_speeds: dict[str, np.ndarray] = {}
+    speeds: dict[str, NDArray[np.float64]] = {}
     not_checked: list[tuple[str, str]] = []
     if want_xc:
-        for t in trains:
-            if not t.has_vehicle_data:
-                not_checked.append(
-                    (
-                        t.name,
-                        "no vehicle data (masses and suspension): VBI "
-                        "cannot be run, so it cannot be cross-checked",
-                    )
-                )
-                continue
-            if t.characteristic_length_m is None:
-                not_checked.append((t.name, "no characteristic length, resonance speeds unknown"))
-                continue
-            s = xc.plan_speeds(t, f1, rng, xs)
-            if s.size == 0:
-                not_checked.append((t.name, "no resonance order inside the checked speed range"))
-                continue
-            xc_speeds[t.name] = s
+        rng = (float(grid.min()), float(grid.max()))
+        for t in project.trains:
+            s, why = _cross_check_speeds(t, project.bridge, rng, setup.cross)
+            if why:
+                not_checked.append((t.name, why))
+            else:
+                speeds[t.name] = s
+    return SweepPlan(
+        grid_kmh=grid,
+        analysis_model=a.model,
+        sweep_model="moving_load" if a.model == CORRECTED else a.model,
+        cross_check=want_xc,
+        vbi_speeds_kmh=speeds,
+        not_checked=tuple(not_checked),
+    )
 
-    settings = project.solver
-    sweep_model = "moving_load" if a.model == "corrected_moving_load" else a.model
-    ex_arg, own = _executor(project, executor)
-    try:
-        t0 = time.perf_counter()
-        frames = []
-        for t in trains:
-            speeds = (
-                grid
-                if t.name not in xc_speeds
-                else np.unique(np.round(np.concatenate([grid, xc_speeds[t.name]]), 6))
-            )
-            frames.append(_sweep(bridge, [t], speeds, sweep_model, settings, ex_arg, progress))
-        raw = pd.concat(frames, ignore_index=True)
-        raw["in_grid"] = np.isin(
-            np.round(raw["speed_kmh"].to_numpy(dtype=float), 6), np.round(grid, 6)
+
+def _cross_check_speeds(
+    train: Train, bridge: Bridge, range_kmh: tuple[float, float], settings: xc.CrossCheckSettings
+) -> tuple[NDArray[np.float64], str]:
+    """(VBI speeds of ``train``, "") or (empty, why it cannot be cross-checked)."""
+    none = np.array([], dtype=float)
+    if not train.has_vehicle_data:
+        return none, (
+            "no vehicle data (masses and suspension): VBI cannot be run, so it cannot be "
+            "cross-checked"
         )
-        timings[f"sweep_{sweep_model}_s"] = time.perf_counter() - t0
+    if train.characteristic_length_m is None:
+        return none, "no characteristic length, resonance speeds unknown"
+    s = xc.plan_speeds(train, bridge.first_frequency_hz, range_kmh, settings)
+    if s.size == 0:
+        return none, "no resonance order inside the checked speed range"
+    return s, ""
 
-        if a.model == "corrected_moving_load":
-            parts = [
-                corr.apply(raw[raw["train"] == t.name], cm, corr.first_resonance_kmh(t, f1))
-                for t in trains
-            ]
-            model_rows = pd.concat(parts, ignore_index=True)
-        else:
-            model_rows = raw.copy()
 
-        t0 = time.perf_counter()
-        vbi_frames = []
-        if a.model == "vbi":
-            vbi_frames.append(raw.copy())
-        for t in trains:
-            if t.name in xc_speeds:
-                df = _sweep(bridge, [t], xc_speeds[t.name], "vbi", settings, ex_arg, progress)
-                df["in_grid"] = np.isin(
-                    np.round(df["speed_kmh"].to_numpy(dtype=float), 6), np.round(grid, 6)
-                )
-                vbi_frames.append(df)
-        vbi = pd.concat(vbi_frames, ignore_index=True) if vbi_frames else None
-        timings["sweep_vbi_s"] = time.perf_counter() - t0
+# ------------------------------------------------------------------------------ 3. sweeps
+def _sweep(
+    bridge: Bridge,
+    trains: list[Train],
+    speeds: NDArray[np.float64],
+    model: str,
+    settings: SolverSettings,
+    executor: Executor | str,
+    progress: Callable[[int, int], None] | None,
+) -> pd.DataFrame:
+    from bridgecheck.analysis.sweeps import sweep_many
 
-        cross = None
-        if want_xc:
-            tabs = [
-                xc.compare(
-                    t,
-                    f1,
-                    model_rows[model_rows["train"] == t.name],
-                    vbi[(vbi["train"] == t.name) & (vbi["model"] == "vbi")],
-                    xs,
-                    rng,
-                )
-                for t in trains
-                if t.name in xc_speeds
-            ]
-            cross = (
-                pd.concat(tabs, ignore_index=True)
-                if tabs
-                else pd.DataFrame(columns=list(xc.TABLE_COLUMNS))
-            )
-        design = _design(model_rows, vbi if want_xc else None, a.model)
-        _require_finite(design)
+    return sweep_many(bridge, trains, speeds, model, settings, executor, progress)
+
+
+@contextlib.contextmanager
+def _sweep_executor(project: Project, executor: Executor | str | None) -> Iterator[Executor | str]:
+    """The executor argument of the sweeps; a pool created here is shut down on exit."""
+    if executor is not None:
+        yield executor
+        return
+    if project.serial or project.workers == 1:
+        yield "serial"
+        return
+    from bridgecheck.analysis.sweeps import default_executor
+
+    pool = default_executor(project.workers)
+    try:
+        yield pool
     finally:
-        if own is not None:
-            own.shutdown(wait=True, cancel_futures=True)
+        pool.shutdown(wait=True, cancel_futures=True)
 
-    label = {"corrected_moving_load": "corrected moving load"}.get(
-        a.model, a.model.replace("_", " ")
-    )
-    method_results: list[CheckResult] = []
-    if a.model == "corrected_moving_load":
-        method_results.append(_corrected_result(cm, trains, f1))
-    if want_xc:
-        method_results.append(xc.result(cross, xs, not_checked, label))
-    elif a.cross_check == "vbi" and a.model == "vbi":
-        pass  # the analysis itself is VBI: nothing to cross-check
 
-    sweeps = pd.concat(
-        [raw]
-        + ([model_rows] if a.model == "corrected_moving_load" else [])
-        + ([vbi[vbi["model"] == "vbi"]] if (vbi is not None and a.model != "vbi") else []),
-        ignore_index=True,
-    )
-    governing = _governing(design, vbi)
+def _executor_label(executor: Executor | str) -> str:
+    return executor if isinstance(executor, str) else type(executor).__name__
 
-    t0 = time.perf_counter()
-    histories = _histories(project, governing, sweep_model, want_xc and bool(xc_speeds))
-    timings["histories_s"] = time.perf_counter() - t0
 
-    t0 = time.perf_counter()
-    cutoff = settings.acceleration_cutoff_hz
-    if cutoff is None:
-        cutoff = bridge.acceleration_cutoff_hz()
-    ctx = CheckContext(
-        bridge=bridge,
-        trains=tuple(trains),
-        max_line_speed_kmh=a.max_line_speed_kmh,
-        speeds_kmh=tuple(float(x) for x in grid),
-        bridge_type=project.bridge_type,
-        track_maintenance=a.track_maintenance,
-        model=a.model,
-        design=design,
-        vbi=None if vbi is None else vbi[vbi["model"] == "vbi"].reset_index(drop=True),
-        sweeps=sweeps,
-        cross_check=cross,
-        resonance=_resonance_table(project),
-        solver=settings,
-        acceleration_cutoff_hz=float(cutoff),
-        project=project,
-    )
-    out = run_packs(packs, ctx, data)
-    timings["rules_s"] = time.perf_counter() - t0
+def _mark_grid(df: pd.DataFrame, grid_kmh: NDArray[np.float64]) -> pd.DataFrame:
+    """Add ``in_grid``: the row's speed is one of the checked speeds."""
+    speeds = np.round(df["speed_kmh"].to_numpy(dtype=float), SPEED_DECIMALS)
+    df["in_grid"] = np.isin(speeds, np.round(grid_kmh, SPEED_DECIMALS))
+    return df
 
-    used: dict[str, DataValue] = {d.key: d for d in out.data_values}
-    for name, key in {**corr.DATA_KEYS, **xc.DATA_KEYS}.items():
-        if key in data and (key.startswith("paper/corrected_model") or want_xc):
-            sv = data.get(key)
-            dv = sv.data_value()
-            src = (cm.sources if key.startswith("paper/corrected_model") else xs.sources).get(
-                name, ""
+
+def run_sweeps(
+    project: Project,
+    setup: Setup,
+    plan: SweepPlan,
+    executor: Executor | str,
+    progress: Callable[[int, int], None] | None,
+    clock: _Stopwatch,
+) -> SweepResults:
+    """Stage 3: the swept model over each train's speeds, then VBI at the cross-check speeds."""
+    bridge, settings = project.bridge, setup.solver
+    with clock(f"sweep_{plan.sweep_model}_s"):
+        frames = [
+            _sweep(
+                bridge, [t], plan.speeds_for(t.name), plan.sweep_model, settings, executor, progress
             )
-            if src.startswith("project"):
-                dv = replace(dv, overridden_by=src)
-            used[key] = dv
-    timings["total_s"] = time.perf_counter() - t_all
-    pack_infos = tuple(lp.info() for lp in packs) + (
-        PackInfo(
-            name="bridgecheck",
-            title="corrected moving-load model and VBI cross-check (seed paper)",
-            distribution="bridgecheck",
-            version=_packages().get("bridgecheck", ""),
-            api_version=1,
-            rules=len(method_results),
-        ),
-    )
-    deck_lim = next(
-        (
-            r.capacity
-            for r in out.results
-            if r.rule_id == "en1990-a2:A2.4.4.2.1" and r.capacity is not None
-        ),
-        None,
-    )
-    settings_out: dict[str, Any] = {
-        "analysis_model": a.model,
-        "sweep_model": sweep_model,
-        "corrected_model": {
-            **cm.as_dict(),
-            "source": "; ".join(f"{k}: {v}" for k, v in cm.sources.items()),
-        }
-        if a.model == "corrected_moving_load"
-        else None,
-        "cross_check": (
-            {
-                **xs.as_dict(),
-                "not_checked": [list(x) for x in not_checked],
-                "speeds": {k: len(v) for k, v in xc_speeds.items()},
-            }
-            if a.cross_check == "vbi"
-            else None
-        ),
-        "solver": {k: getattr(settings, k) for k in settings.__dataclass_fields__},
-        "acceleration_cutoff_hz": float(cutoff),
-        "standards": list(a.standards),
-        "national_annex": a.national_annex,
-        "executor": ex_arg if isinstance(ex_arg, str) else type(ex_arg).__name__,
-        "workers": project.workers,
-    }
-    if deck_lim is not None:
-        settings_out["deck_acceleration_limit_ms2"] = float(deck_lim)
-    return CheckReport(
-        project=project,
-        results=tuple(method_results) + out.results,
-        sweeps=sweeps,
-        resonance=ctx.resonance,
-        cross_check=cross,
-        governing=governing,
-        histories=histories,
-        packs=pack_infos,
-        data_values=tuple(used[k] for k in sorted(used)),
-        settings=settings_out,
-        software=_packages(),
-        created=datetime.now(UTC).isoformat(timespec="seconds"),
-        timings={**timings, **{f"rules_{k}_s": v for k, v in out.seconds.items()}},
-    )
+            for t in project.trains
+        ]
+        raw = _mark_grid(pd.concat(frames, ignore_index=True), plan.grid_kmh)
+    with clock("sweep_vbi_s"):
+        vbi_frames = [raw.copy()] if plan.analysis_model == "vbi" else []
+        for t in project.trains:
+            if t.name in plan.vbi_speeds_kmh:
+                df = _sweep(
+                    bridge, [t], plan.vbi_speeds_kmh[t.name], "vbi", settings, executor, progress
+                )
+                vbi_frames.append(_mark_grid(df, plan.grid_kmh))
+        vbi = pd.concat(vbi_frames, ignore_index=True) if vbi_frames else None
+    return SweepResults(raw=raw, vbi=vbi)
+
+
+# ------------------------------------------------------------------------------ 4. correction
+def correct_rows(
+    project: Project, setup: Setup, plan: SweepPlan, swept: SweepResults
+) -> pd.DataFrame:
+    """Stage 4: the analysis model's rows: the corrected moving-load rows of every train, or a
+    copy of the swept rows for another model."""
+    if not plan.corrected:
+        return swept.raw.copy()
+    f1 = project.bridge.first_frequency_hz
+    parts = [
+        corr.apply(
+            swept.raw[swept.raw["train"] == t.name],
+            setup.corrected,
+            corr.first_resonance_kmh(t, f1),
+        )
+        for t in project.trains
+    ]
+    return pd.concat(parts, ignore_index=True)
+
+
+# ------------------------------------------------------------------------------ 5. cross-check
+def cross_check_table(
+    project: Project,
+    setup: Setup,
+    plan: SweepPlan,
+    model_rows: pd.DataFrame,
+    swept: SweepResults,
+) -> pd.DataFrame | None:
+    """Stage 5: the cross-check table of every cross-checked train (None when not asked for)."""
+    vbi = swept.vbi_rows
+    if not plan.cross_check:
+        return None
+    tabs = [
+        xc.compare(
+            t,
+            project.bridge.first_frequency_hz,
+            model_rows[model_rows["train"] == t.name],
+            vbi[vbi["train"] == t.name],
+            setup.cross,
+            plan.range_kmh,
+        )
+        for t in project.trains
+        if t.name in plan.vbi_speeds_kmh and vbi is not None
+    ]
+    if not tabs:
+        return pd.DataFrame(columns=list(xc.TABLE_COLUMNS))
+    return pd.concat(tabs, ignore_index=True)
+
+
+# ------------------------------------------------------------------------------ 6. design values
+_DESIGN = (
+    "train",
+    "speed_kmh",
+    "daf",
+    "daf_source",
+    "max_displacement_mm",
+    "static_displacement_mm",
+    "max_acceleration_ms2",
+    "acceleration_source",
+)
+
+
+def design_values(plan: SweepPlan, model_rows: pd.DataFrame, swept: SweepResults) -> DesignValues:
+    """Stage 6: the design table (VBI governs where it was run for the cross-check and is
+    larger) and the governing case of each train; SolverError on any non-finite design value."""
+    table = _design(model_rows, swept.vbi if plan.cross_check else None, plan.analysis_model)
+    _require_finite(table)
+    return DesignValues(table=table, governing=_governing(table, swept.vbi))
 
 
 def _design(model_rows: pd.DataFrame, vbi: pd.DataFrame | None, model: str) -> pd.DataFrame:
@@ -404,22 +506,29 @@ def _design(model_rows: pd.DataFrame, vbi: pd.DataFrame | None, model: str) -> p
     d["daf_source"] = model
     d["acceleration_source"] = model
     if vbi is not None and len(vbi):
-        w = vbi[vbi["model"] == "vbi"][
-            ["train", "speed_kmh", "daf", "max_displacement_mm", "max_acceleration_ms2"]
-        ]
-        d["_k"] = np.round(d["speed_kmh"].to_numpy(dtype=float), 6)
-        w = w.assign(_k=np.round(w["speed_kmh"].to_numpy(dtype=float), 6)).drop(columns="speed_kmh")
-        j = d.merge(w, on=["train", "_k"], how="left", suffixes=("", "_vbi"))
-        has = j["daf_vbi"].notna()
-        over = has & (j["daf_vbi"] > j["daf"])
-        j.loc[over, "daf"] = j.loc[over, "daf_vbi"]
-        j.loc[over, "max_displacement_mm"] = j.loc[over, "max_displacement_mm_vbi"]
-        j.loc[over, "daf_source"] = "vbi"
-        over_a = has & (j["max_acceleration_ms2_vbi"] > j["max_acceleration_ms2"])
-        j.loc[over_a, "max_acceleration_ms2"] = j.loc[over_a, "max_acceleration_ms2_vbi"]
-        j.loc[over_a, "acceleration_source"] = "vbi"
-        d = j.drop(columns=["_k", "daf_vbi", "max_displacement_mm_vbi", "max_acceleration_ms2_vbi"])
+        d = _vbi_governs_where_larger(d, vbi)
     return d[list(_DESIGN)].reset_index(drop=True)
+
+
+def _vbi_governs_where_larger(d: pd.DataFrame, vbi: pd.DataFrame) -> pd.DataFrame:
+    """Replace DAF (with its displacement) and deck acceleration by VBI's where VBI is larger."""
+    w = vbi[vbi["model"] == "vbi"][
+        ["train", "speed_kmh", "daf", "max_displacement_mm", "max_acceleration_ms2"]
+    ]
+    d["_k"] = np.round(d["speed_kmh"].to_numpy(dtype=float), SPEED_DECIMALS)
+    w = w.assign(_k=np.round(w["speed_kmh"].to_numpy(dtype=float), SPEED_DECIMALS)).drop(
+        columns="speed_kmh"
+    )
+    j = d.merge(w, on=["train", "_k"], how="left", suffixes=("", "_vbi"))
+    has = j["daf_vbi"].notna()
+    over = has & (j["daf_vbi"] > j["daf"])
+    j.loc[over, "daf"] = j.loc[over, "daf_vbi"]
+    j.loc[over, "max_displacement_mm"] = j.loc[over, "max_displacement_mm_vbi"]
+    j.loc[over, "daf_source"] = "vbi"
+    over_a = has & (j["max_acceleration_ms2_vbi"] > j["max_acceleration_ms2"])
+    j.loc[over_a, "max_acceleration_ms2"] = j.loc[over_a, "max_acceleration_ms2_vbi"]
+    j.loc[over_a, "acceleration_source"] = "vbi"
+    return j.drop(columns=["_k", "daf_vbi", "max_displacement_mm_vbi", "max_acceleration_ms2_vbi"])
 
 
 def _require_finite(design: pd.DataFrame) -> None:
@@ -440,78 +549,217 @@ def _require_finite(design: pd.DataFrame) -> None:
             )
 
 
-_DESIGN = (
-    "train",
-    "speed_kmh",
-    "daf",
-    "daf_source",
-    "max_displacement_mm",
-    "static_displacement_mm",
-    "max_acceleration_ms2",
-    "acceleration_source",
-)
-
-
 def _governing(design: pd.DataFrame, vbi: pd.DataFrame | None) -> pd.DataFrame:
+    """Per train: the maximum design DAF, displacement and deck acceleration with their speeds
+    (and the VBI vehicle maxima where VBI was run)."""
     rows = []
     for train, g in design.groupby("train", sort=False):
-        i = g["daf"].astype(float).idxmax()
-        j = g["max_acceleration_ms2"].astype(float).idxmax()
-        k = g["max_displacement_mm"].astype(float).idxmax()
-        row: dict[str, Any] = {
-            "train": train,
-            "max_daf": float(g.at[i, "daf"]),
-            "speed_at_max_daf_kmh": float(g.at[i, "speed_kmh"]),
-            "daf_source": g.at[i, "daf_source"],
-            "max_displacement_mm": float(g.at[k, "max_displacement_mm"]),
-            "speed_at_max_displacement_kmh": float(g.at[k, "speed_kmh"]),
-            "max_acceleration_ms2": float(g.at[j, "max_acceleration_ms2"]),
-            "speed_at_max_acceleration_kmh": float(g.at[j, "speed_kmh"]),
-            "acceleration_source": g.at[j, "acceleration_source"],
-        }
+        row = _design_maxima(g)
+        row["train"] = train
         if vbi is not None and len(vbi):
-            w = vbi[(vbi["train"] == train) & (vbi["model"] == "vbi")]
-            for col in ("max_body_acceleration_ms2", "max_wheel_unloading"):
-                if len(w) and col in w and w[col].notna().any():
-                    m = w[col].astype(float).idxmax()
-                    row[col] = float(w.at[m, col])
-                    row[f"speed_at_{col}_kmh"] = float(w.at[m, "speed_kmh"])
+            row.update(_vehicle_maxima(vbi[(vbi["train"] == train) & (vbi["model"] == "vbi")]))
         rows.append(row)
     return pd.DataFrame(rows)
 
 
-def _histories(
-    project: Project, governing: pd.DataFrame, sweep_model: str, with_vbi: bool
-) -> dict[str, Any]:
-    """Time histories at the governing (max design DAF) speed of each train, analysis model and
-    VBI (when it was run). Keyed ``"<train> @ <speed> km/h (<model>)"``."""
-    out: dict[str, Any] = {}
-    st = replace(project.solver, keep_histories=True)
+def _at_max(g: pd.DataFrame, col: str) -> tuple[float, float, int]:
+    """(max of ``col``, its speed, its row position) in ``g``; NaN values are skipped."""
+    vals = g[col].to_numpy(dtype=float)
+    k = int(np.nanargmax(vals))
+    return float(vals[k]), float(g["speed_kmh"].to_numpy(dtype=float)[k]), k
+
+
+def _design_maxima(g: pd.DataFrame) -> dict[str, Any]:
+    daf, v_daf, i = _at_max(g, "daf")
+    disp, v_disp, _ = _at_max(g, "max_displacement_mm")
+    acc, v_acc, j = _at_max(g, "max_acceleration_ms2")
+    return {
+        "train": None,
+        "max_daf": daf,
+        "speed_at_max_daf_kmh": v_daf,
+        "daf_source": g["daf_source"].iloc[i],
+        "max_displacement_mm": disp,
+        "speed_at_max_displacement_kmh": v_disp,
+        "max_acceleration_ms2": acc,
+        "speed_at_max_acceleration_kmh": v_acc,
+        "acceleration_source": g["acceleration_source"].iloc[j],
+    }
+
+
+def _vehicle_maxima(w: pd.DataFrame) -> dict[str, float]:
+    out: dict[str, float] = {}
+    for col in ("max_body_acceleration_ms2", "max_wheel_unloading"):
+        if len(w) and col in w and w[col].notna().any():
+            value, speed, _ = _at_max(w, col)
+            out[col] = value
+            out[f"speed_at_{col}_kmh"] = speed
+    return out
+
+
+# ------------------------------------------------------------------------------ 7. tables
+def collect_tables(
+    project: Project,
+    plan: SweepPlan,
+    swept: SweepResults,
+    model_rows: pd.DataFrame,
+    cross: pd.DataFrame | None,
+    design: DesignValues,
+) -> AnalysisTables:
+    """Stage 7: every sweep row in one table (swept, corrected, VBI cross-check rows) and the
+    resonance table, next to the design values."""
+    parts = [swept.raw]
+    if plan.corrected:
+        parts.append(model_rows)
+    vbi = swept.vbi_rows
+    if vbi is not None and plan.analysis_model != "vbi":
+        parts.append(vbi)
+    return AnalysisTables(
+        sweeps=pd.concat(parts, ignore_index=True),
+        model_rows=model_rows,
+        vbi=None if vbi is None else vbi.reset_index(drop=True),
+        cross_check=cross,
+        design=design.table,
+        governing=design.governing,
+        resonance=_resonance_table(project),
+    )
+
+
+_RESONANCE_COLUMNS = (
+    "train",
+    "order",
+    "speed_kmh",
+    "speed_m_s",
+    "characteristic_length_m",
+    "frequency_hz",
+    "in_range",
+)
+
+
+def _resonance_table(project: Project) -> pd.DataFrame:
+    """Resonance speeds V_res,i = f1·L_V/i (paper eq. (15)) of every train, orders 1 … 10 down to
+    the first one below the checked range."""
+    rows = []
+    f1 = project.bridge.first_frequency_hz
+    sp = project.analysis.speeds_kmh
+    lo, hi = float(sp.min()), float(sp.max())
+    for t in project.trains:
+        lv = t.characteristic_length_m
+        if lv is None:
+            continue
+        for i in range(1, MAX_RESONANCE_ORDERS + 1):
+            v = resonance_speed_kmh(f1, lv, i)
+            rows.append(
+                {
+                    "train": t.name,
+                    "order": i,
+                    "speed_kmh": v,
+                    "speed_m_s": float(kmh_to_ms(v)),
+                    "characteristic_length_m": lv,
+                    "frequency_hz": f1,
+                    "in_range": bool(lo <= v <= hi),
+                }
+            )
+            if v < lo:
+                break
+    return pd.DataFrame(rows, columns=list(_RESONANCE_COLUMNS))
+
+
+# ------------------------------------------------------------------------------ 8. histories
+def _solve(
+    bridge: Bridge, train: Train, speed_m_s: float, model: str, settings: SolverSettings
+) -> Response:
+    from bridgecheck.solvers import solve
+
+    return solve(bridge, train, speed_m_s, model, settings)
+
+
+def time_histories(
+    project: Project, setup: Setup, plan: SweepPlan, governing: pd.DataFrame
+) -> dict[str, Response]:
+    """Stage 8: time histories at the governing (max design DAF) speed of each train, swept model
+    and VBI (when it was run for the cross-check). Keyed ``"<train> @ <speed> km/h (<model>)"``."""
+    out: dict[str, Response] = {}
+    st = replace(setup.solver, keep_histories=True)
+    with_vbi = plan.cross_check and bool(plan.vbi_speeds_kmh)
     by_name = {t.name: t for t in project.trains}
     for _, row in governing.iterrows():
         t = by_name[row["train"]]
         v = float(row["speed_at_max_daf_kmh"])
-        models = [sweep_model] + (
-            ["vbi"] if with_vbi and t.has_vehicle_data and sweep_model != "vbi" else []
-        )
+        models = [plan.sweep_model]
+        if with_vbi and t.has_vehicle_data and plan.sweep_model != "vbi":
+            models.append("vbi")
         for m in models:
             try:
-                out[f"{t.name} @ {v:g} km/h ({m})"] = _solve(project.bridge, t, v / 3.6, m, st)
+                out[f"{t.name} @ {v:g} km/h ({m})"] = _solve(
+                    project.bridge, t, float(kmh_to_ms(v)), m, st
+                )
             except InputError:
                 continue
     return out
 
 
-def _corrected_result(cm: corr.CorrectedModel, trains: list[Any], f1: float) -> CheckResult:
+# ------------------------------------------------------------------------------ 9. rules
+def run_rules(
+    project: Project, setup: Setup, plan: SweepPlan, tables: AnalysisTables
+) -> RuleResults:
+    """Stage 9: the pipeline's own records, then every rule of every selected pack."""
+    return RuleResults(
+        method=_method_results(project, setup, plan, tables.cross_check),
+        packs=run_packs(setup.packs, _rule_context(project, setup, tables), setup.data),
+    )
+
+
+def _rule_context(project: Project, setup: Setup, tables: AnalysisTables) -> CheckContext:
+    a = project.analysis
+    return CheckContext(
+        bridge=project.bridge,
+        trains=tuple(project.trains),
+        max_line_speed_kmh=a.max_line_speed_kmh,
+        speeds_kmh=tuple(float(x) for x in a.speeds_kmh),
+        bridge_type=project.bridge_type,
+        track_maintenance=a.track_maintenance,
+        model=a.model,
+        design=tables.design,
+        vbi=tables.vbi,
+        sweeps=tables.sweeps,
+        cross_check=tables.cross_check,
+        resonance=tables.resonance,
+        solver=project.solver,
+        acceleration_cutoff_hz=setup.acceleration_cutoff_hz,
+        project=project,
+    )
+
+
+def _method_results(
+    project: Project, setup: Setup, plan: SweepPlan, cross: pd.DataFrame | None
+) -> tuple[CheckResult, ...]:
+    """The corrected model's record and the VBI cross-check result (when they apply). When the
+    analysis itself is VBI there is nothing to cross-check."""
+    out: list[CheckResult] = []
+    if plan.corrected:
+        out.append(
+            _corrected_result(
+                setup.corrected, list(project.trains), project.bridge.first_frequency_hz
+            )
+        )
+    if plan.cross_check:
+        label = {CORRECTED: "corrected moving load"}.get(
+            plan.analysis_model, plan.analysis_model.replace("_", " ")
+        )
+        out.append(xc.result(cross, setup.cross, plan.not_checked, label))
+    return tuple(out)
+
+
+def _corrected_result(cm: corr.CorrectedModel, trains: list[Train], f1: float) -> CheckResult:
     """A record (status PASS, no limit) of the correction used and its provenance."""
     bands = {}
     for t in trains:
         vr = corr.first_resonance_kmh(t, f1)
-        bands[t.name] = (
-            "no characteristic length: the larger factor applies at every speed"
-            if vr is None
-            else f"V_res,1 = {vr:.1f} km/h, band {cm.band_low * vr:.1f}–{cm.band_high * vr:.1f} km/h"
-        )
+        if vr is None:
+            bands[t.name] = "no characteristic length: the larger factor applies at every speed"
+        else:
+            lo, hi = cm.band_kmh(vr)
+            bands[t.name] = f"V_res,1 = {vr:.1f} km/h, band {lo:.1f}–{hi:.1f} km/h"
     return CheckResult(
         rule_id="paper:corrected-moving-load",
         clause=ClauseRef("Seed paper", "", "§3.3", item="Figure 18; Conclusions (2)"),
@@ -532,3 +780,117 @@ def _corrected_result(cm: corr.CorrectedModel, trains: list[Any], f1: float) -> 
             f"× {cm.factor_elsewhere:g} elsewhere; deck acceleration not corrected"
         ),
     )
+
+
+# ------------------------------------------------------------------------------ 10. report
+def _packages() -> dict[str, str]:
+    out = {"python": platform.python_version()}
+    for name in ("bridgecheck", "numpy", "scipy", "pandas", "jinja2", "weasyprint", "matplotlib"):
+        with contextlib.suppress(metadata.PackageNotFoundError):
+            out[name] = metadata.version(name)
+    return out
+
+
+def assemble_report(
+    project: Project,
+    setup: Setup,
+    plan: SweepPlan,
+    tables: AnalysisTables,
+    histories: Mapping[str, Response],
+    rules: RuleResults,
+    executor_label: str,
+    clock: _Stopwatch,
+) -> CheckReport:
+    """Stage 10: the report with the data values used, the settings and the timings."""
+    clock.seconds["total_s"] = clock.total()
+    software = _packages()
+    return CheckReport(
+        project=project,
+        results=rules.all,
+        sweeps=tables.sweeps,
+        resonance=tables.resonance,
+        cross_check=tables.cross_check,
+        governing=tables.governing,
+        histories=dict(histories),
+        packs=_pack_infos(setup, rules, software.get("bridgecheck", "")),
+        data_values=_data_values_used(setup, plan, rules),
+        settings=_settings_record(project, setup, plan, rules, executor_label),
+        software=software,
+        created=datetime.now(UTC).isoformat(timespec="seconds"),
+        timings={**clock.seconds, **{f"rules_{k}_s": v for k, v in rules.packs.seconds.items()}},
+    )
+
+
+def _pack_infos(setup: Setup, rules: RuleResults, version: str) -> tuple[PackInfo, ...]:
+    """The selected packs and bridgecheck's own method records."""
+    own = PackInfo(
+        name="bridgecheck",
+        title="corrected moving-load model and VBI cross-check (seed paper)",
+        distribution="bridgecheck",
+        version=version,
+        api_version=1,
+        rules=len(rules.method),
+    )
+    return tuple(lp.info() for lp in setup.packs) + (own,)
+
+
+def _data_values_used(setup: Setup, plan: SweepPlan, rules: RuleResults) -> tuple[DataValue, ...]:
+    """Every standards value the rules read, plus the corrected model's and (when cross-checked)
+    the cross-check band's, marked where the project overrode them; sorted by key."""
+    used: dict[str, DataValue] = {d.key: d for d in rules.packs.data_values}
+    for name, key in corr.DATA_KEYS.items():
+        used[key] = _data_value(setup.data, key, setup.corrected.sources.get(name, ""))
+    if plan.cross_check:
+        for name, key in xc.DATA_KEYS.items():
+            used[key] = _data_value(setup.data, key, setup.cross.sources.get(name, ""))
+    return tuple(used[k] for k in sorted(used))
+
+
+def _data_value(data: StandardsData, key: str, source: str) -> DataValue:
+    dv = data.get(key).data_value()
+    return replace(dv, overridden_by=source) if source.startswith("project") else dv
+
+
+def _deck_acceleration_limit(results: tuple[CheckResult, ...]) -> float | None:
+    """The strictest capacity of the results that check the deck acceleration (any pack)."""
+    limits = [
+        float(r.capacity)
+        for r, _ in walk_results(results)
+        if r.quantity == DECK_ACCELERATION and r.capacity is not None
+    ]
+    return min(limits) if limits else None
+
+
+def _settings_record(
+    project: Project, setup: Setup, plan: SweepPlan, rules: RuleResults, executor_label: str
+) -> dict[str, Any]:
+    """``CheckReport.settings``: what the run used, as plain data."""
+    a = project.analysis
+    cm = setup.corrected
+    out: dict[str, Any] = {
+        "analysis_model": a.model,
+        "sweep_model": plan.sweep_model,
+        "corrected_model": {
+            **cm.as_dict(),
+            "source": "; ".join(f"{k}: {v}" for k, v in cm.sources.items()),
+        }
+        if plan.corrected
+        else None,
+        "cross_check": {
+            **setup.cross.as_dict(),
+            "not_checked": [list(x) for x in plan.not_checked],
+            "speeds": {k: len(v) for k, v in plan.vbi_speeds_kmh.items()},
+        }
+        if a.cross_check == "vbi"
+        else None,
+        "solver": {k: getattr(project.solver, k) for k in project.solver.__dataclass_fields__},
+        "acceleration_cutoff_hz": setup.acceleration_cutoff_hz,
+        "standards": list(a.standards),
+        "national_annex": a.national_annex,
+        "executor": executor_label,
+        "workers": project.workers,
+    }
+    limit = _deck_acceleration_limit(rules.packs.results)
+    if limit is not None:
+        out["deck_acceleration_limit_ms2"] = limit
+    return out
