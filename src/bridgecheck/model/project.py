@@ -43,7 +43,9 @@ from bridgecheck.model import validate as v
 from bridgecheck.model.bridge import Bridge
 from bridgecheck.model.train import Train
 from bridgecheck.model.train_library import get_train
+from bridgecheck.rules.data import builtin_value
 from bridgecheck.solvers.base import DISCRETISATIONS, SolverSettings
+from bridgecheck.units import kmh_to_ms, ms_to_kmh
 
 ANALYSIS_MODELS = ("corrected_moving_load", "moving_load", "moving_mass", "sprung_mass", "vbi")
 CROSS_CHECKS = ("none", "vbi")
@@ -106,6 +108,33 @@ _CORRECTED = ("factor_in_band", "factor_elsewhere", "band_low", "band_high", "so
 _CROSS = ("band_low", "band_high", "step_kmh", "on_miss", "orders")
 _REPORT = ("template", "title", "language", "figures")
 
+#: Standards keys of the default speed range (EN 1991-2 6.4.6.2: from ``min_speed`` up to
+#: ``design_speed_factor`` × the maximum line speed).
+MIN_SPEED_KEY = "en1991-2/speeds.min_speed"
+DESIGN_SPEED_FACTOR_KEY = "en1991-2/speeds.design_speed_factor"
+#: Standards keys of the default bands, to check a project that overrides only one end.
+CORRECTED_BAND_KEYS = {
+    "band_low": "paper/corrected_model.band_low",
+    "band_high": "paper/corrected_model.band_high",
+}
+CROSS_CHECK_BAND_KEYS = {
+    "band_low": "paper/cross_check.band_low",
+    "band_high": "paper/cross_check.band_high",
+}
+
+
+def _builtin(key: str) -> float:
+    """A built-in standards number in SI (see :func:`bridgecheck.rules.data.builtin_value`)."""
+    return float(builtin_value(key).si)
+
+
+def default_speed_range_kmh(max_line_speed_kmh: float) -> tuple[float, float]:
+    """(lowest, highest) speed checked when a project gives no ``speeds_kmh`` [km/h]: from the
+    EN 1991-2 minimum speed (not above the highest) to design_speed_factor × max line speed."""
+    hi = _builtin(DESIGN_SPEED_FACTOR_KEY) * max_line_speed_kmh
+    lo = min(float(ms_to_kmh(_builtin(MIN_SPEED_KEY))), hi)
+    return lo, hi
+
 
 @dataclass(frozen=True)
 class TrainSpec:
@@ -122,7 +151,8 @@ class Analysis:
 
     Attributes:
         speeds: checked speeds [km/h] (tuple; see :attr:`speeds_kmh` for an array).
-        max_line_speed_kmh: maximum line speed at the site; EN 1991-2 6.4.6.2 checks up to 1.2×.
+        max_line_speed_kmh: maximum line speed at the site; EN 1991-2 6.4.6.2 checks up to
+            ``en1991-2/speeds.design_speed_factor`` × this speed.
         model: ``corrected_moving_load`` (default), or one of the four raw models.
         cross_check: ``"vbi"`` or ``None``.
         standards: rule packs to apply, e.g. ``("EN1991-2", "EN1990-A2")``.
@@ -144,7 +174,7 @@ class Analysis:
 
     @property
     def speeds_m_s(self) -> NDArray[np.float64]:
-        return self.speeds_kmh / 3.6
+        return np.asarray(kmh_to_ms(self.speeds_kmh))
 
 
 @dataclass(frozen=True)
@@ -216,41 +246,8 @@ def project_from_mapping(
         workers = v.integer("solver.workers", workers, 1, 256)
     solver = _solver(solver_t, bridge)
     _check_time_step(solver, bridge, trains, analysis)
-    corrected = dict(v.table("corrected_model", data.get("corrected_model", {})))
-    v.known_keys("corrected_model", corrected, _CORRECTED)
-    for key in ("factor_in_band", "factor_elsewhere"):
-        if key in corrected:
-            corrected[key] = v.in_range(f"corrected_model.{key}", corrected[key], 1.0, 2.0)
-    for key in ("band_low", "band_high"):
-        if key in corrected:
-            corrected[key] = v.in_range(f"corrected_model.{key}", corrected[key], 0.1, 3.0)
-    if corrected.get("band_low", 0.90) >= corrected.get("band_high", 1.05):
-        raise InputError(
-            "corrected_model.band_high",
-            corrected.get("band_high", 1.05),
-            f"greater than band_low = {corrected.get('band_low', 0.90)}",
-        )
-    cross = dict(v.table("cross_check", data.get("cross_check", {})))
-    v.known_keys("cross_check", cross, _CROSS)
-    for key in ("band_low", "band_high"):
-        if key in cross:
-            cross[key] = v.in_range(f"cross_check.{key}", cross[key], 0.1, 3.0)
-    if cross.get("band_low", 0.8) >= cross.get("band_high", 1.2):
-        raise InputError(
-            "cross_check.band_high",
-            cross.get("band_high", 1.2),
-            f"greater than band_low = {cross.get('band_low', 0.8)}",
-        )
-    if "step_kmh" in cross:
-        cross["step_kmh"] = v.positive(
-            "cross_check.step_kmh", cross["step_kmh"], unit="km/h", maximum=100.0
-        )
-    if "on_miss" in cross:
-        cross["on_miss"] = v.string(
-            "cross_check.on_miss", cross["on_miss"], choices=("warn", "fail")
-        )
-    if "orders" in cross:
-        cross["orders"] = v.integer("cross_check.orders", cross["orders"], 1, 10)
+    corrected = _corrected_model(data.get("corrected_model", {}))
+    cross = _cross_check(data.get("cross_check", {}))
     report = dict(v.table("report", data.get("report", {})))
     v.known_keys("report", report, _REPORT)
     name = str(meta.get("name", bridge.name))
@@ -271,6 +268,49 @@ def project_from_mapping(
         bridge_type=btype,
         input_hash=input_hash or _hash(repr(sorted(data.items())).encode(), data, Path(base_dir)),
     )
+
+
+def _ordered_band(section: str, table: Mapping[str, Any], defaults: Mapping[str, str]) -> None:
+    """band_low < band_high, each end defaulting to its built-in standards value."""
+    low = table.get("band_low", _builtin(defaults["band_low"]))
+    high = table.get("band_high", _builtin(defaults["band_high"]))
+    if low >= high:
+        raise InputError(f"{section}.band_high", high, f"greater than band_low = {low}")
+
+
+def _corrected_model(raw: Any) -> dict[str, Any]:
+    """The ``[corrected_model]`` overrides: factors in [1, 2], an ordered band."""
+    corrected = dict(v.table("corrected_model", raw))
+    v.known_keys("corrected_model", corrected, _CORRECTED)
+    for key in ("factor_in_band", "factor_elsewhere"):
+        if key in corrected:
+            corrected[key] = v.in_range(f"corrected_model.{key}", corrected[key], 1.0, 2.0)
+    for key in ("band_low", "band_high"):
+        if key in corrected:
+            corrected[key] = v.in_range(f"corrected_model.{key}", corrected[key], 0.1, 3.0)
+    _ordered_band("corrected_model", corrected, CORRECTED_BAND_KEYS)
+    return corrected
+
+
+def _cross_check(raw: Any) -> dict[str, Any]:
+    """The ``[cross_check]`` overrides: an ordered band, step, status policy and orders."""
+    cross = dict(v.table("cross_check", raw))
+    v.known_keys("cross_check", cross, _CROSS)
+    for key in ("band_low", "band_high"):
+        if key in cross:
+            cross[key] = v.in_range(f"cross_check.{key}", cross[key], 0.1, 3.0)
+    _ordered_band("cross_check", cross, CROSS_CHECK_BAND_KEYS)
+    if "step_kmh" in cross:
+        cross["step_kmh"] = v.positive(
+            "cross_check.step_kmh", cross["step_kmh"], unit="km/h", maximum=100.0
+        )
+    if "on_miss" in cross:
+        cross["on_miss"] = v.string(
+            "cross_check.on_miss", cross["on_miss"], choices=("warn", "fail")
+        )
+    if "orders" in cross:
+        cross["orders"] = v.integer("cross_check.orders", cross["orders"], 1, 10)
+    return cross
 
 
 def _bridge(t: Mapping[str, Any]) -> Bridge:
@@ -335,27 +375,21 @@ def _trains(raw: Any, base: Path) -> tuple[tuple[Train, ...], tuple[TrainSpec, .
 
 def _analysis(t: Mapping[str, Any]) -> Analysis:
     v.known_keys("analysis", t, _ANALYSIS)
+    factor = _builtin(DESIGN_SPEED_FACTOR_KEY)
     if "max_line_speed_kmh" not in t:
         raise InputError(
             "analysis.max_line_speed_kmh",
             None,
-            "the maximum line speed at the site in km/h (checks go to 1.2×)",
+            f"the maximum line speed at the site in km/h (checks go to {factor:g}×)",
         )
     vmax = v.positive(
         "analysis.max_line_speed_kmh",
         t["max_line_speed_kmh"],
         unit="km/h",
-        maximum=MAX_SPEED_KMH / 1.2,
+        maximum=MAX_SPEED_KMH / factor,
         hint_max="is the speed in m/s or m/h?",
     )
-    if "speeds_kmh" in t:
-        speeds = _speeds(t["speeds_kmh"])
-    else:  # EN 1991-2 6.4.6.2: from 40 m/s up to 1.2 × max line speed
-        hi = 1.2 * vmax
-        lo = min(144.0, hi)
-        speeds = tuple(float(x) for x in np.round(np.arange(lo, hi + 1e-9, 1.0), 9))
-        if speeds[-1] < hi - 1e-9:
-            speeds = speeds + (hi,)
+    speeds = _speeds(t["speeds_kmh"]) if "speeds_kmh" in t else _default_speeds(vmax)
     model = v.string(
         "analysis.model", t.get("model", "corrected_moving_load"), choices=ANALYSIS_MODELS
     )
@@ -386,6 +420,15 @@ def _analysis(t: Mapping[str, Any]) -> Analysis:
         track_maintenance=maint,
         national_annex=na,
     )
+
+
+def _default_speeds(max_line_speed_kmh: float) -> tuple[float, ...]:
+    """Every 1 km/h over :func:`default_speed_range_kmh`, both ends included."""
+    lo, hi = default_speed_range_kmh(max_line_speed_kmh)
+    speeds = tuple(float(x) for x in np.round(np.arange(lo, hi + 1e-9, 1.0), 9))
+    if speeds[-1] < hi - 1e-9:
+        speeds = speeds + (hi,)
+    return speeds
 
 
 def _speeds(raw: Any) -> tuple[float, ...]:
@@ -497,7 +540,7 @@ def _check_time_step(
     )
     n_acc = min(n_used, bridge.modes_below(cutoff))
     f_acc = float(bridge.frequency_hz(n_acc))
-    v_max = float(max(analysis.speeds)) / 3.6
+    v_max = float(kmh_to_ms(max(analysis.speeds)))
     worst = max(
         (fastest_frequency_hz(f_acc, [v_max], t.positions_m) for t in trains), key=lambda c: c[0]
     )

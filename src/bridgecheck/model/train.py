@@ -16,13 +16,14 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field, replace
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from bridgecheck.errors import InputError
 from bridgecheck.model import validate as v
-from bridgecheck.units import GRAVITY_M_S2
+from bridgecheck.units import GRAVITY_M_S2, n_to_kn
 
 CONFIDENCE_TAGS = ("H", "M", "L")
 
@@ -217,7 +218,7 @@ class Train:
 
     # ------------------------------------------------------------------ construction
     @classmethod
-    def from_axles(cls, name: str, positions_m: object, loads_n: object, **kw: object) -> Train:
+    def from_axles(cls, name: str, positions_m: object, loads_n: object, **kw: Any) -> Train:
         """Build from any positions (shifted so that the first axle is at 0) and loads [N]."""
         v.string("train.name", name)
         try:
@@ -248,11 +249,11 @@ class Train:
             axle_positions_m=tuple(float(x) for x in pos - pos[0]),
             axle_loads_n=tuple(float(x) for x in loads),
             **kw,
-        )  # type: ignore[arg-type]
+        )
 
     @classmethod
     def from_vehicles(
-        cls, name: str, vehicles: list[Vehicle] | tuple[Vehicle, ...], **kw: object
+        cls, name: str, vehicles: list[Vehicle] | tuple[Vehicle, ...], **kw: Any
     ) -> Train:
         """Couple cars front to back (car k's front at the sum of the lengths before it)."""
         if not vehicles:
@@ -275,7 +276,7 @@ class Train:
             vehicles=tuple(vehicles),
             axle_car=tuple(car),
             **kw,
-        )  # type: ignore[arg-type]
+        )
 
     # ------------------------------------------------------------------ views
     @property
@@ -370,8 +371,8 @@ class Train:
             "kind": self.kind,
             "axles": self.n_axles,
             "length_m": round(self.length_m, 4),
-            "total_load_kn": round(self.total_load_n / 1e3, 3),
-            "max_axle_load_kn": round(max(self.axle_loads_n) / 1e3, 3),
+            "total_load_kn": round(n_to_kn(self.total_load_n), 3),
+            "max_axle_load_kn": round(n_to_kn(max(self.axle_loads_n)), 3),
             "characteristic_length_m": self.characteristic_length_m,
             "cars": len(self.vehicles),
             "vehicle_data": self.has_vehicle_data,
