@@ -18,6 +18,7 @@ import pandas as pd
 
 from bridgecheck.analysis.report import CheckReport
 from bridgecheck.analysis.resonance import resonance_speeds_kmh
+from bridgecheck.rules import quantities as q
 from bridgecheck.rules.results import CheckResult, ClauseRef, DataValue, PackInfo, Status
 from bridgecheck.solvers.base import Response
 
@@ -152,6 +153,7 @@ def synthetic_report(
             },
             inputs={"cutoff_hz": 30.0, "track": project.bridge.track},
             pack="en1990-a2",
+            quantity=q.DECK_ACCELERATION,
         ),
         CheckResult.from_demand_capacity(
             rule_id="en1991-2:6.4.6.3.1-damping",
@@ -162,6 +164,7 @@ def synthetic_report(
             unit="-",
             pack="en1991-2",
             inputs={"span_m": project.bridge.span_m},
+            quantity=q.DAMPING,
         ),
         CheckResult(
             rule_id="en1991-2:6.4.4-dynamic-analysis-required",
@@ -169,6 +172,7 @@ def synthetic_report(
             title="Is a dynamic analysis required",
             status=Status.PASS,
             pack="en1991-2",
+            quantity=q.DYNAMIC_ANALYSIS_NEED,
             note="V > 200 km/h: dynamic analysis required",
             sub_results=(
                 CheckResult.not_applicable(
@@ -203,6 +207,7 @@ def synthetic_report(
             pack="tb10621",
             confidence="L",
             unverified=True,
+            quantity=q.DECK_DEFLECTION,
         ),
         CheckResult(
             rule_id="uic776-2:3.2-broken",

@@ -1,9 +1,16 @@
-"""Reduce a :class:`~bridgecheck.rules.results.CheckReport` to the plain template context of the report.
+"""Reduce a :class:`~bridgecheck.analysis.report.CheckReport` to the plain template context.
 
 The context holds only dicts, lists, str, int, float, bool and None (plus the figures as SVG
 strings under ``figures``): templates never call domain code, so layout stays separate from
-logic (architecture.md §9.6). Every number is formatted here, with its unit, by the helpers
-:func:`fmt_num`, :func:`fmt_speed`, :func:`fmt_pct`; templates print strings.
+logic. Every number is formatted here, with its unit, by the helpers :func:`fmt_num`,
+:func:`fmt_speed`, :func:`fmt_pct`; templates print strings.
+
+Limits drawn on figures are found by quantity (:mod:`bridgecheck.rules.quantities`), never by
+rule id: every result of quantity ``DECK_ACCELERATION`` with a capacity gives one limit line,
+labelled with its rule id, whichever pack produced it. The method's numbers shown as text
+(corrected-model factors and band, cross-check band, design speed factor, acceleration cut-off)
+are those the run recorded, else the built-in standards values, so the text never contradicts
+the check.
 
 User text (project, bridge and train names, titles, notes) is passed through unchanged as plain
 ``str``: the jinja2 environment autoescapes it, so it can never become markup.
@@ -14,39 +21,43 @@ from __future__ import annotations
 import math
 import platform
 from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
 from datetime import datetime
 from typing import Any
 
 import numpy as np
+import pandas as pd
 
 from bridgecheck import __version__
+from bridgecheck.analysis import corrected_model as corr
+from bridgecheck.analysis import cross_check as xc
 from bridgecheck.analysis.report import CheckReport
+from bridgecheck.model.bridge import AccelerationCutoff
+from bridgecheck.model.project import DESIGN_SPEED_FACTOR_KEY
 from bridgecheck.reporting import figures as figs
-from bridgecheck.rules.results import CheckResult
+from bridgecheck.rules.data import StandardsData, builtin_document, builtin_value
+from bridgecheck.rules.quantities import DECK_ACCELERATION
+from bridgecheck.rules.results import CheckResult, walk_results
+from bridgecheck.units import kmh_to_ms, ms_to_kmh, n_to_kn
 
 __all__ = [
     "STATUS_LABELS",
+    "Limit",
     "build_context",
     "fmt_fixed",
     "fmt_num",
     "fmt_pct",
     "fmt_speed",
     "fmt_value",
+    "limits_of",
 ]
 
 STATUS_LABELS = {"pass": "PASS", "fail": "FAIL", "warn": "WARN", "n/a": "N/A", "error": "ERROR"}
 _SUPERSCRIPT = str.maketrans("-0123456789", "⁻⁰¹²³⁴⁵⁶⁷⁸⁹")
 DASH = "–"
-
-#: Defaults shown when a run did not record a setting (paper §3.3 and Conclusions (2)).
-_CORRECTED_DEFAULTS = {
-    "factor_in_band": 1.10,
-    "factor_elsewhere": 1.05,
-    "band_low": 0.90,
-    "band_high": 1.05,
-    "source": "paper §3.3 and Conclusions (2) (standards/ default)",
-}
-_CROSS_DEFAULTS = {"band_low": 0.80, "band_high": 1.20, "on_miss": "warn"}
+#: More trains than this: compact layout (one summary table, half-width axle diagrams, one
+#: small-multiples DAF figure).
+COMPACT_TRAINS = 3
 
 
 # ---------------------------------------------------------------------------------- formatting
@@ -155,7 +166,85 @@ def _governing_text(g: Mapping[str, Any]) -> str:
     return ", ".join(parts) if parts else DASH
 
 
-# ---------------------------------------------------------------------------------- sections
+# ------------------------------------------------------------------------- numbers of the method
+def _builtin_paper() -> StandardsData:
+    return StandardsData({"paper": builtin_document("paper")})
+
+
+def _corrected_defaults() -> dict[str, Any]:
+    """The corrected model's factors and band from the built-in standards, with their source."""
+    cm = corr.CorrectedModel.from_data(_builtin_paper())
+    return {**cm.as_dict(), "source": "; ".join(f"{k}: {v}" for k, v in cm.sources.items())}
+
+
+def _cross_defaults() -> dict[str, Any]:
+    """The cross-check band from the built-in standards and bridgecheck's default status policy."""
+    return {
+        "band_low": xc.builtin_band("band_low"),
+        "band_high": xc.builtin_band("band_high"),
+        "on_miss": xc.DEFAULTS["on_miss"],
+    }
+
+
+def _merged(report: CheckReport, key: str, defaults: Mapping[str, Any]) -> dict[str, Any]:
+    """Defaults, then the project's overrides, then what the run recorded under ``key``."""
+    out = dict(defaults)
+    proj = getattr(report.project, key, None) or {}
+    out.update({k: v for k, v in dict(proj).items() if v is not None})
+    rec = report.settings.get(key) if isinstance(report.settings, Mapping) else None
+    if isinstance(rec, Mapping):
+        out.update({k: v for k, v in rec.items() if v is not None})
+    return out
+
+
+def _standard_number(report: CheckReport, key: str) -> tuple[float, str]:
+    """(value, clause) of a standards number as the run's rules used it (National Annex
+    included), else its built-in value."""
+    for d in report.data_values:
+        if d.key == key:
+            return float(d.value), d.clause
+    sv = builtin_value(key)
+    return float(sv.si), sv.clause
+
+
+def _document_name(doc_id: str) -> str:
+    return builtin_document(doc_id).document
+
+
+# ---------------------------------------------------------------------------------- limits
+@dataclass(frozen=True)
+class Limit:
+    """One limit line of a figure: the capacity of one result of the figure's quantity."""
+
+    value: float
+    label: str
+    rule_id: str
+    pack: str
+
+
+def _limit_label(r: CheckResult, unit: str) -> str:
+    capacity = float(r.capacity) if r.capacity is not None else math.nan
+    who = (
+        r.rule_id if not r.pack or r.rule_id.startswith(f"{r.pack}:") else f"{r.rule_id}, {r.pack}"
+    )
+    return f"limit {fmt_num(capacity, 3)} {unit} ({who})"
+
+
+def limits_of(results: Sequence[CheckResult], quantity: str, unit: str) -> list[Limit]:
+    """One :class:`Limit` per result (sub-results included) of ``quantity`` with a capacity, in
+    result order, whatever pack produced it; ``unit`` is printed in the labels."""
+    return [
+        Limit(float(r.capacity), _limit_label(r, unit), r.rule_id, r.pack)
+        for r, _ in walk_results(list(results))
+        if r.quantity == quantity and r.capacity is not None
+    ]
+
+
+def _strictest(limits: Sequence[Limit]) -> Limit | None:
+    return min(limits, key=lambda lim: lim.value) if limits else None
+
+
+# ---------------------------------------------------------------------------------- inputs
 def _rows(df: Any) -> list[dict[str, Any]]:
     if df is None:
         return []
@@ -183,67 +272,61 @@ def _bridge(project: Any) -> list[dict[str, str]]:
     return [dict(quantity=q, symbol=s, value=v, unit=u) for q, s, v, u in rows]
 
 
-#: More trains than this: compact layout (one summary table, half-width axle diagrams, one
-#: small-multiples DAF figure).
-COMPACT_TRAINS = 3
+def _kn(load_n: float) -> str:
+    return fmt_num(n_to_kn(load_n))
+
+
+def _train_rows(t: Any, spec: Any) -> list[dict[str, str]]:
+    loads = np.asarray(t.loads_n, dtype=float)
+    asked = str(spec.name) + (f", {spec.cars} cars" if spec.cars else "") if spec else str(t.name)
+    rows = [
+        ("Requested as", asked, ""),
+        ("Kind", str(t.kind), ""),
+        ("Axles", str(t.n_axles), ""),
+        ("Length, first to last axle", fmt_num(t.length_m), "m"),
+        ("Characteristic length L_V", fmt_num(t.characteristic_length_m), "m"),
+        ("Axle load, max / min", f"{_kn(loads.max())} / {_kn(loads.min())}", "kN"),
+        ("Total static load", _kn(loads.sum()), "kN"),
+        ("Vehicle (VBI) data", "yes" if t.has_vehicle_data else "no", ""),
+        ("Source", str(t.source), ""),
+        ("Confidence", str(t.confidence), ""),
+    ]
+    return [dict(quantity=q, value=v, unit=u) for q, v, u in rows]
+
+
+def _train(t: Any, spec: Any, compact: bool, with_figures: bool) -> dict[str, Any]:
+    loads = np.asarray(t.loads_n, dtype=float)
+    figure = ""
+    if with_figures:
+        loads_kn = np.array([n_to_kn(x) for x in loads])
+        figure = figs.axle_figure(
+            str(t.name), t.positions_m, loads_kn, t.characteristic_length_m, compact=compact
+        )
+    return {
+        "name": str(t.name),
+        "rows": _train_rows(t, spec),
+        "confidence": str(t.confidence),
+        "unverified": str(t.confidence) == "L",
+        "notes": str(t.notes or ""),
+        "kind": str(t.kind),
+        "n_axles": str(t.n_axles),
+        "length_m": fmt_num(t.length_m),
+        "lv_m": fmt_num(t.characteristic_length_m),
+        "max_axle_kn": _kn(loads.max()),
+        "total_kn": _kn(loads.sum()),
+        "vehicle_data": "yes" if t.has_vehicle_data else "no",
+        "source": str(t.source),
+        "figure": figure,
+    }
 
 
 def _trains(project: Any, with_figures: bool) -> list[dict[str, Any]]:
     compact = len(project.trains) > COMPACT_TRAINS
     specs = list(getattr(project, "train_specs", ()) or ())
-    out = []
-    for i, t in enumerate(project.trains):
-        spec = specs[i] if i < len(specs) else None
-        loads = np.asarray(t.loads_n, dtype=float)
-        rows = [
-            (
-                "Requested as",
-                str(spec.name) + (f", {spec.cars} cars" if spec and spec.cars else "")
-                if spec
-                else str(t.name),
-                "",
-            ),
-            ("Kind", str(t.kind), ""),
-            ("Axles", str(t.n_axles), ""),
-            ("Length, first to last axle", fmt_num(t.length_m), "m"),
-            ("Characteristic length L_V", fmt_num(t.characteristic_length_m), "m"),
-            (
-                "Axle load, max / min",
-                f"{fmt_num(loads.max() / 1e3)} / {fmt_num(loads.min() / 1e3)}",
-                "kN",
-            ),
-            ("Total static load", fmt_num(loads.sum() / 1e3), "kN"),
-            ("Vehicle (VBI) data", "yes" if t.has_vehicle_data else "no", ""),
-            ("Source", str(t.source), ""),
-            ("Confidence", str(t.confidence), ""),
-        ]
-        out.append(
-            {
-                "name": str(t.name),
-                "rows": [dict(quantity=q, value=v, unit=u) for q, v, u in rows],
-                "confidence": str(t.confidence),
-                "unverified": str(t.confidence) == "L",
-                "notes": str(t.notes or ""),
-                "kind": str(t.kind),
-                "n_axles": str(t.n_axles),
-                "length_m": fmt_num(t.length_m),
-                "lv_m": fmt_num(t.characteristic_length_m),
-                "max_axle_kn": fmt_num(loads.max() / 1e3),
-                "total_kn": fmt_num(loads.sum() / 1e3),
-                "vehicle_data": "yes" if t.has_vehicle_data else "no",
-                "source": str(t.source),
-                "figure": figs.axle_figure(
-                    str(t.name),
-                    t.positions_m,
-                    loads / 1e3,
-                    t.characteristic_length_m,
-                    compact=compact,
-                )
-                if with_figures
-                else "",
-            }
-        )
-    return out
+    return [
+        _train(t, specs[i] if i < len(specs) else None, compact, with_figures)
+        for i, t in enumerate(project.trains)
+    ]
 
 
 def _source_groups(project: Any) -> list[dict[str, str]]:
@@ -254,21 +337,51 @@ def _source_groups(project: Any) -> list[dict[str, str]]:
     return [{"trains": ", ".join(v), "source": k} for k, v in groups.items()]
 
 
-def _analysis(project: Any) -> list[dict[str, str]]:
-    a = project.analysis
+def _design_speed_row(report: CheckReport) -> tuple[str, str, str]:
+    """The highest speed to check, with the factor the run used (EN 1991-2 6.4.6.2)."""
+    factor, clause = _standard_number(report, DESIGN_SPEED_FACTOR_KEY)
+    doc = _document_name(DESIGN_SPEED_FACTOR_KEY.partition("/")[0])
+    vmax = report.project.analysis.max_line_speed_kmh
+    return (
+        f"{fmt_num(factor)} × maximum line speed ({doc} {clause})",
+        fmt_speed(factor * vmax),
+        "km/h",
+    )
+
+
+def _cutoff_row(report: CheckReport) -> tuple[str, str, str]:
+    """The solver's acceleration cut-off, or the EN 1990 rule with the values it used."""
+    p = report.project
+    s = p.solver
+    if s.acceleration_cutoff_hz:
+        return ("Acceleration cut-off", fmt_num(s.acceleration_cutoff_hz), "Hz")
+    rule = AccelerationCutoff.from_data()
+    rec = (
+        report.settings.get("acceleration_cutoff_hz")
+        if isinstance(report.settings, Mapping)
+        else None
+    )
+    value = float(rec) if rec is not None else rule.of(p.bridge)
+    doc = _document_name("en1990-a2")
+    return (
+        "Acceleration cut-off",
+        f"{fmt_num(value)} = {rule.formula()} ({doc} {rule.clause})",
+        "Hz",
+    )
+
+
+def _analysis(report: CheckReport) -> list[dict[str, str]]:
+    p = report.project
+    a = p.analysis
     sp = np.asarray(a.speeds, dtype=float)
     steps = np.diff(sp)
     step = fmt_speed(steps[0]) if steps.size and np.allclose(steps, steps[0]) else "variable"
-    s = project.solver
+    s = p.solver
     rows = [
         ("Speeds checked", f"{fmt_speed(sp.min())} … {fmt_speed(sp.max())}", "km/h"),
         ("Speed step / number of speeds", f"{step} / {sp.size}", "km/h / –"),
         ("Maximum line speed", fmt_speed(a.max_line_speed_kmh), "km/h"),
-        (
-            "1.2 × maximum line speed (EN 1991-2 6.4.6.2)",
-            fmt_speed(1.2 * a.max_line_speed_kmh),
-            "km/h",
-        ),
+        _design_speed_row(report),
         ("Design model", figs.MODEL_LABELS.get(a.model, a.model), ""),
         ("Cross-check", "VBI" if a.cross_check == "vbi" else "none", ""),
         ("Standards (rule packs)", ", ".join(a.standards), ""),
@@ -277,16 +390,10 @@ def _analysis(project: Any) -> list[dict[str, str]]:
         ("Bridge discretisation", str(s.discretisation), ""),
         (
             "Modes for displacement",
-            str(s.n_modes) if s.n_modes else f"{project.bridge.n_modes} (bridge)",
+            str(s.n_modes) if s.n_modes else f"{p.bridge.n_modes} (bridge)",
             "",
         ),
-        (
-            "Acceleration cut-off",
-            fmt_num(s.acceleration_cutoff_hz)
-            if s.acceleration_cutoff_hz
-            else f"{fmt_num(project.bridge.acceleration_cutoff_hz())} (EN 1990 A2.4.4.2.1)",
-            "Hz",
-        ),
+        _cutoff_row(report),
         ("Time step", fmt_num(s.time_step_s) if s.time_step_s else "automatic", "s"),
         (
             "Free vibration after exit",
@@ -299,16 +406,7 @@ def _analysis(project: Any) -> list[dict[str, str]]:
     return [dict(quantity=q, value=v, unit=u) for q, v, u in rows]
 
 
-def _merged(report: CheckReport, key: str, defaults: Mapping[str, Any]) -> dict[str, Any]:
-    out = dict(defaults)
-    proj = getattr(report.project, key, None) or {}
-    out.update({k: v for k, v in dict(proj).items() if v is not None})
-    rec = report.settings.get(key) if isinstance(report.settings, Mapping) else None
-    if isinstance(rec, Mapping):
-        out.update({k: v for k, v in rec.items() if v is not None})
-    return out
-
-
+# ---------------------------------------------------------------------------------- checks
 def _result_row(r: CheckResult, level: int = 0) -> dict[str, Any]:
     util = _f(r.utilisation)
     status = str(r.status)
@@ -346,111 +444,82 @@ def _flatten(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
     return out
 
 
-def _deck_limit(report: CheckReport) -> tuple[float | None, str]:
-    """The deck-acceleration limit: a recorded setting, else the capacity of the deck
-    acceleration rule (EN 1990 A2.4.4.2.1 or a national equivalent)."""
-    s = (
-        report.settings.get("deck_acceleration_limit_ms2")
-        if isinstance(report.settings, Mapping)
-        else None
-    )
-    for r in _walk(report.results):
-        if r.rule_id == "en1990-a2:A2.4.4.2.1" and r.capacity is not None:
-            return float(s if s is not None else r.capacity), (
-                f"limit {fmt_num(float(s if s is not None else r.capacity), 3)} m/s² ({r.clause})"
-            )
-    if s is not None:
-        return float(s), f"limit {fmt_num(float(s), 3)} m/s²"
-    for r in _walk(report.results):
-        text = (r.rule_id + " " + r.title).lower()
-        if (
-            "accel" in text
-            and "deck" in text
-            and r.capacity is not None
-            and "body" not in text
-            and "comfort" not in text
-        ):
-            return float(r.capacity), f"limit {fmt_num(r.capacity, 3)} m/s² ({r.clause})"
-    return None, ""
+def _status_counts(flat: Sequence[Mapping[str, Any]]) -> dict[str, int]:
+    """Top-level results per status."""
+    return {k: sum(1 for r in flat if r["status"] == k and r["level"] == 0) for k in STATUS_LABELS}
 
 
-def _walk(results: Sequence[CheckResult]) -> list[CheckResult]:
-    out: list[CheckResult] = []
-    for r in results:
-        out.append(r)
-        out.extend(_walk(r.sub_results))
-    return out
+# ---------------------------------------------------------------------------------- results
+def _at_max(g: pd.DataFrame, col: str) -> tuple[float | None, float | None]:
+    """(max of ``col``, its speed) in ``g``; (None, None) when the column is missing or empty."""
+    if col not in g or g[col].isna().all():
+        return None, None
+    vals = g[col].to_numpy(dtype=float)
+    k = int(np.nanargmax(vals))
+    return float(vals[k]), float(g["speed_kmh"].to_numpy(dtype=float)[k])
+
+
+def _maxima_row(train: Any, model: Any, g: pd.DataFrame) -> dict[str, Any]:
+    daf, v_daf = _at_max(g, "daf")
+    disp, v_disp = _at_max(g, "max_displacement_mm")
+    acc, v_acc = _at_max(g, "max_acceleration_ms2")
+    return {
+        "train": str(train),
+        "model": figs.MODEL_LABELS.get(str(model), str(model)),
+        "model_key": str(model),
+        "daf": fmt_fixed(daf),
+        "daf_value": daf,
+        "daf_speed": fmt_speed(v_daf),
+        "disp": fmt_fixed(disp, 2),
+        "disp_speed": fmt_speed(v_disp),
+        "acc": fmt_fixed(acc),
+        "acc_value": acc,
+        "acc_speed": fmt_speed(v_acc),
+        "governing": False,
+    }
 
 
 def _maxima(sweeps: Any) -> list[dict[str, Any]]:
     """Per train and model: the maxima of DAF, displacement and acceleration with their speed."""
-    rows = []
     if sweeps is None or len(sweeps) == 0:
-        return rows
+        return []
     order = {m: i for i, m in enumerate(figs._MODEL_ORDER)}
+    trains = list(sweeps["train"].unique())
     groups = sorted(
         sweeps.groupby(["train", "model"], sort=False),
-        key=lambda kv: (list(sweeps["train"].unique()).index(kv[0][0]), order.get(kv[0][1], 99)),
+        key=lambda kv: (trains.index(kv[0][0]), order.get(kv[0][1], 99)),
     )
-    for (train, model), g in groups:
+    return [_maxima_row(train, model, g) for (train, model), g in groups]
 
-        def at(col: str) -> tuple[float | None, float | None]:
-            if col not in g or g[col].isna().all():
-                return None, None
-            i = g[col].astype(float).idxmax()
-            return float(g.at[i, col]), float(g.at[i, "speed_kmh"])
 
-        daf, v_daf = at("daf")
-        disp, v_disp = at("max_displacement_mm")
-        acc, v_acc = at("max_acceleration_ms2")
-        rows.append(
-            {
-                "train": str(train),
-                "model": figs.MODEL_LABELS.get(str(model), str(model)),
-                "model_key": str(model),
-                "daf": fmt_fixed(daf),
-                "daf_value": daf,
-                "daf_speed": fmt_speed(v_daf),
-                "disp": fmt_fixed(disp, 2),
-                "disp_speed": fmt_speed(v_disp),
-                "acc": fmt_fixed(acc),
-                "acc_value": acc,
-                "acc_speed": fmt_speed(v_acc),
-                "governing": False,
-            }
-        )
-    return rows
+def _source_label(value: Any) -> str:
+    return figs.MODEL_LABELS.get(str(value), str(value)) if value is not None else DASH
+
+
+def _design_row(r: Mapping[str, Any]) -> dict[str, Any]:
+    return {
+        "train": str(r["train"]),
+        "daf": fmt_fixed(r.get("max_daf")),
+        "daf_value": _f(r.get("max_daf")) or -math.inf,
+        "daf_speed": fmt_speed(r.get("speed_at_max_daf_kmh")),
+        "daf_source": _source_label(r.get("daf_source")),
+        "disp": fmt_fixed(r.get("max_displacement_mm"), 2),
+        "disp_speed": fmt_speed(r.get("speed_at_max_displacement_kmh")),
+        "acc": fmt_fixed(r.get("max_acceleration_ms2")),
+        "acc_value": _f(r.get("max_acceleration_ms2")) or -math.inf,
+        "acc_speed": fmt_speed(r.get("speed_at_max_acceleration_kmh")),
+        "acc_source": _source_label(r.get("acceleration_source")),
+        "body": fmt_fixed(r.get("max_body_acceleration_ms2")),
+        "unloading": fmt_fixed(r.get("max_wheel_unloading")),
+        "governing": False,
+    }
 
 
 def _design_table(gov: Any) -> list[dict[str, Any]]:
     """Rows of the report's per-train design maxima (``check()``'s ``governing`` table)."""
     if gov is None or not hasattr(gov, "columns") or "max_daf" not in gov.columns:
         return []
-    out = []
-    for r in _rows(gov):
-
-        def src(key: str) -> str:
-            v = r.get(key)
-            return figs.MODEL_LABELS.get(str(v), str(v)) if v is not None else DASH
-
-        row = {
-            "train": str(r["train"]),
-            "daf": fmt_fixed(r.get("max_daf")),
-            "daf_value": _f(r.get("max_daf")) or -math.inf,
-            "daf_speed": fmt_speed(r.get("speed_at_max_daf_kmh")),
-            "daf_source": src("daf_source"),
-            "disp": fmt_fixed(r.get("max_displacement_mm"), 2),
-            "disp_speed": fmt_speed(r.get("speed_at_max_displacement_kmh")),
-            "acc": fmt_fixed(r.get("max_acceleration_ms2")),
-            "acc_value": _f(r.get("max_acceleration_ms2")) or -math.inf,
-            "acc_speed": fmt_speed(r.get("speed_at_max_acceleration_kmh")),
-            "acc_source": src("acceleration_source"),
-            "body": fmt_fixed(r.get("max_body_acceleration_ms2")),
-            "unloading": fmt_fixed(r.get("max_wheel_unloading")),
-            "governing": False,
-        }
-        out.append(row)
-    return out
+    return [_design_row(r) for r in _rows(gov)]
 
 
 def _design_model(report: CheckReport) -> str:
@@ -466,6 +535,42 @@ def _design_model(report: CheckReport) -> str:
         if cand in models:
             return cand
     return next(iter(models), m)
+
+
+def _mark_governing(rows: list[dict[str, Any]]) -> dict[str, Any]:
+    """Mark the row of the largest DAF (``governing = True``); its DAF and the largest deck
+    acceleration of ``rows`` with their trains and speeds."""
+    g = max(rows, key=lambda m: m["daf_value"] or -math.inf)
+    a = max(rows, key=lambda m: m["acc_value"] or -math.inf)
+    g["governing"] = True
+    return {
+        "daf": g["daf"],
+        "daf_train": g["train"],
+        "daf_speed": g["daf_speed"],
+        "acc": a["acc"],
+        "acc_train": a["train"],
+        "acc_speed": a["acc_speed"],
+    }
+
+
+def _governing_summary(
+    report: CheckReport,
+    maxima: list[dict[str, Any]],
+    design_table: list[dict[str, Any]],
+    design_model: str,
+) -> dict[str, Any]:
+    """The governing DAF and deck acceleration: from the design table when the run has one
+    (check() always does), else from the design model's sweep maxima. The governing rows of
+    both tables are marked."""
+    label = figs.MODEL_LABELS.get(design_model, design_model)
+    summary: dict[str, Any] = {}
+    design_rows = [m for m in maxima if m["model_key"] == design_model]
+    if design_rows:
+        summary = {"model": label, **_mark_governing(design_rows)}
+    if design_table:
+        how = " (corrected moving load / VBI)" if report.cross_check is not None else f" ({label})"
+        summary = {"model": "design value" + how, **_mark_governing(design_table)}
+    return summary
 
 
 def _curves(sweeps: Any, train: str, value: str) -> dict[str, tuple[list[float], list[float]]]:
@@ -489,7 +594,7 @@ def _resonance(report: CheckReport, speeds: np.ndarray) -> list[dict[str, Any]]:
                 "order": int(r.get("order", 0)),
                 "speed_kmh": fmt_speed(v),
                 "speed_value": v,
-                "speed_ms": fmt_num(v / 3.6 if v is not None else None),
+                "speed_ms": fmt_num(None if v is None else float(kmh_to_ms(v))),
                 "length_m": fmt_num(lv),
                 "in_range": bool(inside),
                 "frequency_hz": fmt_num(
@@ -502,6 +607,180 @@ def _resonance(report: CheckReport, speeds: np.ndarray) -> list[dict[str, Any]]:
     return rows
 
 
+# ---------------------------------------------------------------------------------- figures
+@dataclass(frozen=True)
+class _DafPanel:
+    train: str
+    curves: dict[str, tuple[list[float], list[float]]]
+    resonance_kmh: list[tuple[int, float]]
+    band_kmh: tuple[float, float] | None
+    vbi_points: tuple[list[float], list[float]] | None
+
+    def as_dict(self) -> dict[str, Any]:
+        return {
+            "train": self.train,
+            "curves": self.curves,
+            "resonance_kmh": self.resonance_kmh,
+            "band_kmh": self.band_kmh,
+            "vbi_points": self.vbi_points,
+        }
+
+
+def _vbi_points(report: CheckReport, train: str) -> tuple[list[float], list[float]] | None:
+    """(speeds, VBI DAF) of the cross-check of ``train``, or None."""
+    cc = report.cross_check
+    if cc is None or not len(cc) or "daf_vbi" not in cc:
+        return None
+    sub = cc[cc["train"] == train]
+    if not len(sub):
+        return None
+    return sub["speed_kmh"].astype(float).tolist(), sub["daf_vbi"].astype(float).tolist()
+
+
+def _daf_panel(
+    report: CheckReport, train: str, resonance: list[dict[str, Any]], corrected: Mapping[str, Any]
+) -> _DafPanel:
+    """DAF curves of one train with its resonance speeds, correction band and VBI points."""
+    res = [
+        (r["order"], r["speed_value"])
+        for r in resonance
+        if r["train"] == train and r["speed_value"] is not None
+    ]
+    v1 = next((v for i, v in res if i == 1), None)
+    band = (corrected["band_low"] * v1, corrected["band_high"] * v1) if v1 else None
+    vbi = _vbi_points(report, train)
+    curves = _curves(report.sweeps, train, "daf")
+    if vbi is not None and report.project.analysis.model != "vbi":
+        curves.pop("vbi", None)  # shown as the cross-check points
+    return _DafPanel(train, curves, res, band, vbi)
+
+
+def _daf_figures(panels: list[_DafPanel], compact: bool) -> tuple[list[dict[str, str]], str]:
+    """(one figure per train, "") or ([], one small-multiples figure) for many trains."""
+    if compact:
+        return [], figs.daf_grid_figure([p.as_dict() for p in panels])
+    return [
+        {
+            "train": p.train,
+            "svg": figs.daf_figure(p.train, p.curves, p.resonance_kmh, p.band_kmh, p.vbi_points),
+        }
+        for p in panels
+    ], ""
+
+
+def _acceleration_figure(report: CheckReport, design_model: str, limits: list[Limit]) -> str:
+    """Peak deck acceleration per train (moving-load model when swept) with every limit."""
+    sweeps = report.sweeps
+    acc_model = "moving_load" if "moving_load" in set(sweeps["model"]) else design_model
+    curves = {}
+    for t in report.project.trains:
+        sub = sweeps[(sweeps["train"] == str(t.name)) & (sweeps["model"] == acc_model)]
+        if len(sub):
+            sub = sub.sort_values("speed_kmh")
+            curves[str(t.name)] = (
+                sub["speed_kmh"].astype(float).tolist(),
+                sub["max_acceleration_ms2"].astype(float).tolist(),
+            )
+    return figs.acceleration_figure(
+        curves,
+        None,
+        envelope=len(curves) > 4,
+        limits=[(lim.value, lim.label) for lim in limits],
+    )
+
+
+def _figures(
+    report: CheckReport,
+    resonance: list[dict[str, Any]],
+    corrected: Mapping[str, Any],
+    design_model: str,
+    limits: list[Limit],
+) -> dict[str, Any]:
+    """The DAF figures (per train, or one grid for many trains) and the acceleration figure."""
+    sweeps = report.sweeps
+    if sweeps is None or not len(sweeps):
+        return {"daf_figures": [], "daf_grid": "", "acc_figure": ""}
+    compact = len(report.project.trains) > COMPACT_TRAINS
+    panels = [_daf_panel(report, str(t.name), resonance, corrected) for t in report.project.trains]
+    per_train, grid = _daf_figures(panels, compact)
+    return {
+        "daf_figures": per_train,
+        "daf_grid": grid,
+        "acc_figure": _acceleration_figure(report, design_model, limits),
+    }
+
+
+# ---------------------------------------------------------------------------------- cross-check
+def _cross_rows(df: pd.DataFrame) -> list[dict[str, Any]]:
+    rows = []
+    for r in _rows(df.sort_values(["train", "order", "speed_kmh"])):
+        rows.append(
+            {
+                "train": str(r["train"]),
+                "order": int(r["order"]),
+                "speed": fmt_speed(r["speed_kmh"]),
+                "acc_ml": fmt_fixed(r.get("max_acceleration_ml_ms2")),
+                "acc_vbi": fmt_fixed(r.get("max_acceleration_vbi_ms2")),
+                "daf_corrected": fmt_fixed(r.get("daf_corrected")),
+                "daf_vbi": fmt_fixed(r.get("daf_vbi")),
+                "deviation": fmt_pct(_f(r.get("deviation_rate")), 2),
+                "envelops": bool(r.get("envelops")),
+            }
+        )
+    return rows
+
+
+def _cross_curves(df: pd.DataFrame) -> dict[str, tuple[list[float], list[float], list[bool]]]:
+    """Deviation rate against speed per train and resonance order."""
+    return {
+        f"{train}, i = {order}": (
+            g["speed_kmh"].astype(float).tolist(),
+            g["deviation_rate"].astype(float).tolist(),
+            g["envelops"].astype(bool).tolist(),
+        )
+        for (train, order), g in df.groupby(["train", "order"], sort=True)
+    }
+
+
+def _not_checked(settings: Mapping[str, Any]) -> list[dict[str, str]]:
+    recorded = settings.get("not_checked") or []
+    return [
+        {"train": str(x[0]), "reason": str(x[1])}
+        for x in recorded
+        if isinstance(x, (list, tuple)) and len(x) >= 2
+    ]
+
+
+def _why_not_run(requested: bool, no_vehicle: list[str], n_trains: int) -> str:
+    if not requested:
+        return 'not requested (analysis.cross_check = "none")'
+    if len(no_vehicle) == n_trains:
+        return "no train has vehicle data (HSLM and axle-load trains cannot be cross-checked)"
+    return "no resonance speed of a train with vehicle data lies in the checked range"
+
+
+def _cross_settings_rows(settings: Mapping[str, Any]) -> list[dict[str, str]]:
+    band = f"{fmt_num(settings['band_low'], 3)} … {fmt_num(settings['band_high'], 3)} × V_res,i"
+    return [
+        {"quantity": "Speed band around each V_res,i", "value": band, "unit": ""},
+        {
+            "quantity": "Speed step",
+            "value": fmt_value(settings.get("step_kmh", "as the sweep")),
+            "unit": "km/h",
+        },
+        {
+            "quantity": "Resonance orders",
+            "value": fmt_value(settings.get("orders", "all in range")),
+            "unit": "",
+        },
+        {
+            "quantity": "Status when the corrected model does not envelop VBI",
+            "value": str(settings.get("on_miss", xc.DEFAULTS["on_miss"])),
+            "unit": "",
+        },
+    ]
+
+
 def _cross_check(
     report: CheckReport, settings: Mapping[str, Any], with_figures: bool
 ) -> dict[str, Any]:
@@ -510,234 +789,154 @@ def _cross_check(
     no_vehicle = [str(t.name) for t in p.trains if not t.has_vehicle_data]
     df = report.cross_check
     ran = df is not None and len(df) > 0
-    rows, curves = [], {}
-    if ran:
-        for r in _rows(df.sort_values(["train", "order", "speed_kmh"])):
-            dev = _f(r.get("deviation_rate"))
-            rows.append(
-                {
-                    "train": str(r["train"]),
-                    "order": int(r["order"]),
-                    "speed": fmt_speed(r["speed_kmh"]),
-                    "acc_ml": fmt_fixed(r.get("max_acceleration_ml_ms2")),
-                    "acc_vbi": fmt_fixed(r.get("max_acceleration_vbi_ms2")),
-                    "daf_corrected": fmt_fixed(r.get("daf_corrected")),
-                    "daf_vbi": fmt_fixed(r.get("daf_vbi")),
-                    "deviation": fmt_pct(dev, 2),
-                    "envelops": bool(r.get("envelops")),
-                }
-            )
-        for (train, order), g in df.groupby(["train", "order"], sort=True):
-            curves[f"{train}, i = {order}"] = (
-                g["speed_kmh"].astype(float).tolist(),
-                g["deviation_rate"].astype(float).tolist(),
-                g["envelops"].astype(bool).tolist(),
-            )
-    recorded = settings.get("not_checked") or []
-    not_checked = [
-        {"train": str(x[0]), "reason": str(x[1])}
-        for x in recorded
-        if isinstance(x, (list, tuple)) and len(x) >= 2
-    ]
-    n_miss = sum(not r["envelops"] for r in rows)
-    dev_all = [float(x) for x in df["deviation_rate"]] if ran else []
+    rows = _cross_rows(df) if df is not None and ran else []
+    dev_all = [float(x) for x in df["deviation_rate"]] if df is not None and ran else []
+    band = figs.DEVIATION_BAND
     return {
         "requested": requested,
         "ran": ran,
-        "reason": (
-            ""
-            if ran
-            else 'not requested (analysis.cross_check = "none")'
-            if not requested
-            else "no train has vehicle data (HSLM and axle-load trains cannot be cross-checked)"
-            if len(no_vehicle) == len(p.trains)
-            else "no resonance speed of a train with vehicle data lies in the checked range"
-        ),
+        "reason": "" if ran else _why_not_run(requested, no_vehicle, len(p.trains)),
         "no_vehicle_trains": no_vehicle,
-        "not_checked": not_checked,
-        "settings": [
-            {
-                "quantity": "Speed band around each V_res,i",
-                "value": f"{fmt_num(settings['band_low'], 3)} … {fmt_num(settings['band_high'], 3)}"
-                " × V_res,i",
-                "unit": "",
-            },
-            {
-                "quantity": "Speed step",
-                "value": fmt_value(settings.get("step_kmh", "as the sweep")),
-                "unit": "km/h",
-            },
-            {
-                "quantity": "Resonance orders",
-                "value": fmt_value(settings.get("orders", "all in range")),
-                "unit": "",
-            },
-            {
-                "quantity": "Status when the corrected model does not envelop VBI",
-                "value": str(settings.get("on_miss", "warn")),
-                "unit": "",
-            },
-        ],
+        "not_checked": _not_checked(settings),
+        "settings": _cross_settings_rows(settings),
         "rows": rows,
-        "has_acc": ran and "max_acceleration_vbi_ms2" in df,
+        "has_acc": ran and df is not None and "max_acceleration_vbi_ms2" in df,
         "n_points": len(rows),
-        "n_miss": n_miss,
+        "n_miss": sum(not r["envelops"] for r in rows),
         "min_deviation": fmt_pct(min(dev_all), 2) if dev_all else DASH,
         "max_deviation": fmt_pct(max(dev_all), 2) if dev_all else DASH,
-        "figure": figs.deviation_figure(curves) if (ran and with_figures) else "",
+        "band": f"±{fmt_pct(band, 0)}",
+        "figure": figs.deviation_figure(_cross_curves(df), band)
+        if (df is not None and ran and with_figures)
+        else "",
+    }
+
+
+# ---------------------------------------------------------------------------------- histories
+def _midspan(values: Any, j: int) -> np.ndarray:
+    arr = np.asarray(values, dtype=float)
+    return arr[:, j] if arr.ndim == 2 else arr
+
+
+def _history(
+    report: CheckReport, label: str, resp: Any, limits: list[Limit], with_figures: bool
+) -> dict[str, Any]:
+    x = np.asarray(resp.x_m, dtype=float).ravel()
+    j = int(np.argmin(np.abs(x - report.project.bridge.span_m / 2))) if x.size else 0
+    disp_mm = _midspan(resp.displacement_m, j) * 1e3
+    acc = None if resp.acceleration_m_s2 is None else _midspan(resp.acceleration_m_s2, j)
+    figure = ""
+    if with_figures:
+        figure = figs.history_figure(
+            label, resp.time_s, disp_mm, acc, limits=[(lim.value, lim.label) for lim in limits]
+        )
+    return {
+        "label": label,
+        "model": figs.MODEL_LABELS.get(str(resp.model), str(resp.model)),
+        "speed": fmt_speed(float(ms_to_kmh(resp.speed_m_s))),
+        "max_disp": fmt_num(resp.max_displacement_m * 1e3),
+        "max_acc": fmt_num(resp.max_acceleration_m_s2),
+        "figure": figure,
     }
 
 
 def _histories(
-    report: CheckReport, limit: float | None, with_figures: bool, train: str | None
+    report: CheckReport, limits: list[Limit], with_figures: bool, train: str | None
 ) -> list[dict[str, Any]]:
     """Time histories of the governing train (all of them when it has none), at most 3."""
     items = list(report.histories.items())
     mine = [kv for kv in items if train is not None and str(getattr(kv[1], "train", "")) == train]
-    out = []
-    for label, resp in (mine or items)[:3]:
-        if resp is None or getattr(resp, "time_s", None) is None or resp.displacement_m is None:
-            continue
-        x = np.asarray(resp.x_m, dtype=float).ravel()
-        j = int(np.argmin(np.abs(x - report.project.bridge.span_m / 2))) if x.size else 0
-        disp = np.asarray(resp.displacement_m, dtype=float)
-        disp = disp[:, j] if disp.ndim == 2 else disp
-        acc = resp.acceleration_m_s2
-        if acc is not None:
-            acc = np.asarray(acc, dtype=float)
-            acc = acc[:, j] if acc.ndim == 2 else acc
-        out.append(
-            {
-                "label": str(label),
-                "model": figs.MODEL_LABELS.get(str(resp.model), str(resp.model)),
-                "speed": fmt_speed(resp.speed_m_s * 3.6),
-                "max_disp": fmt_num(resp.max_displacement_m * 1e3),
-                "max_acc": fmt_num(resp.max_acceleration_m_s2),
-                "figure": figs.history_figure(str(label), resp.time_s, disp * 1e3, acc, limit)
-                if with_figures
-                else "",
-            }
-        )
-    return out
+    return [
+        _history(report, str(label), resp, limits, with_figures)
+        for label, resp in (mine or items)[:3]
+        if resp is not None
+        and getattr(resp, "time_s", None) is not None
+        and resp.displacement_m is not None
+    ]
 
 
-def build_context(report: CheckReport, *, figures: bool = True) -> dict[str, Any]:
-    """The template context of ``report`` (plain data; figures as sanitised SVG strings)."""
-    figs.reset_ids()  # figure ids numbered per document: deterministic output
+# ---------------------------------------------------------------------------------- the context
+def _meta(
+    report: CheckReport, checks: list[dict[str, Any]], flat: list[dict[str, Any]]
+) -> dict[str, Any]:
     p = report.project
-    sweeps = report.sweeps
-    speeds = np.asarray(p.analysis.speeds, dtype=float)
-    corrected = _merged(report, "corrected_model", _CORRECTED_DEFAULTS)
-    cross_settings = _merged(report, "cross_check", _CROSS_DEFAULTS)
-    limit, limit_label = _deck_limit(report)
-
-    checks = [_result_row(r) for r in report.results]
-    flat = _flatten(checks)
-    counts = {
-        k: sum(1 for r in flat if r["status"] == k and r["level"] == 0) for k in STATUS_LABELS
+    meta = dict(p.meta)
+    created = report.created or datetime.now().isoformat(timespec="seconds")
+    status = str(report.status)
+    return {
+        "title": str(p.report.get("title") or "Dynamic design check"),
+        "project": str(p.name),
+        "reference": str(meta.get("reference", "")),
+        "engineer": str(meta.get("engineer", "")),
+        "checker": str(meta.get("checker", "")),
+        "description": str(meta.get("description", "")),
+        "bridge": str(p.bridge.name),
+        "date": created[:10],
+        "created": created,
+        "software": f"bridgecheck {__version__}",
+        "input_hash": str(p.input_hash or ""),
+        "source": str(p.source_path or "(built in Python)").replace("\\", "/").rsplit("/", 1)[-1],
+        "status": status,
+        "status_label": STATUS_LABELS.get(status, status.upper()),
+        "n_rules": len(checks),
+        "counts": _status_counts(flat),
+        "n_unverified": sum(1 for r in flat if r["unverified"]),
     }
-    details = [r for r in checks if r["status"] in ("fail", "warn", "error")]
 
-    resonance = _resonance(report, speeds)
+
+def _method(
+    report: CheckReport, corrected: Mapping[str, Any], resonance: list[dict[str, Any]]
+) -> dict[str, Any]:
+    p = report.project
+    return {
+        "design_model": figs.MODEL_LABELS.get(p.analysis.model, p.analysis.model),
+        "factor_in_band": fmt_num(corrected["factor_in_band"], 3),
+        "factor_elsewhere": fmt_num(corrected["factor_elsewhere"], 3),
+        "band_low": fmt_num(corrected["band_low"], 3),
+        "band_high": fmt_num(corrected["band_high"], 3),
+        "source": str(corrected.get("source", "")),
+        "overridden": bool(getattr(p, "corrected_model", None)),
+        "resonance": resonance,
+        "f1": fmt_num(p.bridge.frequency_hz(1)),
+    }
+
+
+def _results(
+    report: CheckReport,
+    corrected: Mapping[str, Any],
+    resonance: list[dict[str, Any]],
+    with_figures: bool,
+) -> dict[str, Any]:
+    """Results chapter: maxima, the design table, the governing values, figures, histories."""
+    sweeps = report.sweeps
+    has_sweeps = sweeps is not None and len(sweeps) > 0
+    design_model = _design_model(report) if has_sweeps else report.project.analysis.model
     maxima = _maxima(sweeps)
-    design_model = _design_model(report) if sweeps is not None and len(sweeps) else p.analysis.model
-    design_rows = [m for m in maxima if m["model_key"] == design_model]
-    governing: dict[str, Any] = {}
-    if design_rows:
-        g = max(design_rows, key=lambda m: m["daf_value"] or -math.inf)
-        g["governing"] = True
-        a = max(design_rows, key=lambda m: m["acc_value"] or -math.inf)
-        governing = {
-            "model": figs.MODEL_LABELS.get(design_model, design_model),
-            "daf": g["daf"],
-            "daf_train": g["train"],
-            "daf_speed": g["daf_speed"],
-            "acc": a["acc"],
-            "acc_train": a["train"],
-            "acc_speed": a["acc_speed"],
-        }
-
     design_table = _design_table(report.governing)
-    if design_table:
-        g = max(design_table, key=lambda m: m["daf_value"])
-        a = max(design_table, key=lambda m: m["acc_value"])
-        g["governing"] = True
-        governing = {
-            "model": "design value"
-            + (
-                " (corrected moving load / VBI)"
-                if report.cross_check is not None
-                else f" ({figs.MODEL_LABELS.get(design_model, design_model)})"
-            ),
-            "daf": g["daf"],
-            "daf_train": g["train"],
-            "daf_speed": g["daf_speed"],
-            "acc": a["acc"],
-            "acc_train": a["train"],
-            "acc_speed": a["acc_speed"],
-        }
-    trains_names = [str(t.name) for t in p.trains]
-    fig_daf, fig_acc, fig_grid = [], "", ""
-    compact = len(p.trains) > COMPACT_TRAINS
-    if figures and sweeps is not None and len(sweeps):
-        cc = report.cross_check
-        panels = []
-        for t in p.trains:
-            name = str(t.name)
-            res = [
-                (r["order"], r["speed_value"])
-                for r in resonance
-                if r["train"] == name and r["speed_value"] is not None
-            ]
-            v1 = next((v for i, v in res if i == 1), None)
-            band = (corrected["band_low"] * v1, corrected["band_high"] * v1) if v1 else None
-            vbi = None
-            if cc is not None and len(cc) and "daf_vbi" in cc:
-                sub = cc[cc["train"] == name]
-                if len(sub):
-                    vbi = (
-                        sub["speed_kmh"].astype(float).tolist(),
-                        sub["daf_vbi"].astype(float).tolist(),
-                    )
-            curves = _curves(sweeps, name, "daf")
-            if vbi is not None and p.analysis.model != "vbi":
-                curves.pop("vbi", None)  # shown as the cross-check points
-            panels.append(
-                {
-                    "train": name,
-                    "curves": curves,
-                    "resonance_kmh": res,
-                    "band_kmh": band,
-                    "vbi_points": vbi,
-                }
-            )
-        if compact:
-            fig_grid = figs.daf_grid_figure(panels)
-        else:
-            fig_daf = [
-                {
-                    "train": q["train"],
-                    "svg": figs.daf_figure(
-                        q["train"], q["curves"], q["resonance_kmh"], q["band_kmh"], q["vbi_points"]
-                    ),
-                }
-                for q in panels
-            ]
-        acc_model = "moving_load" if "moving_load" in set(sweeps["model"]) else design_model
-        acc_curves = {}
-        for name in trains_names:
-            sub = sweeps[(sweeps["train"] == name) & (sweeps["model"] == acc_model)]
-            if len(sub):
-                sub = sub.sort_values("speed_kmh")
-                acc_curves[name] = (
-                    sub["speed_kmh"].astype(float).tolist(),
-                    sub["max_acceleration_ms2"].astype(float).tolist(),
-                )
-        fig_acc = figs.acceleration_figure(
-            acc_curves, limit, limit_label, envelope=len(acc_curves) > 4
-        )
+    governing = _governing_summary(report, maxima, design_table, design_model)
+    limits = limits_of(report.results, DECK_ACCELERATION, "m/s²")
+    strictest = _strictest(limits)
+    figures: dict[str, Any] = {"daf_figures": [], "daf_grid": "", "acc_figure": ""}
+    if with_figures:
+        figures = _figures(report, resonance, corrected, design_model, limits)
+    return {
+        "design_model": figs.MODEL_LABELS.get(design_model, design_model),
+        "maxima": maxima,
+        "design_table": design_table,
+        "has_vehicle_maxima": any(
+            r["body"] != DASH or r["unloading"] != DASH for r in design_table
+        ),
+        "governing": governing,
+        **figures,
+        "acc_limit": fmt_num(strictest.value, 3) if strictest else DASH,
+        "acc_limit_label": strictest.label if strictest else "",
+        "acc_limits": [{"value": fmt_num(lim.value, 3), "label": lim.label} for lim in limits],
+        "histories": _histories(report, limits, with_figures, governing.get("daf_train")),
+    }
 
-    packs = [
+
+def _packs(report: CheckReport) -> list[dict[str, str]]:
+    return [
         {
             "name": k.name,
             "title": k.title,
@@ -748,98 +947,64 @@ def build_context(report: CheckReport, *, figures: bool = True) -> dict[str, Any
         }
         for k in report.packs
     ]
-    data_values = [
-        {
-            "key": d.key,
-            "value": fmt_value(d.value),
-            "unit": d.unit,
-            "clause": d.clause,
-            "source": d.source,
-            "confidence": d.confidence,
-            "unverified": d.unverified,
-            "overridden_by": d.overridden_by,
-        }
-        for d in report.data_values
-    ]
+
+
+def _appendix(report: CheckReport) -> dict[str, Any]:
     software = {"bridgecheck": __version__, "python": platform.python_version()}
     software.update({str(k): str(v) for k, v in dict(report.software).items()})
-
-    meta = dict(p.meta)
-    created = report.created or datetime.now().isoformat(timespec="seconds")
-    title = str(p.report.get("title") or "Dynamic design check")
-    status = str(report.status)
     return {
-        "meta": {
-            "title": title,
-            "project": str(p.name),
-            "reference": str(meta.get("reference", "")),
-            "engineer": str(meta.get("engineer", "")),
-            "checker": str(meta.get("checker", "")),
-            "description": str(meta.get("description", "")),
-            "bridge": str(p.bridge.name),
-            "date": created[:10],
-            "created": created,
-            "software": f"bridgecheck {__version__}",
-            "input_hash": str(p.input_hash or ""),
-            "source": str(p.source_path or "(built in Python)")
-            .replace("\\", "/")
-            .rsplit("/", 1)[-1],
-            "status": status,
-            "status_label": STATUS_LABELS.get(status, status.upper()),
-            "n_rules": len(checks),
-            "counts": counts,
-            "n_unverified": sum(1 for r in flat if r["unverified"]),
-        },
+        "software": [{"name": k, "version": v} for k, v in software.items()],
+        "data_values": [
+            {
+                "key": d.key,
+                "value": fmt_value(d.value),
+                "unit": d.unit,
+                "clause": d.clause,
+                "source": d.source,
+                "confidence": d.confidence,
+                "unverified": d.unverified,
+                "overridden_by": d.overridden_by,
+            }
+            for d in report.data_values
+        ],
+        "train_sources": [
+            {
+                "name": str(t.name),
+                "source": str(t.source),
+                "confidence": str(t.confidence),
+                "unverified": str(t.confidence) == "L",
+            }
+            for t in report.project.trains
+        ],
+        "timings": [
+            {"stage": str(k), "seconds": fmt_num(v, 3)} for k, v in dict(report.timings).items()
+        ],
+    }
+
+
+def build_context(report: CheckReport, *, figures: bool = True) -> dict[str, Any]:
+    """The template context of ``report`` (plain data; figures as sanitised SVG strings)."""
+    figs.reset_ids()  # figure ids numbered per document: deterministic output
+    p = report.project
+    corrected = _merged(report, "corrected_model", _corrected_defaults())
+    checks = [_result_row(r) for r in report.results]
+    flat = _flatten(checks)
+    resonance = _resonance(report, np.asarray(p.analysis.speeds, dtype=float))
+    return {
+        "meta": _meta(report, checks, flat),
         "bridge": _bridge(p),
         "trains": _trains(p, figures),
-        "compact_trains": compact,
+        "compact_trains": len(p.trains) > COMPACT_TRAINS,
         "train_source_groups": _source_groups(p),
-        "analysis": _analysis(p),
-        "packs": packs,
-        "method": {
-            "design_model": figs.MODEL_LABELS.get(p.analysis.model, p.analysis.model),
-            "factor_in_band": fmt_num(corrected["factor_in_band"], 3),
-            "factor_elsewhere": fmt_num(corrected["factor_elsewhere"], 3),
-            "band_low": fmt_num(corrected["band_low"], 3),
-            "band_high": fmt_num(corrected["band_high"], 3),
-            "source": str(corrected.get("source", "")),
-            "overridden": bool(getattr(p, "corrected_model", None)),
-            "resonance": resonance,
-            "f1": fmt_num(p.bridge.frequency_hz(1)),
-        },
-        "results": {
-            "design_model": figs.MODEL_LABELS.get(design_model, design_model),
-            "maxima": maxima,
-            "design_table": design_table,
-            "has_vehicle_maxima": any(
-                r["body"] != DASH or r["unloading"] != DASH for r in design_table
-            ),
-            "governing": governing,
-            "daf_figures": fig_daf,
-            "daf_grid": fig_grid,
-            "acc_figure": fig_acc,
-            "acc_limit": fmt_num(limit, 3) if limit is not None else DASH,
-            "acc_limit_label": limit_label,
-            "histories": _histories(report, limit, figures, governing.get("daf_train")),
-        },
+        "analysis": _analysis(report),
+        "packs": _packs(report),
+        "method": _method(report, corrected, resonance),
+        "results": _results(report, corrected, resonance, figures),
         "checks": checks,
         "checks_flat": flat,
-        "details": details,
-        "cross_check": _cross_check(report, cross_settings, figures),
-        "appendix": {
-            "software": [{"name": k, "version": v} for k, v in software.items()],
-            "data_values": data_values,
-            "train_sources": [
-                {
-                    "name": str(t.name),
-                    "source": str(t.source),
-                    "confidence": str(t.confidence),
-                    "unverified": str(t.confidence) == "L",
-                }
-                for t in p.trains
-            ],
-            "timings": [
-                {"stage": str(k), "seconds": fmt_num(v, 3)} for k, v in dict(report.timings).items()
-            ],
-        },
+        "details": [r for r in checks if r["status"] in ("fail", "warn", "error")],
+        "cross_check": _cross_check(
+            report, _merged(report, "cross_check", _cross_defaults()), figures
+        ),
+        "appendix": _appendix(report),
     }

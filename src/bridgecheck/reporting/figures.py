@@ -5,16 +5,17 @@ the report's HTML: matplotlib escapes text, glyphs are drawn as paths (``svg.fon
 and :func:`sanitise_svg` refuses any element or link outside a small allow-list, so a train name
 cannot smuggle markup or a fetchable URL into the page.
 
-Figures (issue 5):
+Figures:
 
 - :func:`daf_figure` — dynamic coefficient against speed for one train, one line per model, the
   corrected moving-load envelope in bold, the resonance speeds of paper eq. (15) and the
   correction band [band_low, band_high]·V_res,1 marked, VBI cross-check points when they exist.
-- :func:`acceleration_figure` — peak deck acceleration against speed with the limit line
-  (EN 1990 A2.4.4.2.1).
-- :func:`deviation_figure` — deviation rate (paper eq. (16)) against speed with the ±5 % band.
+- :func:`acceleration_figure` — peak deck acceleration against speed with one limit line per
+  deck-acceleration result (the caller finds them by quantity, for any rule pack).
+- :func:`deviation_figure` — deviation rate (paper eq. (16)) against speed with the band of the
+  paper's accuracy index.
 - :func:`history_figure` — midspan displacement and acceleration against time at the governing
-  speed.
+  speed, with the same limit lines (±).
 - :func:`axle_figure` — axle loads against axle position (an axle diagram).
 """
 
@@ -24,13 +25,14 @@ import io
 import itertools
 import re
 import xml.etree.ElementTree as ET
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from typing import Any
 
 import matplotlib
 import numpy as np
 from matplotlib.backends.backend_svg import FigureCanvasSVG
 from matplotlib.figure import Figure
+from numpy.typing import ArrayLike
 
 __all__ = [
     "MODEL_LABELS",
@@ -45,6 +47,19 @@ __all__ = [
 
 #: Full text width of the A4 report (170 mm) in inches.
 TEXT_WIDTH_IN = 170 / 25.4
+#: Half width of the shaded band of the deviation figure: the paper's accuracy index (a deviation
+#: rate within ±5 % is accurate enough, §3.2). Not yet a standards/ value.
+DEVIATION_BAND = 0.05
+#: Line styles of successive limit lines (one per result), so coinciding limits stay legible.
+_LIMIT_STYLES = (
+    dict(color="#c00000", ls="--"),
+    dict(color="#7030a0", ls="-."),
+    dict(color="#c55a11", ls=":"),
+    dict(color="#00847e", ls=(0, (5, 2, 1, 2))),
+)
+
+#: A limit line: (value, legend label).
+LimitLine = tuple[float, str]
 
 MODEL_LABELS = {
     "corrected_moving_load": "corrected moving load",
@@ -74,7 +89,7 @@ _PALETTE = (
     "#595959",
 )
 
-_RC = {
+_RC: dict[Any, Any] = {
     "svg.fonttype": "path",
     "font.family": "DejaVu Sans",
     "font.size": 7.5,
@@ -97,7 +112,7 @@ _counter = itertools.count(1)
 def reset_ids() -> None:
     """Restart the figure numbering (SVG id prefixes and hash salts) for a new document, so a
     report's bytes depend only on its content, not on how many figures this process drew
-    before (issue 8: the same inputs give the same report, apart from the date)."""
+    before (the same inputs give the same report, apart from the date)."""
     global _counter
     _counter = itertools.count(1)
 
@@ -170,9 +185,9 @@ def sanitise_svg(svg: str) -> str:
             local = name.rsplit("}", 1)[-1].lower()
             if local.startswith("on"):
                 raise UnsafeSVGError(f"event attribute {local!r} is not allowed")
-            if local == "href" or name == _XLINK:
-                if not (value.startswith("#") or value.startswith("data:image/png;base64,")):
-                    raise UnsafeSVGError(f"link {value[:40]!r} is not allowed")
+            is_link = local == "href" or name == _XLINK
+            if is_link and not value.startswith(("#", "data:image/png;base64,")):
+                raise UnsafeSVGError(f"link {value[:40]!r} is not allowed")
             if local == "style" and _URL_IN_STYLE.search(value):
                 raise UnsafeSVGError("external url() in a style attribute")
         if tag == "style" and el.text and (_URL_IN_STYLE.search(el.text) or "@import" in el.text):
@@ -244,7 +259,7 @@ def _speed_limits(speeds: np.ndarray) -> tuple[float, float]:
 # ---------------------------------------------------------------------------------- figures
 def _draw_daf(
     ax: Any,
-    curves: dict[str, tuple[Sequence[float], Sequence[float]]],
+    curves: Mapping[str, tuple[Sequence[float], Sequence[float]]],
     resonance_kmh: Sequence[tuple[int, float]],
     band_kmh: tuple[float, float] | None,
     vbi_points: tuple[Sequence[float], Sequence[float]] | None,
@@ -312,7 +327,7 @@ def _draw_daf(
 
 def daf_figure(
     train: str,
-    curves: dict[str, tuple[Sequence[float], Sequence[float]]],
+    curves: Mapping[str, tuple[Sequence[float], Sequence[float]]],
     resonance_kmh: Sequence[tuple[int, float]] = (),
     band_kmh: tuple[float, float] | None = None,
     vbi_points: tuple[Sequence[float], Sequence[float]] | None = None,
@@ -369,50 +384,76 @@ def daf_grid_figure(panels: Sequence[dict[str, Any]], columns: int = 2) -> str:
         return _to_svg(fig, "DAF against speed, all trains")
 
 
+def _limit_lines(
+    limit_ms2: float | None, limit_label: str, limits: Sequence[LimitLine]
+) -> list[LimitLine]:
+    """The limit lines to draw: ``limits``, plus the single ``limit_ms2`` when given."""
+    out = list(limits)
+    if limit_ms2 is not None:
+        out.insert(0, (float(limit_ms2), limit_label or f"limit {limit_ms2:g} m/s²"))
+    return out
+
+
+def _draw_limits(
+    ax: Any, lines: Sequence[LimitLine], both_signs: bool = False, lw: float = 1.0
+) -> None:
+    """One horizontal line per limit (also at −limit for a signed history), each its own style."""
+    for k, (value, label) in enumerate(lines):
+        style = _LIMIT_STYLES[k % len(_LIMIT_STYLES)]
+        ax.axhline(value, lw=lw, label=_mpl_text(label), **style)
+        if both_signs:
+            ax.axhline(-value, lw=lw, **style)
+
+
+def _draw_acceleration_curves(
+    ax: Any, curves: Mapping[str, tuple[Sequence[float], Sequence[float]]], envelope: bool
+) -> list[np.ndarray]:
+    """One line per train (and the envelope over all trains); returns the speeds drawn."""
+    all_v: list[np.ndarray] = []
+    env: dict[float, float] = {}
+    many = len(curves) > 4
+    for k, (train, (v_in, a_in)) in enumerate(curves.items()):
+        v, a = np.asarray(v_in, dtype=float), np.asarray(a_in, dtype=float)
+        idx = np.argsort(v)
+        all_v.append(v)
+        ax.plot(
+            v[idx],
+            a[idx],
+            color=_PALETTE[k % len(_PALETTE)],
+            lw=0.7 if many else 1.1,
+            alpha=0.8 if many else 1.0,
+            label=_mpl_text(train),
+        )
+        for speed, x in zip(v.tolist(), a.tolist(), strict=True):
+            env[speed] = max(env.get(speed, -np.inf), x)
+    if envelope and env:
+        sv = np.array(sorted(env))
+        ax.plot(sv, [env[speed] for speed in sv], color="#111111", lw=1.6, label="envelope")
+    return all_v
+
+
 def acceleration_figure(
-    curves: dict[str, tuple[Sequence[float], Sequence[float]]],
-    limit_ms2: float | None,
+    curves: Mapping[str, tuple[Sequence[float], Sequence[float]]],
+    limit_ms2: float | None = None,
     limit_label: str = "",
     envelope: bool = False,
+    *,
+    limits: Sequence[LimitLine] = (),
 ) -> str:
-    """Peak deck acceleration against speed, one line per train, with the limit line.
+    """Peak deck acceleration against speed, one line per train, with the limit lines.
 
     Args:
         curves: train → (speeds_kmh, max_acceleration_m_s2).
-        limit_ms2: the acceptance limit (None: no line).
+        limit_ms2, limit_label: one acceptance limit (None: none) and its legend text.
         envelope: also draw the envelope over all trains (used for the HSLM family).
+        limits: further limits as (value [m/s²], label), one line each (e.g. one per
+            deck-acceleration result of every rule pack).
     """
     with matplotlib.rc_context(_RC):
         fig = _new_figure(2.55)
         ax = fig.add_subplot()
-        all_v: list[np.ndarray] = []
-        env: dict[float, float] = {}
-        many = len(curves) > 4
-        for k, (train, (v, a)) in enumerate(curves.items()):
-            v, a = np.asarray(v, dtype=float), np.asarray(a, dtype=float)
-            idx = np.argsort(v)
-            all_v.append(v)
-            ax.plot(
-                v[idx],
-                a[idx],
-                color=_PALETTE[k % len(_PALETTE)],
-                lw=0.7 if many else 1.1,
-                alpha=0.8 if many else 1.0,
-                label=_mpl_text(train),
-            )
-            for s, x in zip(v.tolist(), a.tolist()):
-                env[s] = max(env.get(s, -np.inf), x)
-        if envelope and env:
-            sv = np.array(sorted(env))
-            ax.plot(sv, [env[s] for s in sv], color="#111111", lw=1.6, label="envelope")
-        if limit_ms2 is not None:
-            ax.axhline(
-                limit_ms2,
-                color="#c00000",
-                ls="--",
-                lw=1.0,
-                label=_mpl_text(limit_label or f"limit {limit_ms2:g} m/s²"),
-            )
+        all_v = _draw_acceleration_curves(ax, curves, envelope)
+        _draw_limits(ax, _limit_lines(limit_ms2, limit_label, limits))
         if all_v:
             ax.set_xlim(*_speed_limits(np.concatenate(all_v)))
         ax.set_ylim(bottom=0)
@@ -425,22 +466,23 @@ def acceleration_figure(
 
 
 def deviation_figure(
-    curves: dict[str, tuple[Sequence[float], Sequence[float], Sequence[bool]]], band: float = 0.05
+    curves: Mapping[str, tuple[Sequence[float], Sequence[float], Sequence[bool]]],
+    band: float = DEVIATION_BAND,
 ) -> str:
     """Deviation rate D = (DAF_corrected − DAF_VBI)/DAF_VBI (paper eq. (16)) in % against speed.
 
     Args:
         curves: label → (speeds_kmh, deviation_rate [-], envelops [bool]); points where the
             corrected model does not envelop VBI are marked with a red cross.
-        band: half width of the shaded band (paper: ±5 %).
+        band: half width of the shaded band (default :data:`DEVIATION_BAND`).
     """
     with matplotlib.rc_context(_RC):
         fig = _new_figure(2.3)
         ax = fig.add_subplot()
         all_v: list[np.ndarray] = []
-        for k, (label, (v, d, ok)) in enumerate(curves.items()):
-            v, d = np.asarray(v, dtype=float), 100.0 * np.asarray(d, dtype=float)
-            ok = np.asarray(ok, dtype=bool)
+        for k, (label, (v_in, d_in, ok_in)) in enumerate(curves.items()):
+            v, d = np.asarray(v_in, dtype=float), 100.0 * np.asarray(d_in, dtype=float)
+            ok = np.asarray(ok_in, dtype=bool)
             idx = np.argsort(v)
             all_v.append(v)
             ax.plot(
@@ -486,12 +528,15 @@ def deviation_figure(
 
 def history_figure(
     label: str,
-    time_s: Sequence[float],
-    displacement_mm: Sequence[float],
-    acceleration_ms2: Sequence[float] | None,
+    time_s: ArrayLike,
+    displacement_mm: ArrayLike,
+    acceleration_ms2: ArrayLike | None,
     limit_ms2: float | None = None,
+    *,
+    limits: Sequence[LimitLine] = (),
 ) -> str:
-    """Midspan displacement (and acceleration) against time at the governing speed."""
+    """Midspan displacement (and acceleration, with ± every limit line) against time at the
+    governing speed. ``limit_ms2`` and ``limits`` as in :func:`acceleration_figure`."""
     with matplotlib.rc_context(_RC):
         n = 2 if acceleration_ms2 is not None else 1
         fig = _new_figure(1.45 * n + 0.5)
@@ -503,9 +548,10 @@ def history_figure(
         if acceleration_ms2 is not None:
             axes[1].plot(t, np.asarray(acceleration_ms2, dtype=float), color="#c55a11", lw=0.6)
             axes[1].set_ylabel("acceleration [m/s²]")
-            if limit_ms2 is not None:
-                for s in (1, -1):
-                    axes[1].axhline(s * limit_ms2, color="#c00000", ls="--", lw=0.8)
+            lines = _limit_lines(limit_ms2, "", limits)
+            _draw_limits(axes[1], lines, both_signs=True, lw=0.8)
+            if len(lines) > 1:
+                _legend_right(axes[1])
         axes[-1].set_xlabel("time [s]  (t = 0: first axle on the left bearing)")
         for ax in axes:
             _style_axes(ax)
