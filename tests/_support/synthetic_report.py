@@ -69,7 +69,7 @@ def synthetic_report(
                     max_displacement_mm=y,
                     max_acceleration_ms2=a,
                 )
-                for s, x, y, a in zip(v, d, disp, acc)
+                for s, x, y, a in zip(v, d, disp, acc, strict=True)
             ]
         fac = _factor(v, float(vres[0]))
         sweep_rows += [
@@ -83,7 +83,7 @@ def synthetic_report(
                 daf_raw=x,
                 correction_factor=c,
             )
-            for s, x, y, a, c in zip(v, daf, disp, acc, fac)
+            for s, x, y, a, c in zip(v, daf, disp, acc, fac, strict=True)
         ]
         if cross_check and t.has_vehicle_data:
             for i, vr in enumerate(vres, start=1):

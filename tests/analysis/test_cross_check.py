@@ -5,6 +5,7 @@ import pandas as pd
 import pytest
 
 from bridgecheck.analysis import cross_check as xc
+from bridgecheck.errors import InputError
 from bridgecheck.rules.results import Status
 from bridgecheck.rules.testing import simple_train
 
@@ -75,7 +76,7 @@ def test_speeds_must_match():
 
 
 def test_settings_validation():
-    with pytest.raises(Exception):
+    with pytest.raises(InputError):
         xc.CrossCheckSettings(band_low=1.1)
-    with pytest.raises(Exception):
+    with pytest.raises(InputError):
         xc.CrossCheckSettings(on_miss="ignore")

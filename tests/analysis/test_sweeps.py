@@ -41,11 +41,11 @@ def test_speed_grid_inclusive_and_validated() -> None:
     assert list(speed_grid(80, 80, 5)) == [80]
     assert np.all(np.diff(speed_grid(50, 60, 0.1)) > 0)
     assert speed_grid(50, 60, 0.1)[-1] == 60.0  # no float drift at the end
-    with pytest.raises(InputError, match="speeds.to_kmh"):
+    with pytest.raises(InputError, match=r"speeds\.to_kmh"):
         speed_grid(100, 50, 1)
-    with pytest.raises(InputError, match="speeds.step_kmh"):
+    with pytest.raises(InputError, match=r"speeds\.step_kmh"):
         speed_grid(50, 100, 0)
-    with pytest.raises(InputError, match="speeds.from_kmh"):
+    with pytest.raises(InputError, match=r"speeds\.from_kmh"):
         speed_grid(-5, 100, 1)
 
 

@@ -8,8 +8,10 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from bridgecheck.errors import InputError
-from bridgecheck.model.bridge import Bridge
+from bridgecheck.model.bridge import AccelerationCutoff, Bridge
 from bridgecheck.model.train import Train
+
+from _support.standards_copy import changed_standards
 
 PAPER = dict(span_m=32.0, E_Pa=3.55e10, I_m4=11.092, first_frequency_hz=4.898, damping_ratio=0.02)
 
@@ -172,3 +174,47 @@ def test_max_static_deflection_unchanged_when_train_mirrored(gaps, loads):
     assert b.max_static_deflection(t.mirrored())[0] == pytest.approx(
         b.max_static_deflection(t)[0], rel=1e-10
     )
+
+
+def test_acceleration_cutoff_rule_reads_the_en1990_data():
+    # the rule's numbers come from standards/en1990-a2 (A2.4.4.2.1(4)P): 30 Hz, 1.5·f1, f3
+    rule = AccelerationCutoff.from_data()
+    assert (rule.minimum_hz, rule.f1_factor, rule.mode) == (30.0, 1.5, 3)
+    assert rule.formula() == "max(30 Hz, 1.5·f₁, f₃)"
+    assert "A2.4.4.2.1" in rule.clause
+
+
+@pytest.mark.parametrize(
+    ("key", "value", "expected_hz", "formula"),
+    [
+        # f3 = 44.082 Hz governs the paper's span; a 60 Hz floor takes over (hand values)
+        ("en1990-a2/deck_acceleration.cutoff_min", 60.0, 60.0, "max(60 Hz, 1.5·f₁, f₃)"),
+        # 10·f1 = 48.98 Hz > f3
+        ("en1990-a2/deck_acceleration.cutoff_f1_factor", 10.0, 48.98, "max(30 Hz, 10·f₁, f₃)"),
+        # f4 = 16·f1 = 78.368 Hz
+        ("en1990-a2/deck_acceleration.cutoff_mode", 4, 78.368, "max(30 Hz, 1.5·f₁, f₄)"),
+    ],
+)
+def test_acceleration_cutoff_follows_a_changed_standards_file(
+    tmp_path, key, value, expected_hz, formula
+):
+    with changed_standards(tmp_path, {key: value}):
+        b = paper_bridge()
+        assert b.acceleration_cutoff_hz() == pytest.approx(expected_hz, rel=1e-12)
+        assert AccelerationCutoff.from_data().formula() == formula
+    assert paper_bridge().acceleration_cutoff_hz() == pytest.approx(44.082, rel=1e-12)
+
+
+@settings(max_examples=50, deadline=None)
+@given(
+    f1=st.floats(min_value=0.5, max_value=40.0),
+    minimum=st.floats(min_value=1.0, max_value=200.0),
+    factor=st.floats(min_value=1.0, max_value=5.0),
+    mode=st.integers(min_value=1, max_value=6),
+)
+def test_acceleration_cutoff_is_the_largest_of_its_three_terms(f1, minimum, factor, mode):
+    b = Bridge.from_parameters(span_m=20.0, EI_Nm2=5e10, first_frequency_hz=f1)
+    c = AccelerationCutoff(minimum, factor, mode).of(b)
+    terms = (minimum, factor * f1, mode**2 * f1)  # f_n = n² f1 for the uniform beam
+    assert c == pytest.approx(max(terms), rel=1e-12)
+    assert all(c >= t * (1 - 1e-12) for t in terms)

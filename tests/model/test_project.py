@@ -1,11 +1,14 @@
 """Project loader: the bundled examples load; every bad input names its field."""
 
+import re
 from pathlib import Path
 
 import pytest
 
 from bridgecheck.errors import InputError
-from bridgecheck.model.project import load_project, project_from_mapping
+from bridgecheck.model.project import default_speed_range_kmh, load_project, project_from_mapping
+
+from _support.standards_copy import changed_standards
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -113,9 +116,54 @@ def test_bad_project_inputs(path, value, needle):
 
 
 def test_unreadable_and_invalid_files(tmp_path):
-    with pytest.raises(InputError, match="an existing .toml file"):
+    with pytest.raises(InputError, match=r"an existing \.toml file"):
         load_project(tmp_path / "missing.toml")
     f = tmp_path / "bad.toml"
     f.write_text("[bridge\n")
     with pytest.raises(InputError, match="invalid TOML"):
         load_project(f)
+
+
+def test_default_speed_range_reads_the_standards_values(tmp_path):
+    # EN 1991-2 6.4.6.2 numbers live in standards/en1991-2: change both and the range follows
+    changes = {"en1991-2/speeds.min_speed": 45.0, "en1991-2/speeds.design_speed_factor": 1.25}
+    d = base()
+    del d["analysis"]["speeds_kmh"]
+    with changed_standards(tmp_path, changes):
+        p = project_from_mapping(d)
+        assert default_speed_range_kmh(350.0) == pytest.approx((162.0, 437.5), rel=1e-12)
+    # 45 m/s = 162 km/h; 1.25 × 350 = 437.5 km/h, appended as the last speed (1 km/h steps)
+    assert p.analysis.speeds_kmh[0] == pytest.approx(162.0, rel=1e-12)
+    assert p.analysis.speeds_kmh[-1] == pytest.approx(437.5, rel=1e-12)
+    assert default_speed_range_kmh(350.0) == pytest.approx((144.0, 420.0), rel=1e-12)
+
+
+def test_max_line_speed_limit_and_message_follow_the_design_speed_factor(tmp_path):
+    d = base()
+    del d["analysis"]["max_line_speed_kmh"]
+    with changed_standards(tmp_path, {"en1991-2/speeds.design_speed_factor": 1.25}):
+        with pytest.raises(InputError, match=r"checks go to 1\.25×"):
+            project_from_mapping(d)
+        d["analysis"]["max_line_speed_kmh"] = 801.0  # above 1000 / 1.25 = 800 km/h
+        with pytest.raises(InputError, match=r"analysis\.max_line_speed_kmh"):
+            project_from_mapping(d)
+    d["analysis"]["max_line_speed_kmh"] = 801.0  # 801 ≤ 1000 / 1.2 = 833: accepted
+    assert project_from_mapping(d).analysis.max_line_speed_kmh == 801.0
+
+
+@pytest.mark.parametrize(
+    ("section", "key", "default_key"),
+    [
+        ("corrected_model", "band_low", "paper/corrected_model.band_high"),
+        ("cross_check", "band_low", "paper/cross_check.band_high"),
+    ],
+)
+def test_a_single_band_end_is_checked_against_the_standards_default(
+    tmp_path, section, key, default_key
+):
+    d = base()
+    d[section] = {key: 1.3}  # above both built-in upper ends (1.05 and 1.2)
+    with pytest.raises(InputError, match=re.escape(f"{section}.band_high")):
+        project_from_mapping(d)
+    with changed_standards(tmp_path, {default_key: 1.4}):
+        assert getattr(project_from_mapping(d), section)[key] == 1.3

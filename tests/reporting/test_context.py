@@ -4,12 +4,18 @@ from __future__ import annotations
 
 import json
 import math
+from dataclasses import replace
 
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from bridgecheck.reporting import build_context, fmt_num, fmt_pct, fmt_speed
+from bridgecheck.reporting import figures as figs
+from bridgecheck.rules import quantities as q
+from bridgecheck.rules.results import CheckResult, ClauseRef, DataValue, Status
+
+from _support.standards_copy import changed_standards
 
 
 def _parse(s: str) -> float:
@@ -132,3 +138,113 @@ def test_deck_limit_is_taken_from_the_acceleration_rule(crh3_report):
     res = build_context(crh3_report, figures=False)["results"]
     assert res["acc_limit"] == "3.5"
     assert "A2.4.4.2.1" in res["acc_limit_label"]
+
+
+# ---------------------------------------------------------------- limits by quantity, numbers
+def _with_results(report, *extra):
+    return replace(report, results=tuple(report.results) + tuple(extra))
+
+
+def _deck(rule_id, pack, capacity, quantity=q.DECK_ACCELERATION, title="Item 7"):
+    return CheckResult.from_demand_capacity(
+        rule_id=rule_id,
+        clause=ClauseRef("Some code", "2030", "7"),
+        title=title,
+        demand=1.0,
+        capacity=capacity,
+        unit="m/s2",
+        pack=pack,
+        quantity=quantity,
+    )
+
+
+def test_limits_come_from_every_deck_acceleration_result_of_any_pack(crh3_report):
+    rep = _with_results(
+        crh3_report,
+        _deck("acme:7", "acme", 2.5),
+        # a sub-result counts too; its pack is named when its id does not start with it
+        CheckResult(
+            rule_id="wrapper",
+            clause=ClauseRef("Some code"),
+            title="group",
+            status=Status.PASS,
+            sub_results=(_deck("x:9", "other", 4.0),),
+        ),
+        # title words never make a limit: only the quantity does
+        _deck("acme:decoy", "acme", 0.1, quantity="", title="Deck acceleration (parapet)"),
+        _deck("acme:body", "acme", 0.2, quantity=q.CAR_BODY_ACCELERATION),
+    )
+    res = build_context(rep, figures=False)["results"]
+    labels = [lim["label"] for lim in res["acc_limits"]]
+    assert [lim["value"] for lim in res["acc_limits"]] == ["3.5", "2.5", "4"]
+    assert "en1990-a2:A2.4.4.2.1" in labels[0] and "acme:7" in labels[1]
+    assert "x:9, other" in labels[2]
+    assert res["acc_limit"] == "2.5" and "acme:7" in res["acc_limit_label"]  # the strictest
+
+
+def test_no_deck_acceleration_result_no_limit(crh3_report):
+    rep = replace(
+        crh3_report,
+        results=tuple(r for r in crh3_report.results if r.quantity != "deck_acceleration"),
+    )
+    res = build_context(rep, figures=False)["results"]
+    assert res["acc_limits"] == [] and res["acc_limit"] == "–" and res["acc_limit_label"] == ""
+
+
+def test_figures_draw_one_limit_line_per_result(crh3_report, monkeypatch):
+    seen = {}
+    real_acc, real_hist = figs.acceleration_figure, figs.history_figure
+
+    def acc(*a, **k):
+        seen["acc"] = list(k["limits"])
+        return real_acc(*a, **k)
+
+    def hist(*a, **k):
+        seen["hist"] = list(k["limits"])
+        return real_hist(*a, **k)
+
+    monkeypatch.setattr(figs, "acceleration_figure", acc)
+    monkeypatch.setattr(figs, "history_figure", hist)
+    rep = _with_results(crh3_report, _deck("acme:7", "acme", 2.5))
+    ctx = build_context(rep, figures=True)
+    assert [v for v, _ in seen["acc"]] == [3.5, 2.5] and seen["hist"] == seen["acc"]
+    assert "acme:7" in seen["acc"][1][1]
+    assert ctx["results"]["acc_figure"].startswith("<svg")
+
+
+def test_design_speed_factor_text_is_the_value_the_run_used(crh3_report):
+    # a National Annex (or a data file) with 1.25 instead of 1.2: the text follows the run's value
+    used = DataValue(
+        "en1991-2/speeds.design_speed_factor", 1.25, "-", "6.4.6.2", "NA test", "H", "NA xx"
+    )
+    rep = replace(crh3_report, data_values=(*crh3_report.data_values, used))
+    rows = {r["quantity"]: r for r in build_context(rep, figures=False)["analysis"]}
+    row = rows["1.25 × maximum line speed (EN 1991-2 6.4.6.2)"]
+    assert row["value"] == "437.5"  # 1.25 × 350 km/h
+    rows = {r["quantity"]: r for r in build_context(crh3_report, figures=False)["analysis"]}
+    assert rows["1.2 × maximum line speed (EN 1991-2 6.4.6.2)"]["value"] == "420"
+
+
+def test_acceleration_cutoff_text_is_built_from_the_values(crh3_report, tmp_path):
+    def cutoff_row(rep):
+        rows = {r["quantity"]: r for r in build_context(rep, figures=False)["analysis"]}
+        return rows["Acceleration cut-off"]["value"]
+
+    # f3 = 9 × 4.898 = 44.08 Hz governs the paper's span
+    assert cutoff_row(crh3_report) == "44.08 = max(30 Hz, 1.5·f₁, f₃) (EN 1990 A2.4.4.2.1(4)P)"
+    with changed_standards(tmp_path, {"en1990-a2/deck_acceleration.cutoff_min": 50.0}):
+        assert cutoff_row(crh3_report).startswith("50 = max(50 Hz, 1.5·f₁, f₃)")
+
+
+def test_method_defaults_are_the_standards_values_when_the_run_recorded_none(crh3_report, tmp_path):
+    rep = replace(crh3_report, settings={})
+    m = build_context(rep, figures=False)["method"]
+    assert (m["factor_in_band"], m["band_low"]) == ("1.1", "0.9")
+    assert "paper/corrected_model.factor_in_band" in m["source"]
+    x = build_context(rep, figures=False)["cross_check"]["settings"][0]["value"]
+    assert x == "0.8 … 1.2 × V_res,i"
+    changes = {"paper/corrected_model.factor_in_band": 1.12, "paper/cross_check.band_low": 0.75}
+    with changed_standards(tmp_path, changes):
+        ctx = build_context(rep, figures=False)
+    assert ctx["method"]["factor_in_band"] == "1.12"
+    assert ctx["cross_check"]["settings"][0]["value"] == "0.75 … 1.2 × V_res,i"

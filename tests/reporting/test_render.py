@@ -1,4 +1,5 @@
-"""HTML and PDF rendering: StrictUndefined, escaping, the URL fetcher, PDF content, atomic writes."""
+"""HTML and PDF rendering: StrictUndefined, escaping, the URL fetcher, PDF content, atomic
+writes."""
 
 from __future__ import annotations
 
@@ -240,7 +241,7 @@ def test_missing_weasyprint_names_the_system_libraries(crh3_report, tmp_path, mo
     ],
 )
 def test_unknown_or_escaping_template_is_an_input_error(name):
-    with pytest.raises(InputError, match="report.template") as e:
+    with pytest.raises(InputError, match=r"report\.template") as e:
         resolve_template(name)
     assert "base.html" in str(e.value)  # lists what is allowed
 

@@ -127,7 +127,7 @@ def refined_speed_grid(
         lo, hi = max(base[0], vr * (1 - bd)), min(base[-1], vr * (1 + bd))
         if hi < lo:
             continue
-        n = int(math.floor((hi - lo) / fine + 1e-9))
+        n = math.floor((hi - lo) / fine + 1e-9)
         parts.append(lo + fine * np.arange(n + 1))
         parts.append(np.array([vr]) if base[0] <= vr <= base[-1] else np.array([]))
     grid = np.unique(np.round(np.concatenate(parts), 9))

@@ -160,7 +160,7 @@ class Train:
         axle_car: for each axle, the index of its car in ``vehicles`` (−1 when there are none).
         kind: ``"hslm-a"``, ``"hslm-b"``, ``"real"``, ``"paper"`` or ``"user"``.
         source: citation of the data.
-        confidence: H / M / L tag of the data (../shared/reference/design-codes.md convention).
+        confidence: H / M / L tag of the data (high / medium / low, as in the standards files).
         notes: caveats shown in reports.
     """
 
@@ -317,7 +317,7 @@ class Train:
         return np.flatnonzero(np.asarray(self.axle_car) == car)
 
     def suspension(self) -> AxleSuspension:
-        """Sprung-mass defaults per axle (issue #3): M1 = wheelset, M2 = car mass/4 − wheelset,
+        """Sprung-mass defaults per axle: M1 = wheelset, M2 = car mass/4 − wheelset,
         k1, c1 = primary suspension of one wheelset (both sides)."""
         if not self.has_vehicle_data:
             raise InputError(
