@@ -130,7 +130,7 @@ def refined_speed_grid(
         n = math.floor((hi - lo) / fine + 1e-9)
         parts.append(lo + fine * np.arange(n + 1))
         parts.append(np.array([vr]) if base[0] <= vr <= base[-1] else np.array([]))
-    grid = np.unique(np.round(np.concatenate(parts), 9))
+    grid = np.unique(np.round(np.concatenate(parts), 9)).astype(np.float64)
     if grid.size > _MAX_GRID:
         raise InputError("speeds.fine_step_kmh", fine, f"a step giving at most {_MAX_GRID} speeds")
     return grid

@@ -166,64 +166,8 @@ class Bridge:
         agree within 1 %.
         """
         span = _span(span_m)
-        if EI_Nm2 is not None:
-            if E_Pa is not None or I_m4 is not None:
-                raise InputError(
-                    "bridge.EI_Nm2", EI_Nm2, "either EI_Nm2 or E_Pa with I_m4, not both"
-                )
-            ei = v.positive("bridge.EI_Nm2", EI_Nm2, unit="N·m²", minimum=1e3, maximum=1e16)
-        else:
-            if E_Pa is None or I_m4 is None:
-                missing = "E_Pa" if E_Pa is None else "I_m4"
-                raise InputError(
-                    f"bridge.{missing}",
-                    None,
-                    "EI_Nm2, or both E_Pa and I_m4 (a positive number each)",
-                )
-            e_pa = v.positive("bridge.E_Pa", E_Pa, unit="Pa", maximum=1e13)
-            if e_pa < 1e8:
-                raise InputError(
-                    "bridge.E_Pa",
-                    E_Pa,
-                    "Young's modulus in Pa (concrete ≈ 3.5e10)",
-                    "is the value in MPa or GPa?",
-                )
-            ei = e_pa * v.positive("bridge.I_m4", I_m4, unit="m⁴", minimum=1e-8, maximum=1e4)
-        if mass_kg_per_m is None and first_frequency_hz is None:
-            raise InputError(
-                "bridge.mass_kg_per_m",
-                None,
-                "mass_kg_per_m or first_frequency_hz (a positive number)",
-            )
-        if first_frequency_hz is not None:
-            f1 = v.positive(
-                "bridge.first_frequency_hz",
-                first_frequency_hz,
-                unit="Hz",
-                minimum=0.05,
-                maximum=200.0,
-                hint_min="is the value in rad/s or a period?",
-            )
-            m_from_f = ei * (math.pi / span) ** 4 / (2.0 * math.pi * f1) ** 2
-            if mass_kg_per_m is not None:
-                m = v.positive(
-                    "bridge.mass_kg_per_m", mass_kg_per_m, unit="kg/m", minimum=1.0, maximum=1e7
-                )
-                if abs(m - m_from_f) > MASS_FREQUENCY_TOLERANCE * m_from_f:
-                    f_from_m = (math.pi / span) ** 2 * math.sqrt(ei / m) / (2.0 * math.pi)
-                    raise InputError(
-                        "bridge.mass_kg_per_m",
-                        mass_kg_per_m,
-                        f"a mass consistent with first_frequency_hz = {f1:g} within 1 % "
-                        f"(≈ {m_from_f:.6g} kg/m), or give only one of the two",
-                        f"this mass gives f1 = {f_from_m:.4g} Hz",
-                    )
-            else:
-                m = m_from_f
-        else:
-            m = v.positive(
-                "bridge.mass_kg_per_m", mass_kg_per_m, unit="kg/m", minimum=1.0, maximum=1e7
-            )
+        ei = _stiffness(EI_Nm2, E_Pa, I_m4)
+        m = _mass_per_metre(span, ei, mass_kg_per_m, first_frequency_hz)
         return cls(
             span_m=span,
             ei_nm2=ei,
@@ -362,6 +306,67 @@ class Bridge:
         return _max_over_positions(
             lambda a: self.influence_moment(xx, a), self.span_m, xx, train, degree=1
         )
+
+
+def _stiffness(ei_nm2: float | None, e_pa: float | None, i_m4: float | None) -> float:
+    """EI [N·m²] from ``EI_Nm2`` or from ``E_Pa`` × ``I_m4`` (exactly one of the two ways)."""
+    if ei_nm2 is not None:
+        if e_pa is not None or i_m4 is not None:
+            raise InputError("bridge.EI_Nm2", ei_nm2, "either EI_Nm2 or E_Pa with I_m4, not both")
+        return v.positive("bridge.EI_Nm2", ei_nm2, unit="N·m²", minimum=1e3, maximum=1e16)
+    if e_pa is None or i_m4 is None:
+        missing = "E_Pa" if e_pa is None else "I_m4"
+        raise InputError(
+            f"bridge.{missing}", None, "EI_Nm2, or both E_Pa and I_m4 (a positive number each)"
+        )
+    e = v.positive("bridge.E_Pa", e_pa, unit="Pa", maximum=1e13)
+    if e < 1e8:
+        raise InputError(
+            "bridge.E_Pa",
+            e_pa,
+            "Young's modulus in Pa (concrete ≈ 3.5e10)",
+            "is the value in MPa or GPa?",
+        )
+    return e * v.positive("bridge.I_m4", i_m4, unit="m⁴", minimum=1e-8, maximum=1e4)
+
+
+def _given_mass(mass_kg_per_m: float | None) -> float:
+    return v.positive("bridge.mass_kg_per_m", mass_kg_per_m, unit="kg/m", minimum=1.0, maximum=1e7)
+
+
+def _mass_per_metre(
+    span: float, ei: float, mass_kg_per_m: float | None, first_frequency_hz: float | None
+) -> float:
+    """m̄ [kg/m] as given, or from f1 through ω₁ = (π/L)²√(EI/m̄); both must agree within
+    :data:`MASS_FREQUENCY_TOLERANCE` when both are given."""
+    if mass_kg_per_m is None and first_frequency_hz is None:
+        raise InputError(
+            "bridge.mass_kg_per_m", None, "mass_kg_per_m or first_frequency_hz (a positive number)"
+        )
+    if first_frequency_hz is None:
+        return _given_mass(mass_kg_per_m)
+    f1 = v.positive(
+        "bridge.first_frequency_hz",
+        first_frequency_hz,
+        unit="Hz",
+        minimum=0.05,
+        maximum=200.0,
+        hint_min="is the value in rad/s or a period?",
+    )
+    m_from_f = ei * (math.pi / span) ** 4 / (2.0 * math.pi * f1) ** 2
+    if mass_kg_per_m is None:
+        return m_from_f
+    m = _given_mass(mass_kg_per_m)
+    if abs(m - m_from_f) > MASS_FREQUENCY_TOLERANCE * m_from_f:
+        f_from_m = (math.pi / span) ** 2 * math.sqrt(ei / m) / (2.0 * math.pi)
+        raise InputError(
+            "bridge.mass_kg_per_m",
+            mass_kg_per_m,
+            f"a mass consistent with first_frequency_hz = {f1:g} within 1 % "
+            f"(≈ {m_from_f:.6g} kg/m), or give only one of the two",
+            f"this mass gives f1 = {f_from_m:.4g} Hz",
+        )
+    return m
 
 
 def _span(value: object) -> float:

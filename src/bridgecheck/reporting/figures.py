@@ -257,13 +257,14 @@ def _speed_limits(speeds: np.ndarray) -> tuple[float, float]:
 
 
 # ---------------------------------------------------------------------------------- figures
-def _draw_daf(
-    ax: Any,
-    curves: Mapping[str, tuple[Sequence[float], Sequence[float]]],
-    resonance_kmh: Sequence[tuple[int, float]],
-    band_kmh: tuple[float, float] | None,
-    vbi_points: tuple[Sequence[float], Sequence[float]] | None,
-) -> None:
+#: Resonance orders marked on DAF figures (higher orders crowd the low speeds; all are tabled).
+_MARKED_ORDERS = 4
+
+
+def _plot_daf_curves(
+    ax: Any, curves: Mapping[str, tuple[Sequence[float], Sequence[float]]]
+) -> list[float]:
+    """One line per model in the order of :data:`_MODEL_ORDER`; returns the speeds drawn."""
     all_v: list[float] = []
     order = sorted(curves, key=lambda m: _MODEL_ORDER.index(m) if m in _MODEL_ORDER else 99)
     for model in order:
@@ -280,25 +281,38 @@ def _draw_daf(
             zorder=3 if model == "corrected_moving_load" else 2,
             **st,
         )
-    if vbi_points is not None and len(vbi_points[0]):
-        ax.plot(
-            np.asarray(vbi_points[0]),
-            np.asarray(vbi_points[1]),
-            ls="none",
-            marker="o",
-            ms=2.2,
-            mfc="none",
-            mec="#d62728",
-            mew=0.6,
-            label="VBI cross-check",
-            zorder=4,
-        )
-        all_v.extend(float(x) for x in vbi_points[0])
-    if not all_v:
-        ax.text(0.5, 0.5, "no sweep data", transform=ax.transAxes, ha="center")
-        return
-    xlo, xhi = _speed_limits(np.asarray(all_v))
-    ax.set_xlim(xlo, xhi)
+    return all_v
+
+
+def _plot_vbi_points(
+    ax: Any, vbi_points: tuple[Sequence[float], Sequence[float]] | None
+) -> list[float]:
+    """The VBI cross-check as open circles; returns their speeds."""
+    if vbi_points is None or not len(vbi_points[0]):
+        return []
+    ax.plot(
+        np.asarray(vbi_points[0]),
+        np.asarray(vbi_points[1]),
+        ls="none",
+        marker="o",
+        ms=2.2,
+        mfc="none",
+        mec="#d62728",
+        mew=0.6,
+        label="VBI cross-check",
+        zorder=4,
+    )
+    return [float(x) for x in vbi_points[0]]
+
+
+def _mark_band_and_resonances(
+    ax: Any,
+    xlim: tuple[float, float],
+    band_kmh: tuple[float, float] | None,
+    resonance_kmh: Sequence[tuple[int, float]],
+) -> None:
+    """The correction band (shaded) and the resonance speeds V1 … V4 (dotted) inside ``xlim``."""
+    xlo, xhi = xlim
     if band_kmh is not None and band_kmh[1] > xlo and band_kmh[0] < xhi:
         ax.axvspan(
             band_kmh[0],
@@ -310,7 +324,7 @@ def _draw_daf(
             label="correction band",
         )
     for i, vr in resonance_kmh:
-        if xlo <= vr <= xhi and i <= 4:  # higher orders crowd the low speeds
+        if xlo <= vr <= xhi and i <= _MARKED_ORDERS:
             ax.axvline(vr, color="#8c564b", ls=":", lw=0.8, zorder=1)
             ax.annotate(
                 f"V{i}",
@@ -322,6 +336,22 @@ def _draw_daf(
                 fontsize=6.5,
                 color="#8c564b",
             )
+
+
+def _draw_daf(
+    ax: Any,
+    curves: Mapping[str, tuple[Sequence[float], Sequence[float]]],
+    resonance_kmh: Sequence[tuple[int, float]],
+    band_kmh: tuple[float, float] | None,
+    vbi_points: tuple[Sequence[float], Sequence[float]] | None,
+) -> None:
+    all_v = _plot_daf_curves(ax, curves) + _plot_vbi_points(ax, vbi_points)
+    if not all_v:
+        ax.text(0.5, 0.5, "no sweep data", transform=ax.transAxes, ha="center")
+        return
+    xlim = _speed_limits(np.asarray(all_v))
+    ax.set_xlim(*xlim)
+    _mark_band_and_resonances(ax, xlim, band_kmh, resonance_kmh)
     _style_axes(ax)
 
 
