@@ -29,6 +29,7 @@ from bridgecheck.model.bridge import Bridge
 from bridgecheck.model.train import Train
 from bridgecheck.solvers import solver_module
 from bridgecheck.solvers.base import MODELS, SolverSettings
+from bridgecheck.units import kmh_to_ms
 
 __all__ = [
     "SWEEP_COLUMNS",
@@ -86,7 +87,7 @@ def speed_grid(from_kmh: float, to_kmh: float, step_kmh: float) -> NDArray[np.fl
     h = v.positive("speeds.step_kmh", step_kmh, unit="km/h")
     if b < a:
         raise InputError("speeds.to_kmh", to_kmh, f"a speed ≥ from_kmh = {a:g} km/h")
-    n = int(math.floor((b - a) / h + 1e-9))
+    n = math.floor((b - a) / h + 1e-9)
     if n + 1 > _MAX_GRID:
         raise InputError(
             "speeds.step_kmh",
@@ -182,7 +183,7 @@ def _run_task(task: _Task) -> dict[str, Any]:
 def _solve_task(task: _Task) -> dict[str, Any]:
     """Pure function: the sweep rows of one chunk, as column arrays."""
     speeds_kmh = np.asarray(task.speeds_kmh, dtype=float)
-    speeds = speeds_kmh / 3.6
+    speeds = np.asarray(kmh_to_ms(speeds_kmh))
     st = task.settings
     mod = solver_module(task.model, st)
     cols: dict[str, Any] = {"speed_kmh": speeds_kmh, "speed_m_s": speeds}
@@ -252,7 +253,7 @@ def _plan(
         size = _CHUNK[model]
     else:
         size = max(_MIN_CHUNK, -(-speeds_kmh.size // _TIME_STEPPED_CHUNKS))
-    tasks = []
+    tasks: list[_Task] = []
     for tr in trains:
         for s in range(0, speeds_kmh.size, size):
             tasks.append(
@@ -432,7 +433,7 @@ def envelope(df: pd.DataFrame) -> pd.DataFrame:
         ("max_daf", "daf", "daf"),
         ("max_acceleration_ms2", "max_acceleration_ms2", "acceleration"),
     ]
-    for c, short in zip(_VEHICLE_COLUMNS, ("body_acceleration", "wheel_unloading")):
+    for c, short in zip(_VEHICLE_COLUMNS, ("body_acceleration", "wheel_unloading"), strict=True):
         if c in df.columns:
             quantities.append((c, c, short))
     rows = []
