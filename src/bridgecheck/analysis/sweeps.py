@@ -5,7 +5,8 @@ inputs, never on the executor; each chunk is a pure, picklable function call; th
 back in plan order. A serial run and a process-pool run therefore give the same DataFrame bit for
 bit (issue #3: "the results are identical to a serial run").
 
-Resonance speeds for the refined grid: ``V_i = f1·d/i`` (paper eq. (15); EN 1991-2 6.4.6.2(3)).
+Resonance speeds for the refined grid: ``V_i = f1·d/i`` (paper eq. (15); EN 1991-2 6.4.6.2(3)),
+from :mod:`bridgecheck.analysis.resonance` (the one implementation of eq. (15)).
 """
 
 from __future__ import annotations
@@ -21,19 +22,20 @@ import numpy as np
 import pandas as pd
 from numpy.typing import ArrayLike, NDArray
 
+from bridgecheck.analysis.resonance import MAX_ORDER, resonance_speed_kmh
 from bridgecheck.errors import InputError, SolverError
 from bridgecheck.model import validate as v
 from bridgecheck.model.bridge import Bridge
 from bridgecheck.model.train import Train
 from bridgecheck.solvers import solver_module
 from bridgecheck.solvers.base import MODELS, SolverSettings
+from bridgecheck.units import kmh_to_ms
 
 __all__ = [
     "SWEEP_COLUMNS",
     "default_executor",
     "envelope",
     "refined_speed_grid",
-    "resonance_speeds_kmh",
     "speed_grid",
     "sweep",
     "sweep_many",
@@ -85,7 +87,7 @@ def speed_grid(from_kmh: float, to_kmh: float, step_kmh: float) -> NDArray[np.fl
     h = v.positive("speeds.step_kmh", step_kmh, unit="km/h")
     if b < a:
         raise InputError("speeds.to_kmh", to_kmh, f"a speed ≥ from_kmh = {a:g} km/h")
-    n = int(math.floor((b - a) / h + 1e-9))
+    n = math.floor((b - a) / h + 1e-9)
     if n + 1 > _MAX_GRID:
         raise InputError(
             "speeds.step_kmh",
@@ -96,16 +98,6 @@ def speed_grid(from_kmh: float, to_kmh: float, step_kmh: float) -> NDArray[np.fl
     if b - grid[-1] > 1e-9 * max(1.0, b):
         grid = np.append(grid, b)
     return np.round(grid, 9)
-
-
-def resonance_speeds_kmh(
-    first_frequency_hz: float, characteristic_length_m: float, orders: Iterable[int] = (1, 2, 3, 4)
-) -> NDArray[np.float64]:
-    """V_i = 3.6·f1·d/i [km/h] (paper eq. (15))."""
-    f1 = v.positive("first_frequency_hz", first_frequency_hz, unit="Hz")
-    d = v.positive("characteristic_length_m", characteristic_length_m, unit="m")
-    ii = [v.integer("orders[]", i, 1, 1000) for i in orders]
-    return np.array([3.6 * f1 * d / i for i in ii], dtype=float)
 
 
 def refined_speed_grid(
@@ -128,15 +120,18 @@ def refined_speed_grid(
         else v.positive("speeds.fine_step_kmh", fine_step_kmh, unit="km/h")
     )
     bd = v.in_range("speeds.band", band, 0.0, 0.5, lo_open=True)
+    f1 = v.positive("first_frequency_hz", first_frequency_hz, unit="Hz")
+    d = v.positive("characteristic_length_m", characteristic_length_m, unit="m")
     parts = [base]
-    for vr in resonance_speeds_kmh(first_frequency_hz, characteristic_length_m, orders):
+    for i in orders:
+        vr = resonance_speed_kmh(f1, d, v.integer("orders[]", i, 1, MAX_ORDER))
         lo, hi = max(base[0], vr * (1 - bd)), min(base[-1], vr * (1 + bd))
         if hi < lo:
             continue
-        n = int(math.floor((hi - lo) / fine + 1e-9))
+        n = math.floor((hi - lo) / fine + 1e-9)
         parts.append(lo + fine * np.arange(n + 1))
         parts.append(np.array([vr]) if base[0] <= vr <= base[-1] else np.array([]))
-    grid = np.unique(np.round(np.concatenate(parts), 9))
+    grid = np.unique(np.round(np.concatenate(parts), 9)).astype(np.float64)
     if grid.size > _MAX_GRID:
         raise InputError("speeds.fine_step_kmh", fine, f"a step giving at most {_MAX_GRID} speeds")
     return grid
@@ -188,7 +183,7 @@ def _run_task(task: _Task) -> dict[str, Any]:
 def _solve_task(task: _Task) -> dict[str, Any]:
     """Pure function: the sweep rows of one chunk, as column arrays."""
     speeds_kmh = np.asarray(task.speeds_kmh, dtype=float)
-    speeds = speeds_kmh / 3.6
+    speeds = np.asarray(kmh_to_ms(speeds_kmh))
     st = task.settings
     mod = solver_module(task.model, st)
     cols: dict[str, Any] = {"speed_kmh": speeds_kmh, "speed_m_s": speeds}
@@ -258,7 +253,7 @@ def _plan(
         size = _CHUNK[model]
     else:
         size = max(_MIN_CHUNK, -(-speeds_kmh.size // _TIME_STEPPED_CHUNKS))
-    tasks = []
+    tasks: list[_Task] = []
     for tr in trains:
         for s in range(0, speeds_kmh.size, size):
             tasks.append(
@@ -438,7 +433,7 @@ def envelope(df: pd.DataFrame) -> pd.DataFrame:
         ("max_daf", "daf", "daf"),
         ("max_acceleration_ms2", "max_acceleration_ms2", "acceleration"),
     ]
-    for c, short in zip(_VEHICLE_COLUMNS, ("body_acceleration", "wheel_unloading")):
+    for c, short in zip(_VEHICLE_COLUMNS, ("body_acceleration", "wheel_unloading"), strict=True):
         if c in df.columns:
             quantities.append((c, c, short))
     rows = []
