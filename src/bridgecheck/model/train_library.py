@@ -13,7 +13,7 @@ Train file schema (version 1)::
                    body_pitch_inertia_kgm2, bogie_mass_kg, bogie_pitch_inertia_kgm2,
                    wheelset_mass_kg, primary_{stiffness,damping}_per_side_*,
                    secondary_{stiffness,damping}_per_side_*
-    [formation]    cars = ["X", ...]  or  repeat = "X" (number of cars from ``cars=`` or default_cars)
+    [formation]    cars = ["X", ...]  or  repeat = "X" (number of cars: ``cars=`` or default_cars)
     [reference]    values from the source, checked by the tests (ignored by the loader)
 """
 
@@ -22,7 +22,7 @@ from __future__ import annotations
 import csv
 import io
 import tomllib
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from functools import lru_cache
 from pathlib import Path
 from typing import Any
@@ -33,6 +33,7 @@ from bridgecheck.errors import InputError, StandardDataError
 from bridgecheck.model import validate as v
 from bridgecheck.model.train import Train, Vehicle
 from bridgecheck.runtime.resources import standards_dir
+from bridgecheck.units import kn_to_n
 
 SCHEMA_VERSION = 1
 HSLM_A_NAMES = tuple(f"HSLM-A{i}" for i in range(1, 11))
@@ -73,15 +74,41 @@ def _hslm_data() -> dict[str, Any]:
     return _read_toml(standards_dir() / "trains" / "hslm.toml")
 
 
-def hslm_a_gaps(coaches: int, coach_length_m: float, bogie_axle_spacing_m: float) -> list[float]:
-    """Gaps between consecutive axles of HSLM-A (EN 1991-2 Figure 6.13; design-codes.md §1.2)."""
+def clear_caches() -> None:
+    """Forget the parsed library files (after ``standards/`` moved or changed; tests)."""
+    _hslm_data.cache_clear()
+    _library_files.cache_clear()
+
+
+def hslm_a_gaps(
+    coaches: int,
+    coach_length_m: float,
+    bogie_axle_spacing_m: float,
+    power_car_gaps_m: Sequence[float] | None = None,
+    power_to_coach_gap_m: float | None = None,
+) -> list[float]:
+    """Gaps between consecutive axles of HSLM-A, from the front [EN1991-2] Figure 6.13.
+
+    Power car (``power_car_gaps_m``), the gap g to the end coach (``power_to_coach_gap_m``), the
+    end coach (d, D − 1.5·d − g/2), N intermediate coaches on shared bogies ([d, D − d] × N), the
+    closing bogie d and the mirror image: 2N + 14 axles. The power-car gaps and g default to the
+    values of ``standards/trains/hslm.toml``.
+    """
+    layout = _hslm_data()["hslm_a"]
+    pc = [
+        float(x)
+        for x in (layout["power_car_gaps_m"] if power_car_gaps_m is None else power_car_gaps_m)
+    ]
+    g = float(
+        layout["power_to_coach_gap_m"] if power_to_coach_gap_m is None else power_to_coach_gap_m
+    )
     N, D, d = coaches, coach_length_m, bogie_axle_spacing_m
-    end = D - 1.5 * d - 3.525 / 2.0
-    return [3.0, 11.0, 3.0, 3.525, d, end] + [d, D - d] * N + [d, end, d, 3.525, 3.0, 11.0, 3.0]
+    end = D - 1.5 * d - g / 2.0
+    return pc + [g, d, end] + [d, D - d] * N + [d, end, d, g] + pc[::-1]
 
 
 def hslm_a(name: str) -> Train:
-    """HSLM-A1 … A10 with the exact axle layout: 2N+14 axles, length 37.525 + (N+2)·D m."""
+    """HSLM-A1 … A10 ([EN1991-2] Table 6.3) with the exact axle layout of :func:`hslm_a_gaps`."""
     data = _hslm_data()
     rows = {r["name"].upper(): r for r in data["hslm_a"]["train"]}
     row = rows.get(name.upper())
@@ -97,7 +124,7 @@ def hslm_a(name: str) -> Train:
     return Train.from_axles(
         row["name"],
         pos,
-        float(row["axle_load_kn"]) * 1e3,
+        kn_to_n(float(row["axle_load_kn"])),
         characteristic_length_m=float(row["coach_length_m"]),
         kind="hslm-a",
         source=f"{clause} ({data['document']['source']})",
@@ -123,16 +150,17 @@ def hslm_b(n_forces: int, spacing_m: float) -> Train:
     """
     n = v.integer("hslm_b.n_forces", n_forces, 1, 100)
     d = v.positive("hslm_b.spacing_m", spacing_m, unit="m", maximum=10.0)
-    info = _hslm_data()["hslm_b"]
+    data = _hslm_data()
+    info = data["hslm_b"]
     return Train.from_axles(
         f"HSLM-B (N={n}, d={d:g} m)",
         np.arange(n) * d,
-        float(info["axle_load_kn"]) * 1e3,
+        kn_to_n(float(info["axle_load_kn"])),
         characteristic_length_m=d,
         kind="hslm-b",
-        source=info["clause"],
-        confidence="H",
-        notes="N and d supplied by the user from EN 1991-2 Figure 6.14",
+        source=f"{info['clause']} ({data['document']['source']})",
+        confidence=str(info.get("confidence", data["document"]["confidence"])),
+        notes=f"N and d: {info['n_and_d_source']}",
     )
 
 
@@ -222,7 +250,7 @@ def train_from_mapping(
                 hint_max="is the load in N instead of kN?",
             )
         _check_order("axles.positions_m", pos)
-        return Train.from_axles(name, pos, np.asarray(loads) * 1e3, **common)
+        return Train.from_axles(name, pos, np.asarray(loads) * kn_to_n(1.0), **common)
     vehicles = v.table("vehicles", data.get("vehicles", {}))
     if not vehicles:
         raise InputError("vehicles", "{}", "at least one [vehicles.NAME] table")
@@ -299,7 +327,8 @@ def _train_from_csv(p: Path) -> Train:
                 "a header with position_m and load_kn (optional axle)",
                 v.did_you_mean(need, cols),
             )
-    pos, loads = [], []
+    pos: list[float] = []
+    loads: list[float] = []
     for i, row in enumerate(reader, start=2):
         row = {(k or "").strip(): (x or "").strip() for k, x in row.items()}
         for key, dest in (("position_m", pos), ("load_kn", loads)):
@@ -309,12 +338,12 @@ def _train_from_csv(p: Path) -> Train:
                 raise InputError(f"{p.name}: row {i} {key}", row[key], "a number") from None
     if not pos:
         raise InputError(f"{p.name}", "(no rows)", "at least one axle row")
-    for j, (x, w) in enumerate(zip(pos, loads)):
+    for j, (x, w) in enumerate(zip(pos, loads, strict=True)):
         v.number(f"{p.name}: axle {j} position_m", x)
         v.positive(f"{p.name}: axle {j} load_kn", w, unit="kN", maximum=1000.0)
     _check_order(f"{p.name}: position_m", pos)
     return Train.from_axles(
-        p.stem, pos, np.asarray(loads) * 1e3, kind="user", source=str(p), confidence="M"
+        p.stem, pos, np.asarray(loads) * kn_to_n(1.0), kind="user", source=str(p), confidence="M"
     )
 
 

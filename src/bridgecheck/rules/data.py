@@ -1,8 +1,16 @@
 """Standards data: the numbers rules use, read from ``standards/<document>/*.toml``.
 
-Logic lives in code, numbers live in data (architecture guide §9.4). A data file holds numbers,
-units, clause references, one-line paraphrased titles, a source and a confidence tag per value
-(H / M / L as in ``../shared/reference/design-codes.md``); never clause text.
+Logic lives in code, numbers live in data: a code or paper number has exactly one home, a
+standards file. A data file holds numbers, units, clause references, one-line paraphrased titles,
+a source and a confidence tag per value; never clause text. Confidence tags:
+
+- ``H`` — the value appears in at least two independent sources, or in one that matches
+  well-established standard text;
+- ``M`` — one source, or a strong recollection with a consistency check;
+- ``L`` — recollection only (the standard's text was not reached): results that use it are
+  shown as *unverified*.
+
+Sources are cited by the keys of the bibliography ``docs/sources.md`` (e.g. ``[EN1991-2]``).
 
 File format (``schema = 1``)::
 
@@ -12,7 +20,7 @@ File format (``schema = 1``)::
     edition = "2002+A1:2005"
     title = "..."                    # paraphrase
     schema = 1
-    source = "..."                   # default source of every value
+    source = "[EN1990-A2]"           # default source of every value
 
     [deck_acceleration]              # a group of values (one clause, usually)
     clause = "A2.4.4.2.1(4)P"
@@ -20,10 +28,10 @@ File format (``schema = 1``)::
     na_overridable = ["ballasted", "ballastless"]
     ballasted = { value = 3.5, unit = "m/s2", confidence = "H", source = "..." }
 
-``confidence`` and ``source`` may be given on the group (inherited by its values). Values are
-numbers, lists (of lists) of numbers, or strings (unit ``"text"``). Units are converted to SI at
-this boundary (:data:`UNITS`); :attr:`StandardValue.si` is the SI value, the original value and
-unit are kept for reports.
+``confidence`` and ``source`` may be given on the group (inherited by its values) or on the
+document. Values are numbers, lists (of lists) of numbers, or strings (unit ``"text"``). Units are
+converted to SI at this boundary (:data:`UNITS`); :attr:`StandardValue.si` is the SI value, the
+original value and unit are kept for reports.
 
 National Annex overlays live in ``standards/<document>/na/<name>.toml`` with
 ``[document] base = "<id>"`` and ``national_annex = "<name>"`` and may only change keys listed in
@@ -41,6 +49,7 @@ from typing import Any
 
 from bridgecheck.errors import InputError, StandardDataError
 from bridgecheck.rules.results import DataValue
+from bridgecheck.units import KMH_PER_MS, kn_to_n
 
 SCHEMA_VERSION = 1
 CONFIDENCE_ORDER = {"H": 2, "M": 1, "L": 0}
@@ -53,12 +62,12 @@ UNITS: dict[str, tuple[float, str]] = {
     "Hz": (1.0, "Hz"),
     "s": (1.0, "s"),
     "m/s": (1.0, "m/s"),
-    "km/h": (1.0 / 3.6, "m/s"),
+    "km/h": (1.0 / KMH_PER_MS, "m/s"),
     "m/s2": (1.0, "m/s2"),
     "N": (1.0, "N"),
-    "kN": (1e3, "N"),
+    "kN": (kn_to_n(1.0), "N"),
     "N/m": (1.0, "N/m"),
-    "kN/m": (1e3, "N/m"),
+    "kN/m": (kn_to_n(1.0), "N/m"),
     "%": (0.01, "-"),
     "%/m": (0.01, "1/m"),
     "rad": (1.0, "rad"),
@@ -70,6 +79,17 @@ _GROUP_RESERVED = ("clause", "title", "na_overridable", "source", "confidence", 
 _VALUE_KEYS = ("value", "unit", "confidence", "source", "clause", "note")
 _DOC_KEYS = ("id", "document", "edition", "title", "schema", "source", "confidence", "note")
 _NA_DOC_KEYS = ("base", "national_annex", "schema", "source", "title", "note")
+
+
+def to_unit(value_si: float, unit: str) -> float:
+    """An SI value expressed in ``unit`` of :data:`UNITS` (e.g. ``to_unit(0.0036, "mm")`` → 3.6).
+
+    Results report their numbers in the unit the code states them in; this is the conversion
+    from SI at that boundary.
+    """
+    if unit not in UNITS or unit == "text":
+        raise StandardDataError(f"unknown unit {unit!r}; known: {', '.join(UNITS)}")
+    return float(value_si) / UNITS[unit][0]
 
 
 def weakest(tags: Iterable[str]) -> str:
@@ -163,7 +183,11 @@ class StandardsData:
         return True
 
     def all_keys(self) -> list[str]:
-        return [k for d in self.documents.values() for k in d.keys()]
+        """Full keys of every value of every document."""
+        out: list[str] = []
+        for d in self.documents.values():
+            out.extend(d.keys())
+        return out
 
     def merged(self, other: StandardsData) -> StandardsData:
         docs = dict(self.documents)
@@ -252,10 +276,9 @@ def _value(
     )
 
 
-def _read_with_header(p: Path, allowed: Any) -> tuple[dict[str, Any], Mapping[str, Any]]:
-    """Read a standards file (base or National Annex overlay) and check its [document] table:
+def _check_header(p: Path, data: Mapping[str, Any], allowed: Any) -> Mapping[str, Any]:
+    """The [document] table of a standards file (base or National Annex overlay), checked:
     present, only ``allowed`` keys, this bridgecheck's schema version."""
-    data = _read(p)
     doc = data.get("document")
     if not isinstance(doc, Mapping):
         raise StandardDataError(f"{p}: missing [document] table")
@@ -267,7 +290,12 @@ def _read_with_header(p: Path, allowed: Any) -> tuple[dict[str, Any], Mapping[st
             f"{p}: [document] schema = {doc.get('schema')!r}; this bridgecheck "
             f"reads schema {SCHEMA_VERSION}"
         )
-    return data, doc
+    return doc
+
+
+def _read_with_header(p: Path, allowed: Any) -> tuple[dict[str, Any], Mapping[str, Any]]:
+    data = _read(p)
+    return data, _check_header(p, data, allowed)
 
 
 def load_document(path: str | Path) -> StandardDocument:
@@ -315,9 +343,18 @@ def load_document(path: str | Path) -> StandardDocument:
 
 
 def apply_overlay(base: StandardDocument, path: str | Path) -> StandardDocument:
-    """Apply a National Annex overlay; only ``na_overridable`` keys may change."""
+    """Apply the National Annex overlay file ``path``; only ``na_overridable`` keys may change."""
     p = Path(path)
-    data, doc = _read_with_header(p, _NA_DOC_KEYS)
+    return apply_overlay_data(base, _read(p), p)
+
+
+def apply_overlay_data(
+    base: StandardDocument, data: Mapping[str, Any], origin: str | Path = "overlay"
+) -> StandardDocument:
+    """Apply a parsed National Annex overlay (the TOML of an ``na/<name>.toml`` file as a mapping,
+    ``[document]`` table included); ``origin`` names it in messages and ``overridden_by``."""
+    p = Path(origin)
+    doc = _check_header(p, data, _NA_DOC_KEYS)
     if doc.get("base") != base.id:
         raise StandardDataError(
             f"{p}: overlay base = {doc.get('base')!r} but it is applied to {base.id!r}"
@@ -437,8 +474,12 @@ def builtin_value(key: str) -> StandardValue:
 
 
 def clear_caches() -> None:
-    """Forget parsed built-in documents and the located data folders (tests that edit a copy)."""
+    """Forget parsed built-in documents, the train library's parsed files and the located data
+    folders: call it after changing ``BRIDGECHECK_STANDARDS_PATH`` or editing a copy of
+    ``standards/`` (tests)."""
+    from bridgecheck.model import train_library
     from bridgecheck.runtime.resources import data_dir
 
     _BUILTIN_CACHE.clear()
+    train_library.clear_caches()
     data_dir.cache_clear()

@@ -22,24 +22,28 @@ __all__ = [
     "DECK_DEFLECTION",
     "DYNAMIC_ANALYSIS_NEED",
     "DYNAMIC_FACTOR",
+    "DYNAMIC_LOAD_EFFECT",
     "FIRST_FREQUENCY",
     "KNOWN_QUANTITIES",
     "QUANTITY_RE",
     "RIDE_INDEX",
+    "SPEED_RANGE",
     "WHEEL_UNLOADING",
     "is_quantity_name",
 ]
 
 DECK_ACCELERATION = "deck_acceleration"  # peak vertical deck acceleration [m/s²]
-DECK_DEFLECTION = "deck_deflection"  # vertical deflection or its span ratio [m or -]
+DECK_DEFLECTION = "deck_deflection"  # vertical deflection [mm or m, see the result's unit]
 DAF = "daf"  # dynamic amplification of a load effect, dynamic/static [-]
 DYNAMIC_FACTOR = "dynamic_factor"  # code dynamic factor Φ, φ′dyn envelopes [-]
+DYNAMIC_LOAD_EFFECT = "dynamic_load_effect"  # dynamic load effect against Φ·LM71 [kN·m]
 FIRST_FREQUENCY = "first_frequency"  # first bending frequency n0 against code limits [Hz]
 DAMPING = "damping"  # damping ratio against the code's lower bound [-]
 DYNAMIC_ANALYSIS_NEED = "dynamic_analysis_need"  # whether a dynamic analysis is required [-]
 CAR_BODY_ACCELERATION = "car_body_acceleration"  # vertical car-body acceleration b_v [m/s²]
 WHEEL_UNLOADING = "wheel_unloading"  # wheel-load reduction ΔP/P [-]
 RIDE_INDEX = "ride_index"  # Sperling ride index Wz [-]
+SPEED_RANGE = "speed_range"  # checked speeds against the speeds the code requires [km/h]
 
 KNOWN_QUANTITIES: frozenset[str] = frozenset(
     {
@@ -47,12 +51,14 @@ KNOWN_QUANTITIES: frozenset[str] = frozenset(
         DECK_DEFLECTION,
         DAF,
         DYNAMIC_FACTOR,
+        DYNAMIC_LOAD_EFFECT,
         FIRST_FREQUENCY,
         DAMPING,
         DYNAMIC_ANALYSIS_NEED,
         CAR_BODY_ACCELERATION,
         WHEEL_UNLOADING,
         RIDE_INDEX,
+        SPEED_RANGE,
     }
 )
 

@@ -223,8 +223,8 @@ class Registry:
                 table.setdefault(normalise_name(n), lp)
         out: list[LoadedPack] = []
         for i, n in enumerate(names):
-            lp = table.get(normalise_name(n))
-            if lp is None:
+            found = table.get(normalise_name(n))
+            if found is None:
                 opts = [a for lp in self.packs for a in lp.pack.aliases] + [
                     lp.pack.name for lp in self.packs
                 ]
@@ -241,8 +241,8 @@ class Registry:
                     "one of the installed rule packs: " + ", ".join(self.names()),
                     hint,
                 )
-            if lp not in out:
-                out.append(lp)
+            if found not in out:
+                out.append(found)
         return out
 
 

@@ -177,6 +177,7 @@ class CheckResult:
             "confidence": self.confidence,
             "unverified": self.unverified,
             "sub_results": [s.as_dict() for s in self.sub_results],
+            "quantity": self.quantity,
         }
 
 

@@ -2,24 +2,31 @@
 
 from __future__ import annotations
 
-from bridgecheck.packs._common import deck_acceleration_check
-from bridgecheck.packs.en1990_a2._keys import DOCUMENT, EDITION, keys
+from bridgecheck.packs.en1990_a2._keys import DOC, DOCUMENT, EDITION, keys
+from bridgecheck.rules import quantities as Q
+from bridgecheck.rules.checks import deck_acceleration_check
 from bridgecheck.rules.context import CheckContext, Params
+from bridgecheck.rules.data import builtin_value
 from bridgecheck.rules.registry import rule
 from bridgecheck.rules.results import CheckResult, ClauseRef
 
 
 def required_cutoff_hz(
-    f1_hz: float, f3_hz: float, cutoff_min_hz: float = 30.0, f1_factor: float = 1.5
+    f1_hz: float, f3_hz: float, cutoff_min_hz: float | None = None, f1_factor: float | None = None
 ) -> float:
-    """Modes up to max(30 Hz, 1.5·f1, f3) (EN 1990 A2.4.4.2.1(4)P, design-codes.md §3.1, H)."""
+    """Modes up to max(f_min, k·f1, f3) (EN 1990 A2.4.4.2.1(4)P [EN1990-A2]); f_min and k default
+    to the built-in ``deck_acceleration.cutoff_min`` and ``cutoff_f1_factor``."""
+    if cutoff_min_hz is None:
+        cutoff_min_hz = float(builtin_value(f"{DOC}/deck_acceleration.cutoff_min").si)
+    if f1_factor is None:
+        f1_factor = float(builtin_value(f"{DOC}/deck_acceleration.cutoff_f1_factor").si)
     return max(cutoff_min_hz, f1_factor * f1_hz, f3_hz)
 
 
 @rule(
     id="en1990-a2:A2.4.4.2.1",
     clause=ClauseRef(DOCUMENT, EDITION, "A2.4.4.2.1", "(4)P"),
-    title="Peak vertical deck acceleration ≤ 3.5 m/s² (ballasted) / 5 m/s² (direct fastening)",
+    title="Peak vertical deck acceleration",
     data=keys(
         "deck_acceleration",
         "ballasted",
@@ -28,12 +35,13 @@ def required_cutoff_hz(
         "cutoff_f1_factor",
         "cutoff_mode",
     ),
+    quantity=Q.DECK_ACCELERATION,
 )
 def peak_deck_acceleration(ctx: CheckContext, p: Params) -> CheckResult:
-    """max |a_deck| over trains and speeds ≤ γ (3.5 ballasted / 5.0 m/s² ballastless, H), with
-    modes up to max(30 Hz, 1.5·f1, f3). The acceleration is the analysis model's (moving load by
-    default, not corrected), or the VBI value where it was run and is larger. WARN when the
-    solver's cut-off was below the required one.
+    """max |a_deck| over trains and speeds ≤ γ_bt (ballasted) or γ_df (direct fastening), with
+    the modes up to max(f_min, k·f1, f_m) (m = ``cutoff_mode``). The acceleration is the analysis
+    model's (moving load by default, not corrected), or the VBI value where it was run and is
+    larger. WARN when the solver's cut-off or the modes kept stop below the required frequency.
     """
     mode = int(p.value("deck_acceleration.cutoff_mode"))
     need = required_cutoff_hz(

@@ -4,8 +4,10 @@ from __future__ import annotations
 
 from dataclasses import replace
 
-from bridgecheck.packs._common import vbi_maximum_check
+from bridgecheck.errors import InputError
 from bridgecheck.packs.en1990_a2._keys import DOCUMENT, EDITION, keys
+from bridgecheck.rules import quantities as Q
+from bridgecheck.rules.checks import vbi_maximum_check
 from bridgecheck.rules.context import CheckContext, Params
 from bridgecheck.rules.registry import rule
 from bridgecheck.rules.results import CheckResult, ClauseRef
@@ -18,27 +20,28 @@ LEVELS = ("very_good", "good", "acceptable")
     clause=ClauseRef(DOCUMENT, EDITION, "A2.4.4.3.1", item="Table A2.9"),
     title="Passenger comfort: vertical car-body acceleration b_v (VBI)",
     data=keys("comfort", *LEVELS),
+    quantity=Q.CAR_BODY_ACCELERATION,
 )
 def passenger_comfort(ctx: CheckContext, p: Params) -> CheckResult:
-    """max car-body vertical acceleration (VBI model) ≤ b_v of the target level: very good
-    1.0 / good 1.3 / acceptable 2.0 m/s² (H). Target: ``ctx.extra["comfort_level"]``, default
+    """max car-body vertical acceleration (VBI model) ≤ b_v of the target comfort level (Table
+    A2.9: very good, good, acceptable). Target: ``ctx.extra["comfort_level"]``, default
     ``very_good``. The note states the level reached.
     """
     level = str(ctx.extra.get("comfort_level", "very_good"))
     if level not in LEVELS:
-        from bridgecheck.errors import InputError
-
         raise InputError("comfort_level", level, "one of " + ", ".join(LEVELS))
     res = vbi_maximum_check(
         ctx, p, "max_body_acceleration_ms2", f"comfort.{level}", "m/s2", "car-body acceleration"
     )
     if res.demand is None:
         return res
-    reached = next(
-        (lv for lv in LEVELS if res.demand <= p.value(f"comfort.{lv}") + 1e-12), "below acceptable"
-    )
+    limits = {lv: p.value(f"comfort.{lv}") for lv in LEVELS}
+    reached = next((lv for lv in LEVELS if res.demand <= limits[lv] + 1e-12), "below acceptable")
     return replace(
         res,
         inputs={**res.inputs, "target_level": level, "level_reached": reached},
-        note=res.note + f"; target {level.replace('_', ' ')}, reached {reached.replace('_', ' ')}",
+        note=res.note
+        + f"; target {level.replace('_', ' ')}, reached {reached.replace('_', ' ')} ("
+        + ", ".join(f"{lv.replace('_', ' ')} ≤ {limits[lv]:.4g} m/s²" for lv in LEVELS)
+        + ")",
     )

@@ -1,4 +1,7 @@
-"""EN 1991-2:2003 (+AC:2010) §6.4 rule pack: dynamic analysis of railway bridges."""
+"""EN 1991-2:2003 (+AC:2010) §6.4 rule pack: dynamic analysis of railway bridges [EN1991-2].
+
+The formulas are public in :mod:`bridgecheck.packs.en1991_2.formulas` for other packs to reuse.
+"""
 
 from bridgecheck.packs.en1991_2 import (
     annex_c,
@@ -9,6 +12,7 @@ from bridgecheck.packs.en1991_2 import (
     clause_6_4_6_5,
 )
 from bridgecheck.packs.en1991_2._keys import DOC
+from bridgecheck.rules.data import BUILTIN_DOCUMENTS
 from bridgecheck.rules.registry import RulePack
 
 PACK = RulePack(
@@ -23,6 +27,6 @@ PACK = RulePack(
         annex_c.real_train_increment,
         clause_6_4_6_5.design_dynamic_effect,
     ),
-    data_files={DOC: "en1991-2/2003+AC-2010.toml"},
+    data_files={DOC: BUILTIN_DOCUMENTS[DOC]},
     aliases=("EN1991-2", "EN 1991-2", "EC1-2"),
 )

@@ -2,22 +2,26 @@
 
 from __future__ import annotations
 
-from bridgecheck.packs._common import frequency_band_check
-from bridgecheck.packs.en1991_2._keys import DOCUMENT, EDITION, FREQ, keys
-from bridgecheck.packs.en1991_2._shared import frequency_limits, frequency_range_m
+from dataclasses import replace
+
+from bridgecheck.packs.en1991_2 import formulas as F
+from bridgecheck.packs.en1991_2._keys import DOCUMENT, EDITION, keys
+from bridgecheck.rules import quantities as Q
+from bridgecheck.rules.checks import frequency_band_check
 from bridgecheck.rules.context import CheckContext, Params
 from bridgecheck.rules.registry import rule
 from bridgecheck.rules.results import CheckResult, ClauseRef, Status
+from bridgecheck.units import ms_to_kmh
 
 _OUTSIDE = "a dynamic analysis is required (EN 1991-2 Figure 6.9); bridgecheck performs one"
 
 
 def _frequency(ctx: CheckContext, p: Params) -> CheckResult:
     L = ctx.bridge.span_m
-    lo_span, hi_span = frequency_range_m(p)
+    lo_span, hi_span = F.frequency_span_range_from(p)
     if not lo_span <= L <= hi_span:
         return p.na(f"span {L:g} m outside the range {lo_span:g}–{hi_span:g} m of Figure 6.10")
-    lower, upper = frequency_limits(p, L)
+    lower, upper = F.frequency_limits_from(p, L)
     return frequency_band_check(ctx, p, lower, upper, _OUTSIDE)
 
 
@@ -25,11 +29,12 @@ def _frequency(ctx: CheckContext, p: Params) -> CheckResult:
     id="en1991-2:6.4.4-fig6.10",
     clause=ClauseRef(DOCUMENT, EDITION, "6.4.4", item="Figure 6.10"),
     title="First bending frequency within the limits of Figure 6.10",
-    data=FREQ,
+    data=F.FREQUENCY_KEYS,
     confidence="M",
+    quantity=Q.FIRST_FREQUENCY,
 )
 def first_frequency_limits(ctx: CheckContext, p: Params) -> CheckResult:
-    """n0,lower(L) ≤ n0 ≤ n0,upper(L) (EN 1991-2 6.4.4 Figure 6.10; design-codes.md §2.2, M).
+    """n0,lower(L) ≤ n0 ≤ n0,upper(L) (EN 1991-2 6.4.4 Figure 6.10 [EN1991-2], M).
 
     Outside the limits is not a failure of the bridge but means a dynamic analysis is required:
     status WARN. demand = n0 [Hz], capacity = the nearer limit.
@@ -41,22 +46,25 @@ def first_frequency_limits(ctx: CheckContext, p: Params) -> CheckResult:
     id="en1991-2:6.4.4-fig6.9",
     clause=ClauseRef(DOCUMENT, EDITION, "6.4.4", item="Figure 6.9"),
     title="Is a dynamic analysis required? (flow chart)",
-    data=FREQ + keys("flow_chart", "speed_threshold", "long_span", "torsion_ratio"),
+    data=F.FREQUENCY_KEYS + keys("flow_chart", "speed_threshold", "long_span", "torsion_ratio"),
     confidence="M",
+    quantity=Q.DYNAMIC_ANALYSIS_NEED,
 )
 def dynamic_analysis_required(ctx: CheckContext, p: Params) -> CheckResult:
     """Walk the Figure 6.9 flow chart for a simply supported line-beam span.
 
-    EN 1991-2 6.4.4 Figure 6.9 (design-codes.md §2.1, M; the V > 200 km/h branch is reconstructed).
+    EN 1991-2 6.4.4 Figure 6.9 [EN1991-2] (M; the branch above the speed threshold is
+    reconstructed).
     bridgecheck models a simple structure (note 1: simply supported line beam; skew and support
     rigidity are the user's to confirm). Branches that need the first torsional frequency nT or
     the Annex F tables (not known / not implemented) give n/a with the reason. A decided branch
     gives PASS: the dynamic analysis, required or not, is performed by bridgecheck.
     """
     v_kmh = ctx.max_line_speed_kmh
-    v_lim_kmh = p.value("flow_chart.speed_threshold") * 3.6
+    v_lim_kmh = float(ms_to_kmh(p.value("flow_chart.speed_threshold")))
     L = ctx.bridge.span_m
-    freq = _frequency(ctx, p)
+    torsion = p.value("flow_chart.torsion_ratio")
+    freq = replace(_frequency(ctx, p), quantity=Q.FIRST_FREQUENCY)
     subs = (freq,)
     path: list[str] = [
         f"V = {v_kmh:g} km/h "
@@ -69,7 +77,7 @@ def dynamic_analysis_required(ctx: CheckContext, p: Params) -> CheckResult:
         "max_line_speed_kmh": v_kmh,
         "span_m": L,
         "n0_hz": ctx.bridge.first_frequency_hz,
-        "torsion_ratio_required": p.value("flow_chart.torsion_ratio"),
+        "torsion_ratio_required": torsion,
     }
 
     def decided(required: bool) -> CheckResult:
@@ -100,7 +108,7 @@ def dynamic_analysis_required(ctx: CheckContext, p: Params) -> CheckResult:
     if not within:
         return decided(True)
     return p.na(
-        " → ".join(path) + " → needs nT > 1.2·n0 (first torsional frequency, not an input "
+        " → ".join(path) + f" → needs nT > {torsion:g}·n0 (first torsional frequency, not an input "
         "of bridgecheck) and the Annex F (v/n0)lim tables (not implemented): undecidable; "
         "the dynamic analysis is performed regardless",
         sub_results=subs,

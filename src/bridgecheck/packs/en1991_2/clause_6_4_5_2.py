@@ -3,8 +3,8 @@
 from __future__ import annotations
 
 from bridgecheck.packs.en1991_2 import formulas as F
-from bridgecheck.packs.en1991_2._keys import DOCUMENT, EDITION, PHI
-from bridgecheck.packs.en1991_2._shared import phi
+from bridgecheck.packs.en1991_2._keys import DOCUMENT, EDITION
+from bridgecheck.rules import quantities as Q
 from bridgecheck.rules.context import CheckContext, Params
 from bridgecheck.rules.registry import rule
 from bridgecheck.rules.results import CheckResult, ClauseRef
@@ -14,16 +14,17 @@ from bridgecheck.rules.results import CheckResult, ClauseRef
     id="en1991-2:6.4.5.2",
     clause=ClauseRef(DOCUMENT, EDITION, "6.4.5.2", "(2)", item="Eqs. (6.4), (6.5)"),
     title="Dynamic factor Φ for LM71 (computed)",
-    data=PHI,
+    data=F.PHI_KEYS,
+    quantity=Q.DYNAMIC_FACTOR,
 )
 def dynamic_factor(ctx: CheckContext, p: Params) -> CheckResult:
-    """Φ2 = 1.44/(√LΦ − 0.2) + 0.82 ∈ [1.00, 1.67] (careful maintenance) or
-    Φ3 = 2.16/(√LΦ − 0.2) + 0.73 ∈ [1.00, 2.00] (standard maintenance, the default);
-    LΦ = span (Table 6.2 case 5.1). A computed value: status PASS, demand = Φ, no capacity.
-    Φ covers dynamic magnification but not resonance.
+    """Φ2 = a2/(√LΦ − r) + b2 within [Φ2,min, Φ2,max] (careful maintenance) or
+    Φ3 = a3/(√LΦ − r) + b3 within [Φ3,min, Φ3,max] (standard maintenance, the default);
+    LΦ = span (Table 6.2 case 5.1) [EN1991-2]. A computed value: status PASS, demand = Φ, no
+    capacity. Φ covers dynamic magnification but not resonance.
     """
     l_phi = F.determinant_length_simple_span(ctx.bridge.span_m)
-    val, name = phi(p, l_phi, ctx.track_maintenance)
+    val, name = F.phi_from(p, l_phi, ctx.track_maintenance)
     return p.info(
         value=val,
         unit="-",

@@ -2,9 +2,13 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 from bridgecheck.packs.en1991_2 import formulas as F
 from bridgecheck.packs.en1991_2._keys import DOCUMENT, EDITION, keys
+from bridgecheck.rules import quantities as Q
 from bridgecheck.rules.context import CheckContext, Params
+from bridgecheck.rules.data import to_unit
 from bridgecheck.rules.registry import rule
 from bridgecheck.rules.results import CheckResult, ClauseRef
 
@@ -12,7 +16,7 @@ from bridgecheck.rules.results import CheckResult, ClauseRef
 @rule(
     id="en1991-2:6.4.6.3.1",
     clause=ClauseRef(DOCUMENT, EDITION, "6.4.6.3.1", item="Table 6.6, Eq. (6.13)"),
-    title="Damping used in the dynamic analysis ≤ Table 6.6 lower bound (+ Δζ for L < 30 m)",
+    title="Damping used in the dynamic analysis against the Table 6.6 lower bound (+ Δζ)",
     data=keys(
         "damping",
         "steel_composite_base",
@@ -24,12 +28,13 @@ from bridgecheck.rules.results import CheckResult, ClauseRef
         "break_span",
     )
     + keys("additional_damping", "a1", "a2", "b1", "b2", "b3", "span_limit"),
+    quantity=Q.DAMPING,
 )
 def damping(ctx: CheckContext, p: Params) -> CheckResult:
     """ζ_used ≤ ζ_Table6.6(L, type) + Δζ(L) — more damping than the code's lower bound is
-    unconservative. Table 6.6 (H): steel/composite 0.5 % + 0.125·(20 − L), prestressed 1.0 % +
-    0.07·(20 − L), reinforced/filler beam 1.5 % + 0.07·(20 − L) for L < 20 m; Eq. (6.13) (M)
-    Δζ for L < 30 m. demand = ζ_used, capacity = ζ_code (fractions). n/a without ``[bridge] type``.
+    unconservative. Table 6.6 (H): a base value per bridge type plus a slope·(break − L) below the
+    break span; Eq. (6.13) (M): the additional damping Δζ below its span limit [EN1991-2].
+    demand = ζ_used, capacity = ζ_code (fractions). n/a without ``[bridge] type``.
     """
     if ctx.bridge_type is None:
         return p.na(
@@ -65,11 +70,9 @@ def damping(ctx: CheckContext, p: Params) -> CheckResult:
             "delta_zeta_eq_6_13": dz,
         },
     )
-    from dataclasses import replace
-
     msg = (
-        f"ζ used {100 * ctx.bridge.damping_ratio:.3g} %; EN lower bound {100 * zeta:.3g} % "
-        f"+ Δζ {100 * dz:.3g} % = {100 * cap:.3g} %"
+        f"ζ used {to_unit(ctx.bridge.damping_ratio, '%'):.3g} %; EN lower bound "
+        f"{to_unit(zeta, '%'):.3g} % + Δζ {to_unit(dz, '%'):.3g} % = {to_unit(cap, '%'):.3g} %"
     )
     if not res.passed:
         msg += " — the analysis uses more damping than EN 1991-2 allows (unconservative)"

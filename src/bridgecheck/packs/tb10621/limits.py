@@ -1,19 +1,23 @@
-"""TB 10621-2014 checks (clause numbers not verified; values L unless stated)."""
+"""TB 10621-2014 checks [TB10621] (clause numbers not verified; values L unless stated)."""
 
 from __future__ import annotations
 
 import bisect
+import math
 from dataclasses import replace
 
-from bridgecheck.packs._common import (
+from bridgecheck.packs.en1991_2 import formulas as F
+from bridgecheck.rules import quantities as Q
+from bridgecheck.rules.checks import (
     deck_acceleration_check,
     frequency_band_check,
     vbi_maximum_check,
 )
-from bridgecheck.packs.en1991_2 import formulas as F
 from bridgecheck.rules.context import CheckContext, Params
+from bridgecheck.rules.data import to_unit
 from bridgecheck.rules.registry import rule
 from bridgecheck.rules.results import CheckResult, ClauseRef
+from bridgecheck.units import ms_to_kmh
 
 DOC = "tb10621"
 
@@ -34,7 +38,8 @@ def deflection_ratio(
     ratios: tuple[tuple[float, ...], ...],
 ) -> float | None:
     """n of the L/n deflection limit: row = the smallest tabulated design speed ≥ the line's,
-    column by span (L ≤ 40, 40 < L ≤ 80, L > 80 m). None when the speed is outside the table."""
+    column by span (L ≤ first break, …, L > last break). None when the speed is outside the
+    table."""
     if design_speed_kmh > speeds_kmh[-1] + 1e-9 or design_speed_kmh < speeds_kmh[0] - 1e-9:
         return None
     row = next(i for i, s in enumerate(speeds_kmh) if design_speed_kmh <= s + 1e-9)
@@ -48,9 +53,10 @@ def deflection_ratio(
     title="Deck vertical acceleration (TB 10621)",
     data=_k("deck_acceleration", "ballasted", "ballastless"),
     confidence="L",
+    quantity=Q.DECK_ACCELERATION,
 )
 def deck_acceleration(ctx: CheckContext, p: Params) -> CheckResult:
-    """max |a_deck| ≤ 3.5 m/s² ballasted / 5.0 m/s² ballastless (L)."""
+    """max |a_deck| ≤ the ballasted or ballastless limit (L)."""
     return deck_acceleration_check(
         ctx, p, "deck_acceleration.ballasted", "deck_acceleration.ballastless"
     )
@@ -62,9 +68,10 @@ def deck_acceleration(ctx: CheckContext, p: Params) -> CheckResult:
     title="Car-body vertical acceleration (TB 10621, VBI)",
     data=_k("car_body", "vertical_acceleration"),
     confidence="L",
+    quantity=Q.CAR_BODY_ACCELERATION,
 )
 def car_body_acceleration(ctx: CheckContext, p: Params) -> CheckResult:
-    """max vertical car-body acceleration from the VBI model ≤ 1.3 m/s² (L)."""
+    """max vertical car-body acceleration from the VBI model ≤ the limit (L)."""
     return vbi_maximum_check(
         ctx,
         p,
@@ -81,9 +88,11 @@ def car_body_acceleration(ctx: CheckContext, p: Params) -> CheckResult:
     title="Wheel-load reduction rate ΔP/P (TB 10621, VBI)",
     data=_k("wheel_unloading", "ratio_limit"),
     confidence="L",
+    quantity=Q.WHEEL_UNLOADING,
 )
 def wheel_unloading(ctx: CheckContext, p: Params) -> CheckResult:
-    """max ΔP/P = (P_static − P_min)/P_static over axles, from the VBI contact forces ≤ 0.6 (L)."""
+    """max ΔP/P = (P_static − P_min)/P_static over axles, from the VBI contact forces ≤ the
+    limit (L)."""
     return vbi_maximum_check(
         ctx, p, "max_wheel_unloading", "wheel_unloading.ratio_limit", "-", "wheel unloading ΔP/P"
     )
@@ -96,13 +105,14 @@ def wheel_unloading(ctx: CheckContext, p: Params) -> CheckResult:
     data=_k("zk_load", "axle_load", "axle_count", "axle_spacing", "distributed_load", "clear_gap")
     + _k("deflection", "design_speeds", "span_breaks", "span_ratios"),
     confidence="L",
+    quantity=Q.DECK_DEFLECTION,
 )
 def vertical_deflection(ctx: CheckContext, p: Params) -> CheckResult:
-    """δ_ZK (midspan, static ZK = 4 × 200 kN at 1.6 m + 64 kN/m beyond 0.8 m, M) ≤ L/n with n from
-    the recalled table by design speed (= maximum line speed) and span (L). The table is for
-    ≥ 3 simple double-track spans; the span-arrangement multipliers are not applied (stated).
+    """δ_ZK (midspan, static ZK standard live load, M) ≤ L/n with n from the recalled table by
+    design speed (= maximum line speed) and span (L). The table is for several simple
+    double-track spans; the span-arrangement multipliers are not applied (stated).
     """
-    speeds = tuple(s * 3.6 for s in p.value("deflection.design_speeds"))
+    speeds = tuple(float(ms_to_kmh(s)) for s in p.value("deflection.design_speeds"))
     n = deflection_ratio(
         ctx.max_line_speed_kmh,
         ctx.bridge.span_m,
@@ -124,16 +134,17 @@ def vertical_deflection(ctx: CheckContext, p: Params) -> CheckResult:
         p.value("zk_load.clear_gap"),
     )
     L = ctx.bridge.span_m
+    limit_mm = to_unit(L / n, "mm")
     res = p.check(
-        demand=zk["deflection_m"] * 1e3,
-        capacity=L / n * 1e3,
+        demand=to_unit(zk["deflection_m"], "mm"),
+        capacity=limit_mm,
         unit="mm",
         governing={"train": "ZK", "x_m": L / 2},
         inputs={"span_ratio_n": n, "design_speed_kmh": ctx.max_line_speed_kmh},
     )
     return replace(
         res,
-        note=f"L/{n:g} = {L / n * 1e3:.2f} mm; multipliers for the span "
+        note=f"L/{n:g} = {limit_mm:.2f} mm; multipliers for the span "
         "arrangement (single span, continuous) not applied",
     )
 
@@ -144,12 +155,13 @@ def vertical_deflection(ctx: CheckContext, p: Params) -> CheckResult:
     title="First vertical frequency n0 ≥ C/L (TB 10621)",
     data=_k("frequency", "design_speeds", "spans", "coefficients", "span_tolerance"),
     confidence="L",
+    quantity=Q.FIRST_FREQUENCY,
 )
 def first_frequency(ctx: CheckContext, p: Params) -> CheckResult:
-    """n0 ≥ C/L for the common spans; only the 32 m / 350 km/h point (C = 150 m·Hz) is recalled
-    (L). Below the limit → WARN: a train–bridge coupling analysis is needed (bridgecheck runs one).
+    """n0 ≥ C/L for the common spans of the recalled table (L). Below the limit → WARN: a
+    train–bridge coupling analysis is needed (bridgecheck runs one).
     """
-    speeds = [s * 3.6 for s in p.value("frequency.design_speeds")]
+    speeds = [float(ms_to_kmh(s)) for s in p.value("frequency.design_speeds")]
     spans = list(p.value("frequency.spans"))
     tol = p.value("frequency.span_tolerance")
     v = ctx.max_line_speed_kmh
@@ -170,7 +182,7 @@ def first_frequency(ctx: CheckContext, p: Params) -> CheckResult:
         ctx,
         p,
         n0_min,
-        float("inf"),
+        math.inf,
         "a train–bridge coupling analysis is required (bridgecheck performs one)",
     )
-    return replace(res, inputs={**res.inputs, "C_m_hz": c})
+    return replace(res, inputs={**res.inputs, "C_m_hz": c}, note=f"C = {c:g} m·Hz; " + res.note)
