@@ -10,7 +10,7 @@ Sources (read with the corpus tools, numbers only):
   2500 mm, Länge über Kupplung ca. 200,3 m.  [DW402] bahn-seminar.info / de.wikipedia Baureihe 402:
   Mittelwagen 26 400 mm, Triebkopf-Achsstand 3000 mm.  [DW102] de.wikipedia "RENFE-Baureihe 102":
   Drehzapfenabstand 11 000 mm, Drehgestellachsstand 2650 mm, Radsatzfahrmasse 17 t.
-- [DC6] /work/shared/reference/design-codes.md §6 (summary of [TTB] AVE data).
+- [DC6] a summary of the [TTB] AVE data printed to 0.1 kN / 0.1 t (the project's research notes).
 
 Tolerances: source numbers are decimal with at most 3 decimals; sums of them are compared with
 1e-9 (float round-off only, the arithmetic is exact in decimal) unless a value is *printed rounded*

@@ -8,7 +8,7 @@ from bridgecheck.model.train import Train, Vehicle
 from bridgecheck.model.train_library import get_train, hslm_b, list_trains, load_train_file
 from bridgecheck.units import GRAVITY_M_S2
 
-# EN 1991-2 Table 6.3 (design-codes.md §1.1, confidence H): N, D, d, P, axles, length, ΣP
+# EN 1991-2 Table 6.3 ([EN1991-2], confidence H): N, D, d, P, axles, length, ΣP
 HSLM_TABLE = {
     "HSLM-A1": (18, 18, 2.0, 170, 50, 397.525, 8500),
     "HSLM-A2": (17, 19, 3.5, 200, 48, 398.525, 9600),
@@ -39,7 +39,7 @@ def test_hslm_a_against_table(name):
 
 
 def test_hslm_a1_first_axles_match_caldintav():
-    # design-codes.md §1.2: 0, 3, 14, 17, 20.525, 22.525, 35.7625, 37.7625, 53.7625 (CALDINTAV a01.def)
+    # [EN1991-2] Figure 6.13 layout: 0, 3, 14, 17, 20.525, 22.525, 35.7625, 37.7625, 53.7625 (CALDINTAV a01.def)
     p = get_train("HSLM-A1").positions_m[:9]
     np.testing.assert_allclose(
         p, [0, 3, 14, 17, 20.525, 22.525, 35.7625, 37.7625, 53.7625], atol=1e-9

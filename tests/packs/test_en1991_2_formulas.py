@@ -1,5 +1,5 @@
-"""Helper formulas against the test vectors of design-codes.md §7 (computed there from the
-formulas; tolerance = half a unit of the last printed digit)."""
+"""Helper formulas against test vectors computed independently from the [EN1991-2] formulas
+(the project's research notes; tolerance = half a unit of the last printed digit)."""
 
 import math
 
@@ -9,7 +9,7 @@ from bridgecheck.errors import InputError, StandardDataError
 from bridgecheck.packs.en1990_a2.clause_a2_4_4_2_1 import required_cutoff_hz
 from bridgecheck.packs.en1991_2 import formulas as F
 
-# L, Φ2, Φ3, n0_up, n0_lo, Δζ [%], ζ PSC [%]   (design-codes.md §7)
+# L, Φ2, Φ3, n0_up, n0_lo, Δζ [%], ζ PSC [%]   (test vectors)
 VECTORS = [
     (5, 1.5272, 1.7909, 28.431, 16.000, 0.111, 2.050),
     (10, 1.3061, 1.4592, 16.929, 8.000, 0.329, 1.700),
@@ -44,7 +44,7 @@ def test_caps_at_short_span():
 
 
 def test_annex_c_vectors():
-    # design-codes.md §7: v = 200/3.6, LΦ = 20, n0 = 5 → K 0.2778, φ′ 0.3815, φ″ 0.0562
+    # test vectors: v = 200/3.6, LΦ = 20, n0 = 5 → K 0.2778, φ′ 0.3815, φ″ 0.0562
     k = F.annex_c_k(200 / 3.6, 20, 5)
     assert k == pytest.approx(0.2778, abs=5e-5)
     assert F.annex_c_phi1(k) == pytest.approx(0.3815, abs=5e-5)
@@ -68,7 +68,7 @@ def test_damping_table_rows():
 
 
 def test_delta_zeta_tends_to_zero_near_30m():
-    # design-codes.md §2.6: self-consistent, Δζ → 0 at L ≈ 30 m (numerator a1 L − a2 L² = 0 at 29.2 m)
+    # Eq. (6.13) coefficients are self-consistent, Δζ → 0 at L ≈ 30 m (numerator a1 L − a2 L² = 0 at 29.2 m)
     assert 100 * F.additional_damping(29.0) < 0.01
     assert F.additional_damping(30.0) == 0.0
 
