@@ -325,7 +325,8 @@ def test_s300_vehicle_against_ttb() -> None:
 @given(n=st.integers(min_value=1, max_value=40))
 def test_s300_any_number_of_cars(n: int) -> None:
     """n identical 25 m cars with 20 m between a car's end axles: 4n axles, first to last axle
-    25 n - 5 m, every gap one of 2.5 / 15.0 / 5.0 m (derived from [TTB] L = 17.5, b = 2.5, Le = 3.75)."""
+    25 n - 5 m, every gap one of 2.5 / 15.0 / 5.0 m (derived from [TTB] L = 17.5, b = 2.5,
+    Le = 3.75)."""
     t = get_train("Shinkansen-S300", cars=n)
     assert t.n_axles == 4 * n
     assert t.length_m == pytest.approx(25.0 * n - 5.0, abs=1e-9)

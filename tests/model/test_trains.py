@@ -25,7 +25,7 @@ HSLM_TABLE = {
 
 @pytest.mark.parametrize("name", list(HSLM_TABLE))
 def test_hslm_a_against_table(name):
-    N, D, d, P, axles, length, total = HSLM_TABLE[name]
+    N, D, _d, P, axles, length, total = HSLM_TABLE[name]
     t = get_train(name)
     assert t.n_axles == axles == 2 * N + 14
     # lengths are sums of the tabulated gaps: exact to float rounding (1e-9 m)
@@ -39,7 +39,8 @@ def test_hslm_a_against_table(name):
 
 
 def test_hslm_a1_first_axles_match_caldintav():
-    # [EN1991-2] Figure 6.13 layout: 0, 3, 14, 17, 20.525, 22.525, 35.7625, 37.7625, 53.7625 (CALDINTAV a01.def)
+    # [EN1991-2] Figure 6.13 layout: 0, 3, 14, 17, 20.525, 22.525, 35.7625, 37.7625, 53.7625
+    # (CALDINTAV a01.def)
     p = get_train("HSLM-A1").positions_m[:9]
     np.testing.assert_allclose(
         p, [0, 3, 14, 17, 20.525, 22.525, 35.7625, 37.7625, 53.7625], atol=1e-9

@@ -1,5 +1,6 @@
 """EN 1991-2 pack: every rule with a worked example, exactly at the limit, n/a and bad data.
-Expected numbers come from the closed forms ([EN1991-2], vectors computed independently from the formulas), not from the rule code."""
+Expected numbers come from the closed forms of [EN1991-2] (vectors computed independently from
+the formulas), not from the rule code."""
 
 import math
 

@@ -68,7 +68,8 @@ def test_damping_table_rows():
 
 
 def test_delta_zeta_tends_to_zero_near_30m():
-    # Eq. (6.13) coefficients are self-consistent, Δζ → 0 at L ≈ 30 m (numerator a1 L − a2 L² = 0 at 29.2 m)
+    # Eq. (6.13) coefficients are self-consistent, Δζ → 0 at L ≈ 30 m
+    # (numerator a1 L − a2 L² = 0 at 29.2 m)
     assert 100 * F.additional_damping(29.0) < 0.01
     assert F.additional_damping(30.0) == 0.0
 
@@ -103,7 +104,9 @@ def test_lm71_midspan_closed_form():
 
     b = paper_bridge()
     L = 32.0
-    eta = lambda a: np.where(a <= L / 2, a / 2, (L - a) / 2) * ((a >= 0) & (a <= L))
+
+    def eta(a):
+        return np.where(a <= L / 2, a / 2, (L - a) / 2) * ((a >= 0) & (a <= L))
 
     def udl(lo, hi):  # ∫ η over [lo, hi] ∩ [0, L], piecewise-linear → exact with fine trapezoid
         lo, hi = max(lo, 0.0), min(hi, L)

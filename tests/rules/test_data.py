@@ -152,7 +152,7 @@ def test_na_overlay_allowed_and_refused(tmp_path):
 def test_missing_key_message_names_file(tmp_path):
     base = _write(tmp_path, "demo/x.toml", GOOD)
     data = load_standards({"demo": base})
-    with pytest.raises(StandardDataError, match="no value 'grp.zz'"):
+    with pytest.raises(StandardDataError, match=r"no value 'grp\.zz'"):
         data.get("demo/grp.zz")
     with pytest.raises(StandardDataError, match="no standards document"):
         data.get("other/grp.a")
