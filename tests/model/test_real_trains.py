@@ -313,6 +313,7 @@ def test_s300_vehicle_against_ttb() -> None:
     assert veh.secondary_damping_ns_per_m == pytest.approx(r["sec_c_planar_ns_per_m"], rel=1e-12)
     # [TTB] B43 geometry: axles 0, 2.5, 17.5, 20.0 in a car; next car 25 m later
     one = get_train("Shinkansen-S300", cars=1)
+    assert one.n_axles == r["axles_per_car"] == 4  # [TTB] Wheels.num
     np.testing.assert_allclose(one.positions_m, [0.0, 2.5, 17.5, 20.0], atol=EXACT)
     assert veh.overhang_m == pytest.approx(r["body_Le_m"] - r["bogie_L_m"] / 2, abs=EXACT)
     # axle load from the raw masses: (41750 + 2*3040 + 4*1780) * 9.81 / 4 = 134.765 kN

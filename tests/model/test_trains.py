@@ -1,11 +1,14 @@
 """Library trains against their source tables."""
 
+import tomllib
+
 import numpy as np
 import pytest
 
 from bridgecheck.errors import InputError
 from bridgecheck.model.train import Train, Vehicle
 from bridgecheck.model.train_library import get_train, hslm_b, list_trains, load_train_file
+from bridgecheck.runtime.resources import standards_dir
 from bridgecheck.units import GRAVITY_M_S2
 
 # EN 1991-2 Table 6.3 ([EN1991-2], confidence H): N, D, d, P, axles, length, ΣP
@@ -76,6 +79,17 @@ def test_crh3_paper_vehicle_table2():
     assert t.length_m == pytest.approx(7 * 26.3 + 20.5)
     assert t.characteristic_length_m == 26.3
     assert "paper" in t.notes.lower()
+
+
+def test_crh3_reference_values_of_the_file():
+    """The [reference] table of crh3_paper.toml (car mass and axle load derived from the paper's
+    Table 2, printed to 1 N) against the built train: mass exact, load to half a printed digit."""
+    with open(standards_dir() / "trains" / "crh3_paper.toml", "rb") as fh:
+        r = tomllib.load(fh)["reference"]
+    one = get_train("CRH3", cars=1)
+    assert one.vehicles[0].total_mass_kg == r["car_mass_kg"]
+    assert one.n_axles == r["axles_per_car"]
+    np.testing.assert_allclose(one.loads_n, r["static_axle_load_kn"] * 1e3, rtol=0, atol=0.5)
 
 
 def test_crh3_cars_configurable():
