@@ -32,6 +32,7 @@ of train files are source values that tests read (``test_reference_values_are_re
 from __future__ import annotations
 
 import copy
+import itertools
 import json
 import math
 import re
@@ -62,7 +63,6 @@ from bridgecheck.rules.testing import (
     make_context,
     pack_data,
     paper_bridge,
-    simple_train,
     vbi_frame,
 )
 
@@ -212,7 +212,7 @@ def perturbed(rel: str, path: Path_) -> tuple[dict[str, Any], Any, Any]:
 
 def _increasing(xs: list[Any]) -> bool:
     return all(isinstance(x, (int, float)) for x in xs) and all(
-        b > a for a, b in zip(xs[:-1], xs[1:], strict=True)
+        b > a for a, b in itertools.pairwise(xs)
     )
 
 
