@@ -11,7 +11,7 @@ What a pack author uses:
 
 - :func:`rule`, :class:`Rule`, :class:`RulePack`, :data:`API_VERSION`;
 - :class:`ClauseRef`, :class:`CheckResult`, :class:`Status` (results) and :class:`CheckContext`,
-  :class:`Params` (what a rule receives);
+  :class:`Params` (what a rule receives); :func:`to_unit` (an SI value in a result's unit);
 - :mod:`bridgecheck.rules.quantities` — the names of what a rule checks;
 - :mod:`bridgecheck.rules.checks` — generic check builders (deck acceleration, VBI maximum,
   frequency band, any envelope against a limit);
@@ -40,6 +40,7 @@ from bridgecheck.rules.data import (
     builtin_value,
     load_document,
     load_standards,
+    to_unit,
 )
 from bridgecheck.rules.engine import run_packs, run_rule
 from bridgecheck.rules.registry import (
@@ -87,5 +88,6 @@ __all__ = [
     "rule",
     "run_packs",
     "run_rule",
+    "to_unit",
     "vbi_maximum_check",
 ]
