@@ -17,6 +17,11 @@ from bridgecheck.errors import InputError
 
 
 class Status(StrEnum):
+    """Outcome of a rule: ``pass`` (demand within the limit, exactly at the limit included),
+    ``fail``, ``warn`` (a criterion whose breach means "analyse further", or a pass with a caveat),
+    ``n/a`` (the check does not apply or its inputs are missing; the note says why) and ``error``
+    (the rule raised; the note names the pack and the line)."""
+
     PASS = "pass"
     FAIL = "fail"
     WARN = "warn"

@@ -18,7 +18,7 @@ from bridgecheck.units import kmh_to_ms, n_to_kn
 @rule(
     id="en1991-2:6.4.6.5-eq6.15",
     clause=ClauseRef(DOCUMENT, EDITION, "6.4.6.5", "(3)", item="Eq. (6.15)"),
-    title="Design dynamic effect: (1 + φ′dyn + s·φ″)·train against Φ·LM71 (midspan moment)",
+    title="Design dynamic effect of the trains (φ′dyn, φ″) against Φ·LM71 (midspan moment)",
     data=F.ANNEX_C_KEYS
     + F.LM71_KEYS
     + F.PHI_KEYS
