@@ -36,7 +36,6 @@ from bridgecheck.runtime.resources import standards_dir
 from bridgecheck.units import kn_to_n
 
 SCHEMA_VERSION = 1
-HSLM_A_NAMES = tuple(f"HSLM-A{i}" for i in range(1, 11))
 
 _TRAIN_KEYS = (
     "name",
@@ -72,6 +71,18 @@ _OPTIONAL_VEHICLE = {"front_overhang_m"}
 @lru_cache(maxsize=1)
 def _hslm_data() -> dict[str, Any]:
     return _read_toml(standards_dir() / "trains" / "hslm.toml")
+
+
+def hslm_a_names() -> tuple[str, ...]:
+    """Names of the HSLM-A trains of ``standards/trains/hslm.toml`` (HSLM-A1 … A10), in order."""
+    return tuple(str(r["name"]) for r in _hslm_data()["hslm_a"]["train"])
+
+
+def __getattr__(name: str) -> Any:
+    """``HSLM_A_NAMES``: the HSLM-A names, read from the data file when first asked for."""
+    if name == "HSLM_A_NAMES":
+        return hslm_a_names()
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 def clear_caches() -> None:
@@ -114,7 +125,10 @@ def hslm_a(name: str) -> Train:
     row = rows.get(name.upper())
     if row is None:
         raise InputError(
-            "train.name", name, "HSLM-A1 … HSLM-A10", v.did_you_mean(name.upper(), rows)
+            "train.name",
+            name,
+            "one of " + ", ".join(hslm_a_names()),
+            v.did_you_mean(name.upper(), rows),
         )
     gaps = hslm_a_gaps(
         int(row["coaches"]), float(row["coach_length_m"]), float(row["bogie_axle_spacing_m"])
@@ -368,7 +382,7 @@ def _library_files() -> dict[str, Path]:
 
 def list_trains() -> list[str]:
     """Names of every library train."""
-    return [*HSLM_A_NAMES, "HSLM-B", *_library_files()]
+    return [*hslm_a_names(), "HSLM-B", *_library_files()]
 
 
 def get_train(name: str, cars: int | None = None, **kw: Any) -> Train:
@@ -380,7 +394,7 @@ def get_train(name: str, cars: int | None = None, **kw: Any) -> Train:
     if not isinstance(name, str) or not name.strip():
         raise InputError("trains.name", name, "a library train name or a path to a .toml/.csv file")
     key = name.strip()
-    if key.upper() in HSLM_A_NAMES:
+    if key.upper() in {n.upper() for n in hslm_a_names()}:
         if cars is not None:
             raise InputError("trains.cars", cars, f"no 'cars' for {key} (fixed composition)")
         return hslm_a(key)
