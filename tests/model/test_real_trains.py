@@ -10,7 +10,7 @@ Sources (read with the corpus tools, numbers only):
   2500 mm, Länge über Kupplung ca. 200,3 m.  [DW402] bahn-seminar.info / de.wikipedia Baureihe 402:
   Mittelwagen 26 400 mm, Triebkopf-Achsstand 3000 mm.  [DW102] de.wikipedia "RENFE-Baureihe 102":
   Drehzapfenabstand 11 000 mm, Drehgestellachsstand 2650 mm, Radsatzfahrmasse 17 t.
-- [DC6] /work/shared/reference/design-codes.md §6 (summary of [TTB] AVE data).
+- [DC6] a summary of the [TTB] AVE data printed to 0.1 kN / 0.1 t (the project's research notes).
 
 Tolerances: source numbers are decimal with at most 3 decimals; sums of them are compared with
 1e-9 (float round-off only, the arithmetic is exact in decimal) unless a value is *printed rounded*
@@ -313,6 +313,7 @@ def test_s300_vehicle_against_ttb() -> None:
     assert veh.secondary_damping_ns_per_m == pytest.approx(r["sec_c_planar_ns_per_m"], rel=1e-12)
     # [TTB] B43 geometry: axles 0, 2.5, 17.5, 20.0 in a car; next car 25 m later
     one = get_train("Shinkansen-S300", cars=1)
+    assert one.n_axles == r["axles_per_car"] == 4  # [TTB] Wheels.num
     np.testing.assert_allclose(one.positions_m, [0.0, 2.5, 17.5, 20.0], atol=EXACT)
     assert veh.overhang_m == pytest.approx(r["body_Le_m"] - r["bogie_L_m"] / 2, abs=EXACT)
     # axle load from the raw masses: (41750 + 2*3040 + 4*1780) * 9.81 / 4 = 134.765 kN
@@ -325,7 +326,8 @@ def test_s300_vehicle_against_ttb() -> None:
 @given(n=st.integers(min_value=1, max_value=40))
 def test_s300_any_number_of_cars(n: int) -> None:
     """n identical 25 m cars with 20 m between a car's end axles: 4n axles, first to last axle
-    25 n - 5 m, every gap one of 2.5 / 15.0 / 5.0 m (derived from [TTB] L = 17.5, b = 2.5, Le = 3.75)."""
+    25 n - 5 m, every gap one of 2.5 / 15.0 / 5.0 m (derived from [TTB] L = 17.5, b = 2.5,
+    Le = 3.75)."""
     t = get_train("Shinkansen-S300", cars=n)
     assert t.n_axles == 4 * n
     assert t.length_m == pytest.approx(25.0 * n - 5.0, abs=1e-9)

@@ -1,14 +1,17 @@
 """Library trains against their source tables."""
 
+import tomllib
+
 import numpy as np
 import pytest
 
 from bridgecheck.errors import InputError
 from bridgecheck.model.train import Train, Vehicle
 from bridgecheck.model.train_library import get_train, hslm_b, list_trains, load_train_file
+from bridgecheck.runtime.resources import standards_dir
 from bridgecheck.units import GRAVITY_M_S2
 
-# EN 1991-2 Table 6.3 (design-codes.md §1.1, confidence H): N, D, d, P, axles, length, ΣP
+# EN 1991-2 Table 6.3 ([EN1991-2], confidence H): N, D, d, P, axles, length, ΣP
 HSLM_TABLE = {
     "HSLM-A1": (18, 18, 2.0, 170, 50, 397.525, 8500),
     "HSLM-A2": (17, 19, 3.5, 200, 48, 398.525, 9600),
@@ -25,7 +28,7 @@ HSLM_TABLE = {
 
 @pytest.mark.parametrize("name", list(HSLM_TABLE))
 def test_hslm_a_against_table(name):
-    N, D, d, P, axles, length, total = HSLM_TABLE[name]
+    N, D, _d, P, axles, length, total = HSLM_TABLE[name]
     t = get_train(name)
     assert t.n_axles == axles == 2 * N + 14
     # lengths are sums of the tabulated gaps: exact to float rounding (1e-9 m)
@@ -39,7 +42,8 @@ def test_hslm_a_against_table(name):
 
 
 def test_hslm_a1_first_axles_match_caldintav():
-    # design-codes.md §1.2: 0, 3, 14, 17, 20.525, 22.525, 35.7625, 37.7625, 53.7625 (CALDINTAV a01.def)
+    # [EN1991-2] Figure 6.13 layout: 0, 3, 14, 17, 20.525, 22.525, 35.7625, 37.7625, 53.7625
+    # (CALDINTAV a01.def)
     p = get_train("HSLM-A1").positions_m[:9]
     np.testing.assert_allclose(
         p, [0, 3, 14, 17, 20.525, 22.525, 35.7625, 37.7625, 53.7625], atol=1e-9
@@ -75,6 +79,17 @@ def test_crh3_paper_vehicle_table2():
     assert t.length_m == pytest.approx(7 * 26.3 + 20.5)
     assert t.characteristic_length_m == 26.3
     assert "paper" in t.notes.lower()
+
+
+def test_crh3_reference_values_of_the_file():
+    """The [reference] table of crh3_paper.toml (car mass and axle load derived from the paper's
+    Table 2, printed to 1 N) against the built train: mass exact, load to half a printed digit."""
+    with open(standards_dir() / "trains" / "crh3_paper.toml", "rb") as fh:
+        r = tomllib.load(fh)["reference"]
+    one = get_train("CRH3", cars=1)
+    assert one.vehicles[0].total_mass_kg == r["car_mass_kg"]
+    assert one.n_axles == r["axles_per_car"]
+    np.testing.assert_allclose(one.loads_n, r["static_axle_load_kn"] * 1e3, rtol=0, atol=0.5)
 
 
 def test_crh3_cars_configurable():

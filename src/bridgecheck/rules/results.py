@@ -17,6 +17,11 @@ from bridgecheck.errors import InputError
 
 
 class Status(StrEnum):
+    """Outcome of a rule: ``pass`` (demand within the limit, exactly at the limit included),
+    ``fail``, ``warn`` (a criterion whose breach means "analyse further", or a pass with a caveat),
+    ``n/a`` (the check does not apply or its inputs are missing; the note says why) and ``error``
+    (the rule raised; the note names the pack and the line)."""
+
     PASS = "pass"
     FAIL = "fail"
     WARN = "warn"
@@ -177,6 +182,7 @@ class CheckResult:
             "confidence": self.confidence,
             "unverified": self.unverified,
             "sub_results": [s.as_dict() for s in self.sub_results],
+            "quantity": self.quantity,
         }
 
 
