@@ -399,8 +399,6 @@ def train_observation() -> str:
 
 
 # ------------------------------------------------------------------------------ the cases
-B2 = "consumed by analysis/ (B2)"
-
 #: Consumers of each value beyond the default (``rules`` for a pack document, ``train`` for a
 #: train file). Keys ending in ``*`` match a group.
 CONSUMERS: dict[str, tuple[str, ...]] = {
@@ -410,21 +408,6 @@ CONSUMERS: dict[str, tuple[str, ...]] = {
     "paper/corrected_model.*": ("check", "report"),
     "paper/cross_check.*": ("check",),
 }
-
-#: (key, consumer) cases that fail until the consumer reads the value from standards/.
-PENDING: dict[tuple[str, str], str] = {
-    ("en1991-2/speeds.min_speed", "default_speeds"): B2,
-    ("en1991-2/speeds.design_speed_factor", "default_speeds"): B2,
-    ("en1991-2/speeds.design_speed_factor", "report"): B2,
-    ("en1990-a2/deck_acceleration.cutoff_min", "bridge_cutoff"): B2,
-    ("en1990-a2/deck_acceleration.cutoff_f1_factor", "bridge_cutoff"): B2,
-    ("en1990-a2/deck_acceleration.cutoff_mode", "bridge_cutoff"): B2,
-    ("paper/corrected_model.factor_in_band", "report"): B2,
-    ("paper/corrected_model.factor_elsewhere", "report"): B2,
-    ("paper/corrected_model.band_low", "report"): B2,
-    ("paper/corrected_model.band_high", "report"): B2,
-}
-
 
 def consumers(label: str, default: str) -> tuple[str, ...]:
     for pattern, probes in CONSUMERS.items():
@@ -438,10 +421,7 @@ def _params() -> list[Any]:
     for rel, path in document_cases():
         label = _label(rel, path)
         for probe in consumers(label, "rules"):
-            marks = []
-            if (label, probe) in PENDING:
-                marks.append(pytest.mark.xfail(strict=True, reason=PENDING[(label, probe)]))
-            out.append(pytest.param(rel, path, probe, id=f"{label}-{probe}", marks=marks))
+            out.append(pytest.param(rel, path, probe, id=f"{label}-{probe}"))
     for rel, path in train_cases():
         out.append(pytest.param(rel, path, "train", id=f"{_label(rel, path)}-train"))
     return out
