@@ -11,7 +11,6 @@ Resonance speeds for the refined grid: ``V_i = f1·d/i`` (paper eq. (15); EN 199
 from __future__ import annotations
 
 import math
-import os
 from collections.abc import Callable, Iterable, Sequence
 from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, replace
@@ -25,6 +24,7 @@ from bridgecheck.errors import InputError, SolverError
 from bridgecheck.model import validate as v
 from bridgecheck.model.bridge import Bridge
 from bridgecheck.model.train import Train
+from bridgecheck.runtime.executors import process_pool, use_executor
 from bridgecheck.solvers import solver_module
 from bridgecheck.solvers.base import MODELS, SolverSettings
 
@@ -53,13 +53,6 @@ SWEEP_COLUMNS: tuple[str, ...] = (
     "time_of_max_acceleration_s",
 )
 _VEHICLE_COLUMNS = ("max_body_acceleration_ms2", "max_wheel_unloading")
-_THREAD_VARS = (
-    "OMP_NUM_THREADS",
-    "OPENBLAS_NUM_THREADS",
-    "MKL_NUM_THREADS",
-    "NUMEXPR_NUM_THREADS",
-    "VECLIB_MAXIMUM_THREADS",
-)
 #: Speeds per task: the exact modal moving load is vectorised over speeds (large chunks pay).
 _CHUNK = {"moving_load": 128}
 #: Time-stepped models integrate all speeds of a task as one batch with a common time step, so a
@@ -151,12 +144,6 @@ class _Task:
     speeds_kmh: tuple[float, ...]
     model: str
     settings: SolverSettings
-
-
-def _worker_init() -> None:
-    """Process-pool initializer: one BLAS/OpenMP thread per worker (cores are the workers)."""
-    for name in _THREAD_VARS:
-        os.environ[name] = "1"
 
 
 #: Columns that must be finite in every sweep row (vbi: also the vehicle columns).
@@ -275,12 +262,12 @@ def _plan(
 
 
 def default_executor(max_workers: int | None = None) -> ProcessPoolExecutor:
-    """A process pool with one worker per core, each pinned to one BLAS/OpenMP thread."""
-    if max_workers is None:
-        n = os.cpu_count() or 1
-    else:
-        n = v.integer("max_workers", max_workers, 1, 1024)
-    return ProcessPoolExecutor(max_workers=n, initializer=_worker_init)
+    """The local process pool (:func:`bridgecheck.runtime.executors.process_pool`): one worker
+    per core unless ``max_workers``, each pinned to one BLAS/OpenMP thread. The caller shuts it
+    down (:func:`bridgecheck.runtime.executors.stop_pool`)."""
+    if max_workers is not None:
+        v.integer("max_workers", max_workers, 1, 1024)
+    return process_pool(max_workers)
 
 
 def _check_speeds(speeds_kmh: ArrayLike) -> NDArray[np.float64]:
@@ -359,19 +346,15 @@ def sweep_many(
             if progress is not None:
                 progress(k + 1, total)
     else:
-        own = executor is None
-        ex = default_executor(max_workers) if own else executor
-        try:
-            futs = {ex.submit(_run_task, task): task.order for task in tasks}  # type: ignore[union-attr]
-            done = 0
-            for fut in as_completed(futs):
+        if max_workers is not None and executor is None:
+            v.integer("max_workers", max_workers, 1, 1024)
+        with use_executor(executor, max_workers) as ex:
+            assert isinstance(ex, Executor)  # a string executor was turned into serial above
+            futs = {ex.submit(_run_task, task): task.order for task in tasks}
+            for done, fut in enumerate(as_completed(futs), start=1):
                 results[futs[fut]] = fut.result()
-                done += 1
                 if progress is not None:
                     progress(done, total)
-        finally:
-            if own:
-                ex.shutdown(wait=True, cancel_futures=True)  # type: ignore[union-attr]
     frames = []
     for task, cols in zip(tasks, results):
         assert cols is not None

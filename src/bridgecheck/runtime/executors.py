@@ -1,14 +1,15 @@
-"""Executors for batch runs, all behind :class:`concurrent.futures.Executor`.
+"""Executors: the one local process pool of every command, a serial executor and Dask.
 
-Three backends do the same work and give bit-identical results (the per-bridge task is a pure
-function of a pickled :class:`~bridgecheck.model.project.Project`; floats cross process boundaries
-exactly through pickle):
+Every parallel run of bridgecheck goes through a :class:`concurrent.futures.Executor`. Backends
+do the same work and give bit-identical results (each task is a pure function of pickled inputs;
+floats cross process boundaries exactly through pickle):
 
 - ``serial``: :class:`SerialExecutor`, runs each task in the calling process at ``submit``;
-- ``process`` (default): a local :class:`~concurrent.futures.ProcessPoolExecutor` started with
-  the ``spawn`` method, BLAS/OpenMP threads pinned to 1 in every worker (one worker per core
-  already uses the cores; nested BLAS threads oversubscribe them and may change summation
-  order);
+- ``process`` (default): :func:`process_pool`, the local pool shared by ``sweep``, ``check``,
+  ``study`` and ``batch``. Every worker runs :func:`_worker_init`, which pins BLAS/OpenMP to one
+  thread (one worker per core already uses the cores; nested BLAS threads oversubscribe them).
+  Owned pools are opened and stopped through :func:`owned_pool` / :func:`stop_pool`, so what a
+  worker does at start and how a pool stops are each written once;
 - ``dask``: a Dask distributed cluster, either an existing scheduler (``tcp://HOST:PORT``) or a
   :class:`distributed.LocalCluster` of N single-threaded workers, used through
   ``Client.get_executor()`` (the concurrent.futures interface of Dask). Install with
@@ -20,27 +21,39 @@ exactly through pickle):
 from __future__ import annotations
 
 import contextlib
+import ctypes
 import multiprocessing
 import os
+import re
+import sys
 import threading
 from collections.abc import Callable, Iterator
 from concurrent.futures import Executor, Future, ProcessPoolExecutor
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 from bridgecheck.errors import BridgecheckError, InputError
+from bridgecheck.model import validate as v
 
 __all__ = [
     "BLAS_THREAD_VARS",
+    "POOL_START_METHOD",
     "ExecutorSpec",
     "SerialExecutor",
+    "blas_threads",
     "dask_available",
     "open_executor",
+    "owned_pool",
+    "pin_blas_threads",
     "pinned_blas_env",
+    "process_pool",
+    "stop_pool",
+    "use_executor",
 ]
 
 #: Environment variables read by OpenBLAS, MKL, BLIS, Apple Accelerate, numexpr and OpenMP at
-#: start-up. Set to 1 in workers (architecture guide §9.7).
+#: start-up. Set to 1 in every pool worker.
 BLAS_THREAD_VARS: tuple[str, ...] = (
     "OMP_NUM_THREADS",
     "OPENBLAS_NUM_THREADS",
@@ -49,6 +62,12 @@ BLAS_THREAD_VARS: tuple[str, ...] = (
     "VECLIB_MAXIMUM_THREADS",
     "NUMEXPR_NUM_THREADS",
 )
+
+#: How pool workers start: ``fork`` on Linux (a worker is ready in milliseconds with the
+#: parent's modules already imported; a 2-worker moving-load sweep of 4,510 passages costs
+#: about a second more with ``spawn``), ``spawn`` elsewhere (macOS system libraries are not
+#: fork-safe; Windows has only ``spawn``).
+POOL_START_METHOD = "fork" if sys.platform.startswith("linux") else "spawn"
 
 _ENV_LOCK = threading.Lock()
 
@@ -79,23 +98,104 @@ class SerialExecutor(Executor):
         self._shutdown = True
 
 
-def _pin_blas_threads() -> None:
-    """Worker initializer: one BLAS/OpenMP thread per worker process.
+def _worker_init() -> None:
+    """Initializer of every worker of :func:`process_pool`: the one place for per-worker set-up.
 
-    With the ``spawn`` start method the variables are already in the worker's environment at
-    interpreter start (see :func:`pinned_blas_env`), before numpy loads its BLAS; setting them
-    again here is a guard for libraries loaded later.
+    Today: one BLAS/OpenMP thread (:func:`pin_blas_threads`). Behaviour that every pool worker
+    must have (e.g. how it reacts to signals or to the death of its parent) belongs here too.
+    """
+    pin_blas_threads()
+
+
+def pin_blas_threads(threads: int = 1) -> None:
+    """Limit this process to ``threads`` BLAS/OpenMP threads.
+
+    Sets :data:`BLAS_THREAD_VARS` (read by libraries loaded later) and calls the thread setter
+    of every BLAS/OpenMP library already loaded (a forked worker inherits numpy's OpenBLAS,
+    which read the environment when the parent imported numpy).
     """
     for name in BLAS_THREAD_VARS:
-        os.environ[name] = "1"
+        os.environ[name] = str(threads)
+    for lib in _thread_libraries():
+        lib.set(threads)
+
+
+def blas_threads() -> dict[str, int]:
+    """Threads each loaded BLAS/OpenMP library of this process will use (name → threads)."""
+    return {lib.name: lib.get() for lib in _thread_libraries()}
+
+
+@dataclass(frozen=True)
+class _ThreadLibrary:
+    name: str
+    setter: Any
+    getter: Any
+
+    def set(self, threads: int) -> None:
+        self.setter(threads)
+
+    def get(self) -> int:
+        return int(self.getter())
+
+
+#: (setter, getter, C type of the argument) of the libraries that run their own thread pool.
+_THREAD_API: tuple[tuple[str, str, Any], ...] = (
+    ("openblas_set_num_threads", "openblas_get_num_threads", ctypes.c_int),
+    ("openblas_set_num_threads64_", "openblas_get_num_threads64_", ctypes.c_int),
+    ("scipy_openblas_set_num_threads", "scipy_openblas_get_num_threads", ctypes.c_int),
+    ("scipy_openblas_set_num_threads64_", "scipy_openblas_get_num_threads64_", ctypes.c_int),
+    ("MKL_Set_Num_Threads", "MKL_Get_Max_Threads", ctypes.c_int),
+    ("bli_thread_set_num_threads", "bli_thread_get_num_threads", ctypes.c_int64),
+    ("omp_set_num_threads", "omp_get_max_threads", ctypes.c_int),
+)
+_THREAD_LIB_NAME = re.compile(r"(openblas|mkl_rt|libmkl|blis|gomp|libomp|iomp)", re.IGNORECASE)
+
+
+def _thread_libraries() -> list[_ThreadLibrary]:
+    """The loaded shared libraries that expose a thread setter of :data:`_THREAD_API`."""
+    found = []
+    for path in _loaded_library_paths():
+        try:
+            lib = ctypes.CDLL(path)  # already loaded: returns the same handle
+        except OSError:
+            continue
+        for set_name, get_name, arg in _THREAD_API:
+            setter, getter = getattr(lib, set_name, None), getattr(lib, get_name, None)
+            if setter is None or getter is None:
+                continue
+            setter.argtypes, setter.restype = [arg], None
+            getter.argtypes, getter.restype = [], ctypes.c_int
+            found.append(_ThreadLibrary(f"{Path(path).name}:{set_name}", setter, getter))
+            break
+    return found
+
+
+def _loaded_library_paths() -> list[str]:
+    """Paths of loaded BLAS/OpenMP libraries: the memory map on Linux; elsewhere the libraries
+    bundled with the imported numpy and scipy wheels (``numpy.libs``, ``numpy/.dylibs``)."""
+    maps = Path("/proc/self/maps")
+    if maps.is_file():
+        paths = {ln.split()[-1] for ln in maps.read_text().splitlines() if "/" in ln}
+    else:
+        paths = set()
+        for pkg in ("numpy", "scipy"):
+            file = getattr(sys.modules.get(pkg), "__file__", None)
+            if not file:
+                continue
+            root = Path(file).parent
+            for folder in (root / ".dylibs", root.parent / f"{pkg}.libs", root / ".libs"):
+                if folder.is_dir():
+                    paths.update(str(f) for f in folder.iterdir() if f.is_file())
+    return sorted(p for p in paths if _THREAD_LIB_NAME.search(Path(p).name))
 
 
 @contextlib.contextmanager
 def pinned_blas_env() -> Iterator[None]:
     """Set the BLAS thread variables to 1 in this process's environment while workers start.
 
-    Child processes (spawned pool workers, Dask nannies) inherit them; the calling process's own
-    BLAS, already loaded, is not affected. Restored on exit.
+    For worker processes that bridgecheck does not initialise itself (Dask nannies): they
+    inherit the variables. The calling process's own BLAS, already loaded, is not affected.
+    Restored on exit.
     """
     with _ENV_LOCK:
         saved = {k: os.environ.get(k) for k in BLAS_THREAD_VARS}
@@ -112,14 +212,52 @@ def pinned_blas_env() -> Iterator[None]:
                     os.environ[k] = val
 
 
-def local_pool(workers: int | None = None) -> ProcessPoolExecutor:
-    """A spawn-based process pool with BLAS threads pinned to 1 (call inside pinned_blas_env)."""
-    n = workers or (os.cpu_count() or 1)
+def process_pool(workers: int | None = None) -> ProcessPoolExecutor:
+    """The local process pool of every command (sweep, check, study, batch).
+
+    ``workers`` processes (None: one per core), started with :data:`POOL_START_METHOD`, each
+    initialised by :func:`_worker_init` (one BLAS/OpenMP thread). The caller owns the pool: use
+    :func:`owned_pool` (or :func:`stop_pool`) to shut it down.
+    """
+    if workers is None:
+        n = os.cpu_count() or 1
+    else:
+        n = v.integer("workers", workers, 1, 1024)
     return ProcessPoolExecutor(
         max_workers=n,
-        mp_context=multiprocessing.get_context("spawn"),
-        initializer=_pin_blas_threads,
+        mp_context=multiprocessing.get_context(POOL_START_METHOD),
+        initializer=_worker_init,
     )
+
+
+def stop_pool(pool: Executor, *, interrupted: bool = False) -> None:
+    """Shut down a pool the caller owns; pending tasks are cancelled.
+
+    Normally the running tasks finish first. ``interrupted`` (an error or Ctrl-C in the caller):
+    return at once, the results of running tasks are lost.
+    """
+    pool.shutdown(wait=not interrupted, cancel_futures=True)
+
+
+@contextlib.contextmanager
+def owned_pool(workers: int | None = None) -> Iterator[ProcessPoolExecutor]:
+    """:func:`process_pool`, stopped on exit (at once when the block raises)."""
+    pool = process_pool(workers)
+    try:
+        yield pool
+    except BaseException:
+        stop_pool(pool, interrupted=True)
+        raise
+    stop_pool(pool)
+
+
+def use_executor(
+    executor: Executor | str | None, workers: int | None = None
+) -> contextlib.AbstractContextManager[Executor | str]:
+    """``executor`` unchanged (the caller's: not shut down), or an :func:`owned_pool` for None."""
+    if executor is None:
+        return owned_pool(workers)
+    return contextlib.nullcontext(executor)
 
 
 def dask_available() -> tuple[bool, str]:
@@ -190,16 +328,8 @@ def open_executor(spec: ExecutorSpec | None = None) -> Iterator[Executor]:
             ex.shutdown()
         return
     if spec.kind == "process":
-        with pinned_blas_env():
-            pool = local_pool(spec.workers)
-            try:
-                yield pool
-            except BaseException:
-                # Ctrl-C or an error: do not wait for running tasks (their results are lost,
-                # finished ones are already written)
-                pool.shutdown(wait=False, cancel_futures=True)
-                raise
-            pool.shutdown(wait=True, cancel_futures=True)
+        with owned_pool(spec.workers) as pool:
+            yield pool
         return
     ok, why = dask_available()
     if not ok:
