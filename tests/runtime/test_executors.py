@@ -68,9 +68,11 @@ def test_owned_pool_cancels_pending_tasks_when_the_block_raises() -> None:
         pass
 
     futures = []
+    pools = []  # CPython's pool manager cancels only while the pool object is alive
 
     def submit_then_fail() -> None:
         with owned_pool(1) as pool:
+            pools.append(pool)
             futures.extend(pool.submit(time.sleep, 0.5) for _ in range(6))
             raise Stop
 
