@@ -74,7 +74,8 @@ def main() -> int:
     ap.add_argument("--keep", action="store_true", help="keep the output folders")
     args = ap.parse_args()
 
-    from bridgecheck.batch.runner import load_inventory, run_batch
+    from bridgecheck.batch.inventory import load_inventory
+    from bridgecheck.batch.runner import run_batch
     from bridgecheck.runtime.executors import ExecutorSpec, open_executor
 
     work = Path(tempfile.mkdtemp(prefix="bench-batch-"))

@@ -1,7 +1,7 @@
 """Stand-ins for ``bridgecheck.check`` and ``write_report`` for the batch machinery tests.
 
-They must be module-level (picklable by reference) so spawned pool workers and Dask workers can
-run them; pytest puts ``tests/`` on ``sys.path`` (pyproject ``pythonpath``) and spawned workers inherit it.
+They must be module-level (picklable by reference) so pool workers and Dask workers can run
+them; pytest puts ``tests/`` on ``sys.path`` (pyproject ``pythonpath``) and workers inherit it.
 
 ``fake_check`` computes real, cheap numbers (exact static midspan deflection of every train,
 EN 1990 A2 L/600 limit) with a NumPy reduction, so the bit-identity tests across backends compare

@@ -8,7 +8,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from bridgecheck.batch.runner import load_inventory, parse_trains_cell
+from bridgecheck.batch.inventory import load_inventory, parse_trains_cell
 from bridgecheck.errors import InputError
 from bridgecheck.model.bridge import Bridge
 
@@ -304,7 +304,7 @@ def test_numbers_round_trip_exactly_through_the_csv(
 
 
 def test_defaults_file_applies_unless_the_row_overrides(tmp_path: Path) -> None:
-    from bridgecheck.batch.runner import load_defaults
+    from bridgecheck.batch.inventory import load_defaults
 
     d = tmp_path / "defaults.toml"
     d.write_text(

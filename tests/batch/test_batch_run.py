@@ -11,8 +11,11 @@ from pathlib import Path
 
 import pytest
 
-from bridgecheck.batch import runner as batch_mod
-from bridgecheck.batch.runner import TMP_PREFIX, atomic_write_bytes, canonical_json, run_batch
+from bridgecheck.batch import hashing, outputs, task
+from bridgecheck.batch.hashing import canonical_json
+from bridgecheck.batch.layout import TMP_PREFIX
+from bridgecheck.batch.outputs import atomic_write_bytes
+from bridgecheck.batch.runner import run_batch
 from bridgecheck.cli.app import main
 from bridgecheck.cli.batch import ProgressLine
 from bridgecheck.runtime.executors import SerialExecutor
@@ -51,7 +54,7 @@ def _calls(d: Path) -> list[str]:
 
 
 def _no_temp_files(root: Path) -> bool:
-    return not [p for p in root.rglob(f"{TMP_PREFIX}*")]
+    return not list(root.rglob(f"{TMP_PREFIX}*"))
 
 
 @pytest.fixture
@@ -118,7 +121,7 @@ def test_full_disk_mid_write_leaves_no_partial_file(
     before = {p: p.read_bytes() for p in out.rglob("*") if p.is_file()}
     # the inputs change (new version of the rule data), then the disk fills up while the 2nd
     # bridge's result is being written
-    monkeypatch.setattr(batch_mod, "_standards_digest", lambda: "new standards data")
+    monkeypatch.setattr(hashing, "standards_digest", lambda: "new standards data")
     real_replace = os.replace
     n = {"calls": 0}
 
@@ -128,17 +131,17 @@ def test_full_disk_mid_write_leaves_no_partial_file(
             raise OSError(errno.ENOSPC, "No space left on device")
         real_replace(src, dst)
 
-    monkeypatch.setattr(batch_mod.os, "replace", replace_fails)
+    monkeypatch.setattr(os, "replace", replace_fails)
     s = _run(inv, out, summary_pdf=False)
     assert s.aborted and s.exit_code == 3
     states = {o.id: o.state for o in s.outcomes}
     assert states == {"A": "checked", "B": "error", "C": "not_run"}
-    assert "No space left" in [o.error for o in s.outcomes if o.id == "B"][0]
+    assert "No space left" in next(o.error for o in s.outcomes if o.id == "B")
     assert _no_temp_files(out)
     # B keeps its previous complete result (the old content, byte for byte), C is untouched
     for p in (out / "B" / "result.json", out / "C" / "result.json", out / "C" / "report.pdf"):
         assert p.read_bytes() == before[p]
-    monkeypatch.setattr(batch_mod.os, "replace", real_replace)
+    monkeypatch.setattr(os, "replace", real_replace)
     for f in calls.iterdir():
         f.unlink()
     s = _run(inv, out)
@@ -159,10 +162,10 @@ def test_ctrl_c_mid_write_keeps_finished_bridges(
             raise KeyboardInterrupt
         real_fsync(fd)
 
-    monkeypatch.setattr(batch_mod.os, "fsync", fsync_interrupted)
+    monkeypatch.setattr(os, "fsync", fsync_interrupted)
     with pytest.raises(KeyboardInterrupt):
         _run(inv, out, summary_pdf=False)
-    monkeypatch.setattr(batch_mod.os, "fsync", real_fsync)
+    monkeypatch.setattr(os, "fsync", real_fsync)
     assert _no_temp_files(out)
     assert (out / "A" / "manifest.json").exists()
     assert not (out / "B" / "manifest.json").exists() and not (out / "B" / "report.pdf").exists()
@@ -188,14 +191,14 @@ def test_atomic_write_failure_keeps_old_content(
     def fail(*_a: object) -> None:
         raise Boom
 
-    monkeypatch.setattr(batch_mod.os, "fsync", fail)
+    monkeypatch.setattr(os, "fsync", fail)
     with pytest.raises(Boom):
         atomic_write_bytes(target, b"new content that never lands")
     assert target.read_bytes() == b"old"
     assert [p.name for p in tmp_path.iterdir()] == ["f.json"]
     # stale temporary files of a SIGKILLed run are removed by the next run
     (tmp_path / f"{TMP_PREFIX}result.json.x.tmp").write_bytes(b"partial")
-    batch_mod._clean_temp(tmp_path)
+    outputs.clean_temp(tmp_path)
     assert [p.name for p in tmp_path.iterdir()] == ["f.json"]
 
 
@@ -293,7 +296,7 @@ def test_progress_reports_passages(tmp_path: Path) -> None:
 
 
 def test_progress_line_only_on_a_tty() -> None:
-    from bridgecheck.batch.runner import BatchProgress
+    from bridgecheck.batch.outcomes import BatchProgress
 
     class Tty(io.StringIO):
         def isatty(self) -> bool:
@@ -314,8 +317,8 @@ def test_progress_line_only_on_a_tty() -> None:
 def test_cli_batch_exit_codes(
     tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    monkeypatch.setattr(batch_mod, "_default_check", fake_check)
-    monkeypatch.setattr(batch_mod, "_default_render", fake_render)
+    monkeypatch.setattr(task, "_default_check", fake_check)
+    monkeypatch.setattr(task, "_default_render", fake_render)
     inv = _inventory(tmp_path, ROWS)
     out = tmp_path / "cli_out"
     assert main(["batch", str(inv), "-o", str(out), "--serial", "--quiet", "--no-summary-pdf"]) == 0
@@ -342,9 +345,8 @@ def test_canonical_json_is_stable() -> None:
             "c": {2: np.bool_(True)},
         }
     )
-    assert (
-        a
-        == '{\n "a": [\n  3,\n  null\n ],\n "b": 0.30000000000000004,\n "c": {\n  "2": true\n }\n}\n'
+    assert a == (
+        '{\n "a": [\n  3,\n  null\n ],\n "b": 0.30000000000000004,\n "c": {\n  "2": true\n }\n}\n'
     )
 
 

@@ -115,7 +115,8 @@ class ProgressLine:
 
 
 def run(args: argparse.Namespace) -> int:
-    from bridgecheck.batch.runner import load_defaults, load_inventory, run_batch
+    from bridgecheck.batch.inventory import load_defaults, load_inventory
+    from bridgecheck.batch.runner import run_batch
     from bridgecheck.runtime.executors import ExecutorSpec, open_executor
 
     if args.workers is not None:
