@@ -12,19 +12,25 @@ column ``reference_mm`` (sine modes, same core, ``reference_modes`` modes) and t
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import Literal
 
 import numpy as np
 import pandas as pd
 
+from bridgecheck.errors import SolverError
 from bridgecheck.model.bridge import Bridge
 from bridgecheck.model.train import Train
 from bridgecheck.solvers import moving_load_fe
 from bridgecheck.solvers.base import SolverSettings
+from bridgecheck.units import kmh_to_ms
 
-__all__ = ["PAPER_ELEMENT_SIZES_M", "element_size_study"]
+__all__ = ["FE_LOAD_MODELS", "PAPER_ELEMENT_SIZES_M", "FeLoadModel", "element_size_study"]
 
 #: Element sizes of the paper's Fig. 5 [m].
 PAPER_ELEMENT_SIZES_M: tuple[float, ...] = (0.1, 0.5, 1.0, 2.0, 4.0, 8.0)
+#: How an FE model takes a point load between nodes (see :class:`SolverSettings`).
+FeLoadModel = Literal["consistent", "nodal"]
+FE_LOAD_MODELS: tuple[FeLoadModel, ...] = ("consistent", "nodal")
 
 
 def element_size_study(
@@ -36,18 +42,18 @@ def element_size_study(
     n_modes: int = 30,
     reference_modes: int = 30,
     time_step_s: float | None = None,
-    load_model: str = "consistent",
+    load_model: FeLoadModel = "consistent",
 ) -> pd.DataFrame:
     """Max midspan displacement vs speed for each element size (paper Fig. 5).
 
     ``load_model`` selects how point loads reach the FE nodes (``"consistent"`` Hermite, exact;
     ``"nodal"`` linear split, the usual simplification whose mesh dependence the paper shows).
 
-    Returns a long DataFrame with columns ``load_model``, ``element_size_m``, ``n_elements``, ``speed_kmh``,
-    ``max_displacement_mm``, ``daf``, ``reference_mm`` (sine modes) and ``error_pct``
-    (100·(FE − reference)/reference).
+    Returns a long DataFrame with columns ``load_model``, ``element_size_m``, ``n_elements``,
+    ``speed_kmh``, ``max_displacement_mm``, ``daf``, ``reference_mm`` (sine modes) and
+    ``error_pct`` (100·(FE − reference)/reference).
     """
-    speeds = np.asarray(speeds_kmh, dtype=float) / 3.6
+    speeds = np.asarray(kmh_to_ms(np.asarray(speeds_kmh, dtype=float)), dtype=float)
     ref = moving_load_fe.solve_many(
         bridge,
         train,
@@ -69,15 +75,15 @@ def element_size_study(
             keep_histories=False,
             time_step_s=time_step_s,
             fe_load_model=load_model,
-        )  # type: ignore[arg-type]
+        )
         res = moving_load_fe.solve_many(bridge, train, speeds, st)
-        for r, rm in zip(res, ref_mm):
+        for r, rm in zip(res, ref_mm, strict=True):
             d = r.max_displacement_m * 1e3
             rows.append(
                 {
                     "load_model": load_model,
                     "element_size_m": float(h),
-                    "n_elements": int(r.info["n_elements"]),
+                    "n_elements": _count(r.info.get("n_elements")),
                     "speed_kmh": round(r.speed_kmh, 9),
                     "max_displacement_mm": d,
                     "daf": r.daf,
@@ -86,3 +92,10 @@ def element_size_study(
                 }
             )
     return pd.DataFrame(rows)
+
+
+def _count(value: object) -> int:
+    """An integer the solver reported in ``Response.info``."""
+    if isinstance(value, (int, np.integer)) and not isinstance(value, bool):
+        return int(value)
+    raise SolverError(f"the FE solver reported no element count (got {value!r})")

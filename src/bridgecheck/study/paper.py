@@ -1,4 +1,4 @@
-"""Rerun the seed paper's whole comparison with bridgecheck (issue #6).
+"""Rerun the seed paper's whole comparison with bridgecheck.
 
 Every table and figure of the paper that bridgecheck can recompute, each as a DataFrame:
 
@@ -20,9 +20,11 @@ Nothing is tuned to force agreement: every input is the paper's or a stated assu
 
 from __future__ import annotations
 
+import contextlib
+import itertools
 import math
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import Executor
 from dataclasses import dataclass, field, replace
 from typing import Any
@@ -32,13 +34,20 @@ import pandas as pd
 
 from bridgecheck.analysis.corrected_model import CorrectedModel
 from bridgecheck.analysis.resonance import resonance_speeds_kmh
-from bridgecheck.analysis.sweeps import default_executor, sweep_many
+from bridgecheck.analysis.sweeps import sweep_many
+from bridgecheck.errors import StandardDataError
 from bridgecheck.model.bridge import Bridge
 from bridgecheck.model.train import Train
 from bridgecheck.model.train_library import get_train
+from bridgecheck.runtime.executors import use_executor
 from bridgecheck.solvers import solve
 from bridgecheck.solvers.base import SolverSettings, deviation_rate
-from bridgecheck.study.element_size import PAPER_ELEMENT_SIZES_M, element_size_study
+from bridgecheck.study.element_size import (
+    FE_LOAD_MODELS,
+    PAPER_ELEMENT_SIZES_M,
+    element_size_study,
+)
+from bridgecheck.units import GRAVITY_M_S2, kmh_to_ms, n_to_kn
 
 MODELS4 = ("moving_load", "moving_mass", "sprung_mass", "vbi")
 #: Paper Table 3 [km/h].
@@ -183,7 +192,7 @@ def mass_factor_for_ratio(bridge: Bridge, train: Train, ratio: float) -> float:
 
 
 def _grid(lo: float, hi: float, step: float) -> np.ndarray:
-    n = int(math.floor((hi - lo) / step + 1e-9))
+    n = math.floor((hi - lo) / step + 1e-9)
     g = lo + step * np.arange(n + 1)
     if g[-1] < hi - 1e-9:
         g = np.append(g, hi)
@@ -201,210 +210,105 @@ def parametric_grid(config: StudyConfig, v_res1_kmh: float) -> np.ndarray:
 
 
 # ---------------------------------------------------------------------------- study
+@dataclass(frozen=True)
+class _Inputs:
+    """What every stage of the study shares: the paper's bridge and train, the corrected model,
+    the resonance speeds (eq. (15)) and the solver settings of the two kinds of model."""
+
+    config: StudyConfig
+    bridge: Bridge
+    train: Train
+    corrected: CorrectedModel
+    characteristic_length_m: float
+    v_res_kmh: np.ndarray
+    modal: SolverSettings  # exact modal moving load
+    stepped: SolverSettings  # time-stepped models (moving mass, sprung mass, VBI)
+
+    @property
+    def v1(self) -> float:
+        """First resonance speed V_res,1 [km/h]."""
+        return float(self.v_res_kmh[0])
+
+    def settings(self, model: str) -> SolverSettings:
+        return self.modal if model == "moving_load" else self.stepped
+
+
+def _study_inputs(config: StudyConfig) -> _Inputs:
+    bridge = paper_bridge(config)
+    train = paper_train(config)
+    if train.characteristic_length_m is None:
+        raise StandardDataError(f"train {train.name!r} has no characteristic length (eq. (15))")
+    d = float(train.characteristic_length_m)
+    return _Inputs(
+        config=config,
+        bridge=bridge,
+        train=train,
+        corrected=load_corrected_model(),
+        characteristic_length_m=d,
+        v_res_kmh=resonance_speeds_kmh(bridge.first_frequency_hz, d, len(PAPER_TABLE3_KMH)),
+        modal=SolverSettings(n_modes=config.n_modes_moving_load),
+        stepped=SolverSettings(n_modes=config.n_modes_time_stepping),
+    )
+
+
+class _Stages:
+    """Times the study's stages and reports them through ``progress(stage, done, total)``."""
+
+    TOTAL = 9
+
+    def __init__(self, progress: Callable[[str, int, int], None] | None) -> None:
+        self.progress = progress
+        self.timings: dict[str, float] = {}
+
+    @contextlib.contextmanager
+    def stage(self, name: str) -> Iterator[None]:
+        t0 = time.perf_counter()
+        yield
+        self.timings[name] = time.perf_counter() - t0
+        if self.progress is not None:
+            self.progress(name, len(self.timings), self.TOTAL)
+
+
 def run_paper_study(
     config: StudyConfig = StudyConfig(),
     executor: Executor | str | None = None,
     progress: Callable[[str, int, int], None] | None = None,
 ) -> PaperStudy:
-    """Run the whole study. ``progress(stage, done, total)`` is called as stages complete."""
-    timings: dict[str, float] = {}
-    own = executor is None
-    ex = default_executor() if own else executor
-    stages = 9
-    step = [0]
+    """Run the whole study. ``progress(stage, done, total)`` is called as stages complete.
 
-    def tick(name: str, t0: float) -> None:
-        timings[name] = time.perf_counter() - t0
-        step[0] += 1
-        if progress is not None:
-            progress(name, step[0], stages)
-
-    try:
-        bridge = paper_bridge(config)
-        train = paper_train(config)
-        corrected = load_corrected_model()
-        f1 = bridge.first_frequency_hz
-        L_V = float(train.characteristic_length_m or 26.3)
-        v_res = resonance_speeds_kmh(f1, L_V, 5)
-        v1 = float(v_res[0])
-
-        t0 = time.perf_counter()
-        table3 = pd.DataFrame(
-            {
-                "order": np.arange(1, 6),
-                "paper_kmh": PAPER_TABLE3_KMH,
-                "bridgecheck_kmh": np.round(v_res, 2),
-            }
-        )
-        table3["agree"] = table3.paper_kmh == table3.bridgecheck_kmh
-        tick("Table 3", t0)
-
-        ml_settings = SolverSettings(n_modes=config.n_modes_moving_load)
-        ts_settings = SolverSettings(n_modes=config.n_modes_time_stepping)
-
-        # Fig. 5 -----------------------------------------------------------------------
-        t0 = time.perf_counter()
-        es_speeds = _grid(config.speed_from_kmh, config.speed_to_kmh, config.element_study_step_kmh)
-        es = pd.concat(
-            [
-                element_size_study(bridge, train, es_speeds, config.element_sizes_m, load_model=lm)
-                for lm in ("consistent", "nodal")
-            ],
-            ignore_index=True,
-        )
-        tick("Fig. 5", t0)
-
-        # Figs. 6-7 --------------------------------------------------------------------
-        t0 = time.perf_counter()
-        sp67 = _grid(50.0, 350.0, 5.0)
-        an = sweep_many(bridge, [train], sp67, "moving_load", ml_settings, ex)
-        fe = sweep_many(
-            bridge,
-            [train],
-            sp67,
-            "moving_load",
-            SolverSettings(discretisation="fe", element_size_m=1.0, n_modes=30),
-            ex,
-        )
-        avf = pd.DataFrame(
-            {
-                "speed_kmh": sp67,
-                "analytic_mm": an.max_displacement_mm.to_numpy(),
-                "fe_mm": fe.max_displacement_mm.to_numpy(),
-            }
-        )
-        avf["difference_pct"] = 100 * (avf.fe_mm - avf.analytic_mm) / avf.analytic_mm
-        histories: dict[str, pd.DataFrame] = {}
-        for v in config.history_speeds_kmh:
-            ra = solve(bridge, train, v / 3.6, "moving_load", ml_settings)
-            rf = solve(
-                bridge,
-                train,
-                v / 3.6,
-                "moving_load",
-                SolverSettings(discretisation="fe", element_size_m=1.0, n_modes=30),
-            )
-            t = np.asarray(ra.time_s)
-            histories[f"fig7_{v:g}"] = pd.DataFrame(
-                {
-                    "time_s": t,
-                    "analytic_mm": 1e3 * np.asarray(ra.displacement_m)[:, 0],
-                    "fe_mm": 1e3
-                    * np.interp(t, np.asarray(rf.time_s), np.asarray(rf.displacement_m)[:, 0]),
-                }
-            )
-        tick("Figs. 6-7", t0)
-
-        # Figs. 8-9, 12-13 -------------------------------------------------------------
-        t0 = time.perf_counter()
-        sp = _grid(config.speed_from_kmh, config.speed_to_kmh, config.step_kmh)
-        four = _four_models(bridge, [train], sp, ml_settings, ts_settings, ex)
-        dev = _deviation(four)
-        tick("Figs. 8-9, 12-13", t0)
-
-        # Figs. 10-11 ------------------------------------------------------------------
-        t0 = time.perf_counter()
-        vh = config.resonance_history_kmh
-        frames = {}
-        for m in MODELS4:
-            r = solve(
-                bridge, train, vh / 3.6, m, ml_settings if m == "moving_load" else ts_settings
-            )
-            frames[m] = r
-        tgrid = np.asarray(frames["moving_load"].time_s)
-        h = {"time_s": tgrid}
-        for m, r in frames.items():
-            h[f"{m}_mm"] = 1e3 * np.interp(
-                tgrid, np.asarray(r.time_s), np.asarray(r.displacement_m)[:, 0]
-            )
-            h[f"{m}_ms2"] = np.interp(
-                tgrid, np.asarray(r.time_s), np.asarray(r.acceleration_m_s2)[:, 0]
-            )
-        histories[f"fig10_{vh:g}"] = pd.DataFrame(h)
-        tick("Figs. 10-11", t0)
-
-        # Table 4, Figs. 14-17 ---------------------------------------------------------
-        t0 = time.perf_counter()
-        spp = parametric_grid(config, v1)
-        variants = [
-            scaled_train(train, mass_factor_for_ratio(bridge, train, r), name=f"1/{round(1 / r)}")
-            for r in config.mass_ratios
-        ]
-        mr = _four_models(bridge, variants, spp, ml_settings, ts_settings, ex)
-        mr_dev = _deviation(mr)
-        mr_dev.insert(
-            1,
-            "mass_ratio",
-            mr_dev.train.map({t.name: r for t, r in zip(variants, config.mass_ratios)}),
-        )
-        mr_dev.insert(
-            2,
-            "car_mass_t",
-            mr_dev.train.map({t.name: t.vehicles[0].total_mass_kg / 1e3 for t in variants}),
-        )
-        tick("Table 4, Figs. 14-17", t0)
-
-        # Fig. 18 ----------------------------------------------------------------------
-        t0 = time.perf_counter()
-        corr = mr_dev[["train", "mass_ratio", "speed_kmh", "daf_moving_load", "daf_vbi"]].copy()
-        fac = corrected.factors(corr.speed_kmh.to_numpy(), v1)
-        corr["factor"] = fac
-        corr["daf_corrected"] = corr.daf_moving_load * fac
-        corr["deviation_corrected"] = deviation_rate(
-            corr.daf_corrected.to_numpy(), corr.daf_vbi.to_numpy()
-        )
-        corr["deviation_raw"] = deviation_rate(
-            corr.daf_moving_load.to_numpy(), corr.daf_vbi.to_numpy()
-        )
-        tick("Fig. 18", t0)
-
-        # Table 5, Fig. 19 -------------------------------------------------------------
-        t0 = time.perf_counter()
-        kvars = [
-            scaled_train(train, primary_factor=k, name=f"k1 x {k:g}")
-            for k in config.stiffness_factors
-        ]
-        sm = sweep_many(bridge, kvars, spp, "sprung_mass", ts_settings, ex)
-        vb = sweep_many(bridge, kvars, spp, "vbi", ts_settings, ex)
-        k2 = 48.0 * bridge.ei_nm2 / bridge.span_m**3
-        stiff = pd.DataFrame(
-            {
-                "train": sm.train,
-                "speed_kmh": sm.speed_kmh,
-                "daf_sprung_mass": sm.daf,
-                "daf_vbi": vb.daf.to_numpy(),
-            }
-        )
-        kmap = {t.name: k for t, k in zip(kvars, config.stiffness_factors)}
-        stiff.insert(1, "k1_factor", stiff.train.map(kmap))
-        stiff.insert(
-            2,
-            "k1_MN_per_m_per_side",
-            stiff.k1_factor * train.vehicles[0].primary_stiffness_n_per_m / 2e6,
-        )
-        stiff.insert(
-            3, "k1_over_k2", stiff.k1_factor * train.vehicles[0].primary_stiffness_n_per_m / 2 / k2
-        )
-        stiff["deviation"] = deviation_rate(
-            stiff.daf_sprung_mass.to_numpy(), stiff.daf_vbi.to_numpy()
-        )
-        tick("Table 5, Fig. 19", t0)
-
-        # sensitivity to unstated assumptions -----------------------------------------
-        t0 = time.perf_counter()
-        sens = _sensitivity(config, bridge, train, v1, ml_settings, ts_settings, ex)
-        tick("sensitivity", t0)
-    finally:
-        if own:
-            ex.shutdown(wait=True)  # type: ignore[union-attr]
-
-    claims = _claims(config, table3, es, avf, four, dev, mr_dev, corr, stiff, v1)
-    assumptions = _assumptions(config, bridge, train)
+    ``executor``: a :class:`concurrent.futures.Executor` (used, not shut down), ``"serial"``, or
+    None → the local process pool (:func:`bridgecheck.runtime.executors.owned_pool`).
+    """
+    stages = _Stages(progress)
+    with use_executor(executor) as ex:
+        inp = _study_inputs(config)
+        with stages.stage("Table 3"):
+            table3 = resonance_table(inp)
+        with stages.stage("Fig. 5"):
+            es = element_size_comparison(inp)
+        with stages.stage("Figs. 6-7"):
+            avf = analytic_vs_fe(inp, ex)
+            histories = analytic_vs_fe_histories(inp)
+        with stages.stage("Figs. 8-9, 12-13"):
+            four = _four_models(inp.bridge, [inp.train], _four_model_speeds(config), inp, ex)
+            dev = _deviation(four)
+        with stages.stage("Figs. 10-11"):
+            histories.update(four_model_histories(inp))
+        spp = parametric_grid(config, inp.v1)
+        with stages.stage("Table 4, Figs. 14-17"):
+            mr_dev = mass_ratio_study(inp, spp, ex)
+        with stages.stage("Fig. 18"):
+            corr = corrected_model_deviation(inp, mr_dev)
+        with stages.stage("Table 5, Fig. 19"):
+            stiff = stiffness_study(inp, spp, ex)
+        with stages.stage("sensitivity"):
+            sens = _sensitivity(inp, ex)
+    claims = _claims(_ClaimInputs(inp, table3, es, avf, dev, mr_dev, corr, stiff))
     return PaperStudy(
         config=config,
-        bridge=bridge,
-        train=train,
-        corrected=corrected,
+        bridge=inp.bridge,
+        train=inp.train,
+        corrected=inp.corrected,
         table3=table3,
         element_study=es,
         analytic_vs_fe=avf,
@@ -416,22 +320,171 @@ def run_paper_study(
         corrected_deviation=corr,
         sensitivity=sens,
         claims=claims,
-        assumptions=assumptions,
-        timings=timings,
+        assumptions=_assumptions(config, inp.bridge, inp.train),
+        timings=stages.timings,
     )
+
+
+# ---------------------------------------------------------------------------- stages
+def resonance_table(inp: _Inputs) -> pd.DataFrame:
+    """Paper Table 3: resonance speeds V_i = f1·d/i (eq. (15)) against the printed values."""
+    table3 = pd.DataFrame(
+        {
+            "order": np.arange(1, len(PAPER_TABLE3_KMH) + 1),
+            "paper_kmh": PAPER_TABLE3_KMH,
+            "bridgecheck_kmh": np.round(inp.v_res_kmh, 2),
+        }
+    )
+    table3["agree"] = table3.paper_kmh == table3.bridgecheck_kmh
+    return table3
+
+
+def element_size_comparison(inp: _Inputs) -> pd.DataFrame:
+    """Paper Fig. 5: FE moving load for each element size, nodal and consistent load vectors."""
+    cfg = inp.config
+    speeds = _grid(cfg.speed_from_kmh, cfg.speed_to_kmh, cfg.element_study_step_kmh)
+    return pd.concat(
+        [
+            element_size_study(inp.bridge, inp.train, speeds, cfg.element_sizes_m, load_model=lm)
+            for lm in FE_LOAD_MODELS
+        ],
+        ignore_index=True,
+    )
+
+
+#: Paper Figs. 6-7: speeds of the analytic-versus-FE comparison [km/h] and the FE model used.
+_FIG6_SPEEDS_KMH = (50.0, 350.0, 5.0)
+_FIG6_FE = SolverSettings(discretisation="fe", element_size_m=1.0, n_modes=30)
+
+
+def analytic_vs_fe(inp: _Inputs, ex: Executor | str) -> pd.DataFrame:
+    """Paper Fig. 6: max midspan displacement, exact modal solution against 1 m FE elements."""
+    speeds = _grid(*_FIG6_SPEEDS_KMH)
+    an = sweep_many(inp.bridge, [inp.train], speeds, "moving_load", inp.modal, ex)
+    fe = sweep_many(inp.bridge, [inp.train], speeds, "moving_load", _FIG6_FE, ex)
+    avf = pd.DataFrame(
+        {
+            "speed_kmh": speeds,
+            "analytic_mm": an.max_displacement_mm.to_numpy(),
+            "fe_mm": fe.max_displacement_mm.to_numpy(),
+        }
+    )
+    avf["difference_pct"] = 100 * (avf.fe_mm - avf.analytic_mm) / avf.analytic_mm
+    return avf
+
+
+def analytic_vs_fe_histories(inp: _Inputs) -> dict[str, pd.DataFrame]:
+    """Paper Fig. 7: midspan displacement histories, analytic and FE, at the history speeds."""
+    histories: dict[str, pd.DataFrame] = {}
+    for speed in inp.config.history_speeds_kmh:
+        v_ms = float(kmh_to_ms(speed))
+        ra = solve(inp.bridge, inp.train, v_ms, "moving_load", inp.modal)
+        rf = solve(inp.bridge, inp.train, v_ms, "moving_load", _FIG6_FE)
+        t = np.asarray(ra.time_s)
+        histories[f"fig7_{speed:g}"] = pd.DataFrame(
+            {
+                "time_s": t,
+                "analytic_mm": 1e3 * np.asarray(ra.displacement_m)[:, 0],
+                "fe_mm": 1e3 * _midspan_on(t, rf.time_s, rf.displacement_m),
+            }
+        )
+    return histories
+
+
+def _midspan_on(t: np.ndarray, time_s: Any, values: Any) -> np.ndarray:
+    """The midspan column of a response history, interpolated onto the times ``t``."""
+    return np.interp(t, np.asarray(time_s), np.asarray(values)[:, 0])
+
+
+def _four_model_speeds(config: StudyConfig) -> np.ndarray:
+    return _grid(config.speed_from_kmh, config.speed_to_kmh, config.step_kmh)
+
+
+def four_model_histories(inp: _Inputs) -> dict[str, pd.DataFrame]:
+    """Paper Figs. 10-11: midspan displacement and acceleration of the four models at the
+    resonance history speed, on the moving-load model's time grid."""
+    speed = inp.config.resonance_history_kmh
+    v_ms = float(kmh_to_ms(speed))
+    responses = {m: solve(inp.bridge, inp.train, v_ms, m, inp.settings(m)) for m in MODELS4}
+    tgrid = np.asarray(responses["moving_load"].time_s)
+    h = {"time_s": tgrid}
+    for m, r in responses.items():
+        h[f"{m}_mm"] = 1e3 * _midspan_on(tgrid, r.time_s, r.displacement_m)
+        h[f"{m}_ms2"] = _midspan_on(tgrid, r.time_s, r.acceleration_m_s2)
+    return {f"fig10_{speed:g}": pd.DataFrame(h)}
+
+
+def mass_ratio_study(inp: _Inputs, speeds: np.ndarray, ex: Executor | str) -> pd.DataFrame:
+    """Paper Table 4, Figs. 14-17: the four models for each vehicle-to-bridge mass ratio (car
+    masses scaled, bridge fixed) and their deviation rates against VBI (eq. (16))."""
+    ratios = inp.config.mass_ratios
+    variants = [
+        scaled_train(
+            inp.train, mass_factor_for_ratio(inp.bridge, inp.train, r), name=f"1/{round(1 / r)}"
+        )
+        for r in ratios
+    ]
+    mr_dev = _deviation(_four_models(inp.bridge, variants, speeds, inp, ex))
+    mr_dev.insert(
+        1,
+        "mass_ratio",
+        mr_dev.train.map({t.name: r for t, r in zip(variants, ratios, strict=True)}),
+    )
+    mr_dev.insert(
+        2,
+        "car_mass_t",
+        mr_dev.train.map({t.name: t.vehicles[0].total_mass_kg / 1e3 for t in variants}),
+    )
+    return mr_dev
+
+
+def corrected_model_deviation(inp: _Inputs, mr_dev: pd.DataFrame) -> pd.DataFrame:
+    """Paper Fig. 18: deviation rate of the corrected moving-load model (factors from
+    ``standards/paper``) against VBI, for every mass ratio."""
+    corr = mr_dev[["train", "mass_ratio", "speed_kmh", "daf_moving_load", "daf_vbi"]].copy()
+    fac = inp.corrected.factors(corr.speed_kmh.to_numpy(), inp.v1)
+    corr["factor"] = fac
+    corr["daf_corrected"] = corr.daf_moving_load * fac
+    corr["deviation_corrected"] = deviation_rate(
+        corr.daf_corrected.to_numpy(), corr.daf_vbi.to_numpy()
+    )
+    corr["deviation_raw"] = deviation_rate(corr.daf_moving_load.to_numpy(), corr.daf_vbi.to_numpy())
+    return corr
+
+
+def stiffness_study(inp: _Inputs, speeds: np.ndarray, ex: Executor | str) -> pd.DataFrame:
+    """Paper Table 5, Fig. 19: sprung mass against VBI for primary stiffness k1 × factor
+    (k0 = k1/k2 with the beam's midspan stiffness k2 = 48EI/L³)."""
+    factors = inp.config.stiffness_factors
+    kvars = [scaled_train(inp.train, primary_factor=k, name=f"k1 x {k:g}") for k in factors]
+    sm = sweep_many(inp.bridge, kvars, speeds, "sprung_mass", inp.stepped, ex)
+    vb = sweep_many(inp.bridge, kvars, speeds, "vbi", inp.stepped, ex)
+    k2 = 48.0 * inp.bridge.ei_nm2 / inp.bridge.span_m**3
+    k1_per_side = inp.train.vehicles[0].primary_stiffness_n_per_m / 2
+    stiff = pd.DataFrame(
+        {
+            "train": sm.train,
+            "speed_kmh": sm.speed_kmh,
+            "daf_sprung_mass": sm.daf,
+            "daf_vbi": vb.daf.to_numpy(),
+        }
+    )
+    kmap = {t.name: k for t, k in zip(kvars, factors, strict=True)}
+    stiff.insert(1, "k1_factor", stiff.train.map(kmap))
+    stiff.insert(2, "k1_MN_per_m_per_side", stiff.k1_factor * k1_per_side / 1e6)
+    stiff.insert(3, "k1_over_k2", stiff.k1_factor * k1_per_side / k2)
+    stiff["deviation"] = deviation_rate(stiff.daf_sprung_mass.to_numpy(), stiff.daf_vbi.to_numpy())
+    return stiff
 
 
 def _four_models(
     bridge: Bridge,
     trains: Sequence[Train],
     speeds: np.ndarray,
-    ml: SolverSettings,
-    ts: SolverSettings,
-    ex: Executor,
+    inp: _Inputs,
+    ex: Executor | str,
 ) -> pd.DataFrame:
-    frames = [
-        sweep_many(bridge, trains, speeds, m, ml if m == "moving_load" else ts, ex) for m in MODELS4
-    ]
+    frames = [sweep_many(bridge, trains, speeds, m, inp.settings(m), ex) for m in MODELS4]
     return pd.concat(frames, ignore_index=True)
 
 
@@ -455,22 +508,40 @@ def _deviation(four: pd.DataFrame) -> pd.DataFrame:
     return out.reset_index()
 
 
-def _sensitivity(
-    config: StudyConfig,
-    bridge: Bridge,
-    train: Train,
-    v1: float,
-    ml: SolverSettings,
-    ts: SolverSettings,
-    ex: Executor,
-) -> pd.DataFrame:
-    """How much the unstated assumptions move the key numbers (peak DAF near V_res,1, the
-    moving-load deviation there, the peak acceleration)."""
-    band = _grid(0.9 * v1, min(1.08 * v1, config.speed_to_kmh), 2.0)
-    rows: list[dict[str, Any]] = []
+# ---------------------------------------------------------------------------- sensitivity
+#: The sensitivity rows: a longer train (cars), the paper's printed f1 [Hz] (§3.1; Table 3
+#: implies 4.898 Hz), the modes of the time-stepped models, and the speed band around V_res,1
+#: (× V_res,1, step in km/h) where the peaks are taken.
+_SENSITIVITY_CARS = 16
+PAPER_PRINTED_F1_HZ = 4.89
+_SENSITIVITY_MODES = 10
+_SENSITIVITY_BAND = (0.9, 1.08, 2.0)
 
-    def peak(b: Bridge, t: Train, model: str, st: SolverSettings) -> tuple[float, float, float]:
-        df = sweep_many(b, [t], band, model, st, ex)
+
+@dataclass(frozen=True)
+class _Variant:
+    """One changed assumption: the model run with it and what the row says."""
+
+    assumption: str
+    value: str
+    model: str
+    bridge: Bridge
+    train: Train
+    settings: SolverSettings
+
+
+#: (peak DAF, speed of the peak [km/h], peak deck acceleration [m/s²]) in the band.
+_Peak = tuple[float, float, float]
+
+
+def _sensitivity(inp: _Inputs, ex: Executor | str) -> pd.DataFrame:
+    """How much the unstated assumptions move the key numbers (peak DAF near V_res,1, the
+    speed of that peak, the peak acceleration), each against the same model's baseline."""
+    lo, hi, step = _SENSITIVITY_BAND
+    band = _grid(lo * inp.v1, min(hi * inp.v1, inp.config.speed_to_kmh), step)
+
+    def peak(var: _Variant) -> _Peak:
+        df = sweep_many(var.bridge, [var.train], band, var.model, var.settings, ex)
         k = int(df.daf.to_numpy().argmax())
         return (
             float(df.daf.iloc[k]),
@@ -478,81 +549,142 @@ def _sensitivity(
             float(df.max_acceleration_ms2.max()),
         )
 
-    base_ml = peak(bridge, train, "moving_load", ml)
-    base_vbi = peak(bridge, train, "vbi", ts)
-
-    def add(
-        name: str,
-        value: str,
-        model: str,
-        res: tuple[float, float, float],
-        ref: tuple[float, float, float],
-    ) -> None:
-        rows.append(
-            {
-                "assumption": name,
-                "value": value,
-                "model": model,
-                "peak_daf": res[0],
-                "speed_at_peak_kmh": res[1],
-                "peak_acceleration_ms2": res[2],
-                "change_daf_pct": 100 * (res[0] / ref[0] - 1),
-                "change_acceleration_pct": 100 * (res[2] / ref[2] - 1),
-            }
-        )
-
-    add(
-        "baseline",
-        f"{config.cars} cars, f1 {config.first_frequency_hz} Hz",
-        "moving_load",
-        base_ml,
-        base_ml,
-    )
-    add(
-        "baseline",
-        f"{config.cars} cars, f1 {config.first_frequency_hz} Hz",
-        "vbi",
-        base_vbi,
-        base_vbi,
-    )
-    t16 = get_train("CRH3", cars=16)
-    add("number of cars", "16", "moving_load", peak(bridge, t16, "moving_load", ml), base_ml)
-    add("number of cars", "16", "vbi", peak(bridge, t16, "vbi", ts), base_vbi)
-    b489 = replace(
-        bridge, mass_kg_per_m=bridge.mass_kg_per_m * (config.first_frequency_hz / 4.89) ** 2
-    )
-    add(
-        "first frequency",
-        "4.89 Hz (same EI, mass adjusted)",
-        "moving_load",
-        peak(b489, train, "moving_load", ml),
-        base_ml,
-    )
-    add(
-        "acceleration modes",
-        "all 10 modes (no EN 1990 cut-off)",
-        "moving_load",
-        peak(bridge, train, "moving_load", replace(ml, acceleration_cutoff_hz=1e4)),
-        base_ml,
-    )
-    add(
-        "modes in time stepping",
-        f"10 (instead of {config.n_modes_time_stepping})",
-        "vbi",
-        peak(bridge, train, "vbi", replace(ts, n_modes=10)),
-        base_vbi,
-    )
-    add(
-        "convective terms",
-        "kept (moving mass)",
-        "moving_mass",
-        peak(bridge, train, "moving_mass", replace(ts, convective_terms=True)),
-        peak(bridge, train, "moving_mass", ts),
-    )
+    baselines: dict[str, _Peak] = {}
+    rows = []
+    for var in _sensitivity_variants(inp):
+        if var.model not in baselines:
+            baselines[var.model] = peak(_baseline(inp, var.model))
+        res = baselines[var.model] if var.assumption == "baseline" else peak(var)
+        rows.append(_sensitivity_row(var, res, baselines[var.model]))
     return pd.DataFrame(rows)
 
 
+def _baseline(inp: _Inputs, model: str) -> _Variant:
+    cfg = inp.config
+    value = f"{cfg.cars} cars, f1 {cfg.first_frequency_hz} Hz"
+    return _Variant("baseline", value, model, inp.bridge, inp.train, inp.settings(model))
+
+
+def _sensitivity_variants(inp: _Inputs) -> list[_Variant]:
+    cfg, b, t = inp.config, inp.bridge, inp.train
+    longer = get_train(t.name, cars=_SENSITIVITY_CARS)
+    printed_f1 = replace(
+        b, mass_kg_per_m=b.mass_kg_per_m * (cfg.first_frequency_hz / PAPER_PRINTED_F1_HZ) ** 2
+    )
+    return [
+        _baseline(inp, "moving_load"),
+        _baseline(inp, "vbi"),
+        _Variant("number of cars", f"{_SENSITIVITY_CARS}", "moving_load", b, longer, inp.modal),
+        _Variant("number of cars", f"{_SENSITIVITY_CARS}", "vbi", b, longer, inp.stepped),
+        _Variant(
+            "first frequency",
+            f"{PAPER_PRINTED_F1_HZ:g} Hz (same EI, mass adjusted)",
+            "moving_load",
+            printed_f1,
+            t,
+            inp.modal,
+        ),
+        _Variant(
+            "acceleration modes",
+            f"all {cfg.n_modes_moving_load} modes (no EN 1990 cut-off)",
+            "moving_load",
+            b,
+            t,
+            replace(inp.modal, acceleration_cutoff_hz=1e4),
+        ),
+        _Variant(
+            "modes in time stepping",
+            f"{_SENSITIVITY_MODES} (instead of {cfg.n_modes_time_stepping})",
+            "vbi",
+            b,
+            t,
+            replace(inp.stepped, n_modes=_SENSITIVITY_MODES),
+        ),
+        _Variant(
+            "convective terms",
+            "kept (moving mass)",
+            "moving_mass",
+            b,
+            t,
+            replace(inp.stepped, convective_terms=True),
+        ),
+    ]
+
+
+def _sensitivity_row(var: _Variant, res: _Peak, ref: _Peak) -> dict[str, Any]:
+    return {
+        "assumption": var.assumption,
+        "value": var.value,
+        "model": var.model,
+        "peak_daf": res[0],
+        "speed_at_peak_kmh": res[1],
+        "peak_acceleration_ms2": res[2],
+        "change_daf_pct": 100 * (res[0] / ref[0] - 1),
+        "change_acceleration_pct": 100 * (res[2] / ref[2] - 1),
+    }
+
+
 # ---------------------------------------------------------------------------- claims
+@dataclass(frozen=True)
+class _ClaimInputs:
+    """The study's tables that the claims are checked against."""
+
+    inp: _Inputs
+    table3: pd.DataFrame
+    es: pd.DataFrame
+    avf: pd.DataFrame
+    dev: pd.DataFrame
+    mr: pd.DataFrame
+    corr: pd.DataFrame
+    stiff: pd.DataFrame
+
+    @property
+    def v1(self) -> float:
+        return self.inp.v1
+
+    @property
+    def base(self) -> pd.DataFrame:
+        """The deviation table of the paper's own train (the first one)."""
+        return self.dev[self.dev.train == self.dev.train.iloc[0]]
+
+    @property
+    def speeds(self) -> np.ndarray:
+        return self.base.speed_kmh.to_numpy()
+
+    def base_deviation(self, model: str) -> np.ndarray:
+        return self.base[f"dev_daf_{model}"].to_numpy()
+
+    def corrected_band(self) -> tuple[float, float]:
+        """The band of the corrected model's larger factor, × V_res,1 (paper §3.3)."""
+        return self.inp.corrected.band_low, self.inp.corrected.band_high
+
+
+@dataclass(frozen=True)
+class _Claim:
+    """A claim of the paper, what bridgecheck computes and the verdict (None: partly)."""
+
+    ref: str
+    paper: str
+    bridgecheck: str
+    agree: bool | None
+    cause: str = ""
+
+    def row(self) -> dict[str, str]:
+        verdict = "agree" if self.agree else ("partly" if self.agree is None else "disagree")
+        return {
+            "ref": self.ref,
+            "paper": self.paper,
+            "bridgecheck": self.bridgecheck,
+            "verdict": verdict,
+            "likely cause": self.cause,
+        }
+
+
+def _claims(c: _ClaimInputs) -> pd.DataFrame:
+    """Each claim of the paper's abstract and conclusions against the rerun, in paper order."""
+    return pd.DataFrame([claim(c).row() for claim in _CLAIMS])
+
+
 def _in_band(speeds: np.ndarray, v1: float, lo: float, hi: float) -> np.ndarray:
     return (speeds >= lo * v1 - 1e-9) & (speeds <= hi * v1 + 1e-9)
 
@@ -563,92 +695,77 @@ def _local_peaks(x: np.ndarray, y: np.ndarray, n: int = 3) -> list[float]:
     return [float(x[i]) for i in idx[:n]]
 
 
-def _claims(
-    config: StudyConfig,
-    table3: pd.DataFrame,
-    es: pd.DataFrame,
-    avf: pd.DataFrame,
-    four: pd.DataFrame,
-    dev: pd.DataFrame,
-    mr: pd.DataFrame,
-    corr: pd.DataFrame,
-    stiff: pd.DataFrame,
-    v1: float,
-) -> pd.DataFrame:
-    rows: list[dict[str, str]] = []
+def _pct_range(speeds: np.ndarray, v1: float) -> str:
+    """``"a-b km/h (p-q % of V_res,1)"`` of the speeds' extent."""
+    lo, hi = speeds.min(), speeds.max()
+    return f"{lo:g}-{hi:g} km/h ({100 * lo / v1:.0f}-{100 * hi / v1:.0f} % of V_res,1)"
 
-    def claim(ref: str, statement: str, computed: str, agree: bool | None, cause: str = "") -> None:
-        rows.append(
-            {
-                "ref": ref,
-                "paper": statement,
-                "bridgecheck": computed,
-                "verdict": "agree" if agree else ("partly" if agree is None else "disagree"),
-                "likely cause": cause,
-            }
-        )
 
-    base = dev[dev.train == dev.train.iloc[0]]
-    s = base.speed_kmh.to_numpy()
-    d_ml = base.dev_daf_moving_load.to_numpy()
-    d_mm = base.dev_daf_moving_mass.to_numpy()
-    d_sm = base.dev_daf_sprung_mass.to_numpy()
-
-    ok3 = bool(table3.agree.all())
-    claim(
+def _claim_table3(c: _ClaimInputs) -> _Claim:
+    cfg = c.inp.config
+    return _Claim(
         "Table 3",
         "resonance speeds " + ", ".join(f"{x:.2f}" for x in PAPER_TABLE3_KMH) + " km/h",
-        ", ".join(f"{x:.2f}" for x in table3.bridgecheck_kmh) + " km/h (eq. (15), f1 = "
-        f"{config.first_frequency_hz} Hz, L_V = 26.3 m)",
-        ok3,
+        ", ".join(f"{x:.2f}" for x in c.table3.bridgecheck_kmh) + " km/h (eq. (15), f1 = "
+        f"{cfg.first_frequency_hz} Hz, L_V = {c.inp.characteristic_length_m:g} m)",
+        bool(c.table3.agree.all()),
     )
 
-    def _err(lm: str, h: float) -> float:
-        sel = es[(es.load_model == lm) & np.isclose(es.element_size_m, h)]
+
+def _claim_element_size(c: _ClaimInputs) -> _Claim:
+    es = c.es
+
+    def max_error(load_model: str, h: float) -> float:
+        sel = es[(es.load_model == load_model) & np.isclose(es.element_size_m, h)]
         return float(sel.error_pct.abs().max()) if len(sel) else float("nan")
 
     sizes = sorted(set(es.element_size_m))
-    nodal = [_err("nodal", h) for h in sizes]
-    grows = all(b >= a for a, b in zip(nodal, nodal[1:]))
-    claim(
+    nodal = [max_error("nodal", h) for h in sizes]
+    grows = all(b >= a for a, b in itertools.pairwise(nodal))
+    return _Claim(
         "§3.2, Fig. 5",
         "results degrade with element size; 4 m gives larger errors at some speeds, "
         "8 m larger still; 1 m is accurate",
         "max |error| against the exact modal solution, loads split to the nodes: "
-        + ", ".join(f"{h:g} m {e:.2g} %" for h, e in zip(sizes, nodal))
+        + ", ".join(f"{h:g} m {e:.2g} %" for h, e in zip(sizes, nodal, strict=True))
         + "; with consistent (Hermite) load vectors: "
-        + ", ".join(f"{h:g} m {_err('consistent', h):.2g} %" for h in sizes),
+        + ", ".join(f"{h:g} m {max_error('consistent', h):.2g} %" for h in sizes),
         grows and nodal[-1] > 1.0,
         "the paper's trend appears when point loads are split to the element's nodes (a common "
         "FE simplification, assumed to be the paper's); consistent load vectors converge much "
         "faster, so bridgecheck's FE default does not depend on the element size",
     )
 
-    claim(
+
+def _claim_analytic_fe(c: _ClaimInputs) -> _Claim:
+    worst = c.avf.difference_pct.abs().max()
+    return _Claim(
         "§3.2, Figs. 6-7",
         "analytical eq. (3) and FE moving-load results 'meet well', 50-350 km/h",
-        f"max |FE − analytic| = {avf.difference_pct.abs().max():.2g} % of the peak midspan displacement",
-        bool(avf.difference_pct.abs().max() < 0.5),
+        f"max |FE − analytic| = {worst:.2g} % of the peak midspan displacement",
+        bool(worst < 0.5),
     )
 
-    peaks = _local_peaks(s, base.daf_moving_load.to_numpy(), 50)
+
+def _claim_peaks(c: _ClaimInputs) -> _Claim:
+    v1, third = c.v1, PAPER_TABLE3_KMH[2]
+    peaks = _local_peaks(c.speeds, c.base.daf_moving_load.to_numpy(), 50)
     top = peaks[0] if peaks else float("nan")
-    near_res = abs(top - v1) / v1 < 0.03
-    p3 = [p for p in peaks if abs(p - PAPER_TABLE3_KMH[2]) / PAPER_TABLE3_KMH[2] < 0.05]
-    near_3 = bool(p3)
-    peaks = [top] + p3[:1]
-    claim(
+    p3 = [p for p in peaks if abs(p - third) / third < 0.05]
+    if p3:
+        third_txt = f"; local peak at {p3[0]:g} km/h (3rd order, eq. (15): {third:.2f})"
+    else:
+        third_txt = f"; no local peak within ±5 % of {third:.2f} km/h"
+    return _Claim(
         "§3.2",
         "a peak at 460 km/h (resonance) and a small peak at 150 km/h",
-        f"highest moving-load DAF peak at {top:g} km/h"
-        + (
-            f"; local peak at {p3[0]:g} km/h (3rd order, eq. (15): 154.58)"
-            if p3
-            else "; no local peak within ±5 % of 154.58 km/h"
-        ),
-        near_res and near_3,
+        f"highest moving-load DAF peak at {top:g} km/h" + third_txt,
+        abs(top - v1) / v1 < 0.03 and bool(p3),
     )
 
+
+def _claim_model_order(c: _ClaimInputs) -> _Claim:
+    base = c.base
     order = (
         (base.daf_moving_mass >= base.daf_sprung_mass)
         & (base.daf_sprung_mass >= base.daf_vbi)
@@ -656,7 +773,7 @@ def _claims(
     )
     frac = float(order.mean())
     pk = {m: float(base[f"daf_{m}"].max()) for m in MODELS4}
-    claim(
+    return _Claim(
         "§3.2, Fig. 8",
         "below 500 km/h basically moving mass > sprung mass > VBI > moving load",
         f"that order holds at {100 * frac:.0f} % of the speeds; peak DAF: moving mass "
@@ -669,55 +786,75 @@ def _claims(
         "is a 3-D model with a different coupling scheme, not available to check",
     )
 
+
+def _claim_moving_load_deviation(c: _ClaimInputs) -> _Claim:
+    d_ml = c.base_deviation("moving_load")
     below = float((d_ml < 0).mean())
-    band = _in_band(s, v1, 0.90, 1.05)
-    claim(
+    lo, hi = c.corrected_band()
+    band = _in_band(c.speeds, c.v1, lo, hi)
+    return _Claim(
         "§3.2, Fig. 12; Concl. (2)",
         "moving-load deviation rate < 0 at all speeds (moving load "
         "under-estimates VBI), |D| > 5 % near the resonance speed",
         f"D < 0 at {100 * below:.0f} % of the speeds; min D = {100 * d_ml.min():.1f} %, "
-        f"max D = {100 * d_ml.max():.1f} % (in 0.90-1.05·V_res,1: {100 * d_ml[band].min():.1f} … "
-        f"{100 * d_ml[band].max():.1f} %)",
+        f"max D = {100 * d_ml.max():.1f} % (in {lo:.2f}-{hi:.2f}·V_res,1: "
+        f"{100 * d_ml[band].min():.1f} … {100 * d_ml[band].max():.1f} %)",
         below > 0.95 and np.abs(d_ml[band]).max() > 0.05,
         "see the ordering claim: here the VBI car damps the resonance, so the moving load "
         "over-estimates VBI at and above V_res,1 and under-estimates it slightly elsewhere",
     )
 
-    out80 = ~_in_band(s, v1, 0.80, 1.20)
-    claim(
-        "§3.2, Fig. 12; Concl. (3)",
-        "moving mass and sprung mass: |D| ≤ 5 % outside 80-120 % of V_res,1, 5-15 % near resonance",
-        f"outside the band max |D|: moving mass {100 * np.abs(d_mm[out80]).max():.1f} %, sprung mass "
-        f"{100 * np.abs(d_sm[out80]).max():.1f} %; inside: moving mass up to "
-        f"{100 * np.abs(d_mm[~out80]).max():.1f} %, sprung mass {100 * np.abs(d_sm[~out80]).max():.1f} %",
-        _both(
-            np.abs(d_mm[out80]).max() <= ACCURACY_INDEX, np.abs(d_sm[out80]).max() <= ACCURACY_INDEX
-        ),
-        f"the moving-mass peak outside the band is at {s[out80][np.argmax(np.abs(d_mm[out80]))]:g} km/h: "
-        "the added mass shifts the resonance to lower speeds, so its flank reaches below "
-        "0.80·V_res,1; inside the band this gives large deviations of both signs",
+
+def _cross_check_band() -> tuple[float, float]:
+    """The paper's band around V_res,1 where the simplified models deviate (§3.3), × V_res,1."""
+    from bridgecheck.rules.data import builtin_value
+
+    return (
+        builtin_value("paper/cross_check.band_low").si,
+        builtin_value("paper/cross_check.band_high").si,
     )
 
-    acc = np.abs(
-        base[["dev_acc_moving_load", "dev_acc_moving_mass", "dev_acc_sprung_mass"]].to_numpy()
+
+def _claim_mass_models_deviation(c: _ClaimInputs) -> _Claim:
+    s, d_mm, d_sm = c.speeds, c.base_deviation("moving_mass"), c.base_deviation("sprung_mass")
+    lo, hi = _cross_check_band()
+    out = ~_in_band(s, c.v1, lo, hi)
+    band_txt = f"{100 * lo:.0f}-{100 * hi:.0f} % of V_res,1"
+    return _Claim(
+        "§3.2, Fig. 12; Concl. (3)",
+        f"moving mass and sprung mass: |D| ≤ 5 % outside {band_txt}, 5-15 % near resonance",
+        f"outside the band max |D|: moving mass {100 * np.abs(d_mm[out]).max():.1f} %, "
+        f"sprung mass {100 * np.abs(d_sm[out]).max():.1f} %; inside: moving mass up to "
+        f"{100 * np.abs(d_mm[~out]).max():.1f} %, "
+        f"sprung mass {100 * np.abs(d_sm[~out]).max():.1f} %",
+        _both(np.abs(d_mm[out]).max() <= ACCURACY_INDEX, np.abs(d_sm[out]).max() <= ACCURACY_INDEX),
+        "the moving-mass peak outside the band is at "
+        f"{s[out][np.argmax(np.abs(d_mm[out]))]:g} km/h: the added mass shifts the resonance to "
+        f"lower speeds, so its flank reaches below {lo:.2f}·V_res,1; inside the band this "
+        "gives large deviations of both signs",
     )
-    claim(
+
+
+def _claim_acceleration(c: _ClaimInputs) -> _Claim:
+    cols = ["dev_acc_moving_load", "dev_acc_moving_mass", "dev_acc_sprung_mass"]
+    acc = np.abs(c.base[cols].to_numpy())
+    return _Claim(
         "§3.2, Fig. 13; Concl. (1)",
         "acceleration deviation rates of the three simplified models are relatively large",
-        f"max |D_acc|: moving load {100 * acc[:, 0].max():.0f} %, moving mass {100 * acc[:, 1].max():.0f} %, "
-        f"sprung mass {100 * acc[:, 2].max():.0f} %",
+        f"max |D_acc|: moving load {100 * acc[:, 0].max():.0f} %, "
+        f"moving mass {100 * acc[:, 1].max():.0f} %, sprung mass {100 * acc[:, 2].max():.0f} %",
         bool(acc.max() > 0.10),
     )
 
+
+def _claim_mass_ratio_stability(c: _ClaimInputs) -> _Claim:
     spread = {}
     for m in ("moving_load", "moving_mass", "sprung_mass"):
-        mx = mr.groupby("train")[f"dev_daf_{m}"].apply(lambda x: float(np.abs(x).max()))
+        mx = c.mr.groupby("train")[f"dev_daf_{m}"].apply(lambda x: float(np.abs(x).max()))
         spread[m] = (float(mx.min()), float(mx.max()))
-    stable = (spread["moving_load"][1] - spread["moving_load"][0]) < min(
-        spread["moving_mass"][1] - spread["moving_mass"][0],
-        spread["sprung_mass"][1] - spread["sprung_mass"][0],
-    )
-    claim(
+    width = {m: b - a for m, (a, b) in spread.items()}
+    stable = width["moving_load"] < min(width["moving_mass"], width["sprung_mass"])
+    return _Claim(
         "§3.3, Figs. 14-16; Concl. (3)-(4)",
         "over mass ratios 1/5-1/50 the moving-load deviation is "
         "stable, the moving-mass and sprung-mass deviations vary strongly",
@@ -733,73 +870,97 @@ def _claims(
         "ratio near V_res,1; the sprung-mass model follows VBI more closely here",
     )
 
-    ml_mr = mr.copy()
-    in_b = _in_band(ml_mr.speed_kmh.to_numpy(), v1, 0.90, 1.05)
-    bad = np.abs(ml_mr.dev_daf_moving_load.to_numpy()) > ACCURACY_INDEX
+
+def _claim_moving_load_band(c: _ClaimInputs) -> _Claim:
+    speeds = c.mr.speed_kmh.to_numpy()
+    lo, hi = c.corrected_band()
+    in_b = _in_band(speeds, c.v1, lo, hi)
+    bad = np.abs(c.mr.dev_daf_moving_load.to_numpy()) > ACCURACY_INDEX
     if bad.any():
-        sb = ml_mr.speed_kmh.to_numpy()[bad]
-        txt = (
-            f"|D| > 5 % for speeds {sb.min():g}-{sb.max():g} km/h "
-            f"({100 * sb.min() / v1:.0f}-{100 * sb.max() / v1:.0f} % of V_res,1)"
-        )
+        txt = f"|D| > 5 % for speeds {_pct_range(speeds[bad], c.v1)}"
     else:
         txt = "|D| ≤ 5 % at every speed and mass ratio"
-    claim(
+    return _Claim(
         "§3.3, Fig. 14",
-        "moving load: |D| > 5 % within 410-470 km/h (90-105 % of V_res,1)",
+        f"moving load: |D| > 5 % within 410-470 km/h ({100 * lo:.0f}-{100 * hi:.0f} % of V_res,1)",
         txt,
         bool(bad.any()) and bool((bad & in_b).sum() >= 0.5 * bad.sum()),
     )
 
-    dc = corr.deviation_corrected.to_numpy()
-    miss = corr[corr.deviation_corrected < 0]
-    n_miss = len(miss)
-    if n_miss:
+
+def _claim_corrected(c: _ClaimInputs) -> _Claim:
+    dc = c.corr.deviation_corrected.to_numpy()
+    miss = c.corr[c.corr.deviation_corrected < 0]
+    cm = c.inp.corrected
+    if len(miss):
         where = "; ".join(
             f"mass ratio {t}: {g.speed_kmh.min():.0f}-{g.speed_kmh.max():.0f} km/h "
-            f"({100 * g.speed_kmh.min() / v1:.0f}-{100 * g.speed_kmh.max() / v1:.0f} % of V_res,1), "
-            f"D down to {100 * g.deviation_corrected.min():.1f} %"
+            f"({100 * g.speed_kmh.min() / c.v1:.0f}-{100 * g.speed_kmh.max() / c.v1:.0f} % "
+            f"of V_res,1), D down to {100 * g.deviation_corrected.min():.1f} %"
             for t, g in miss.groupby("train", sort=False)
         )
         cause = (
             "does not envelop VBI at " + where + ": the heavy cars lower the coupled "
-            "frequency, so VBI peaks below 0.90·V_res,1 where only ×1.05 applies"
+            f"frequency, so VBI peaks below {cm.band_low:.2f}·V_res,1 where only "
+            f"×{cm.factor_elsewhere:.2f} applies"
         )
     else:
         cause = (
             "it envelops VBI everywhere (conservative), with a larger margin than 5 % near "
             "resonance because this VBI damps the resonance more than the paper's"
         )
-    claim(
+    return _Claim(
         "§3.3, Fig. 18; Concl. (2)",
-        "corrected moving load (×1.10 in 90-105 % V_res,1, ×1.05 "
-        "elsewhere): every deviation rate positive (envelops VBI) and below 5 %",
-        f"over all mass ratios and speeds: min D = {100 * dc.min():.1f} %, max D = {100 * dc.max():.1f} %; "
-        f"not enveloped at {n_miss} of {len(dc)} points",
-        (True if dc.max() <= ACCURACY_INDEX else None) if n_miss == 0 else False,
+        f"corrected moving load (×{cm.factor_in_band:.2f} in "
+        f"{100 * cm.band_low:.0f}-{100 * cm.band_high:.0f} % V_res,1, "
+        f"×{cm.factor_elsewhere:.2f} elsewhere): every deviation rate positive (envelops VBI) "
+        "and below 5 %",
+        f"over all mass ratios and speeds: min D = {100 * dc.min():.1f} %, "
+        f"max D = {100 * dc.max():.1f} %; not enveloped at {len(miss)} of {len(dc)} points",
+        (True if dc.max() <= ACCURACY_INDEX else None) if len(miss) == 0 else False,
         cause,
     )
 
+
+def _claim_stiffness(c: _ClaimInputs) -> _Claim:
+    stiff, v1 = c.stiff, c.v1
     sd = stiff.deviation.to_numpy()
+    speeds = stiff.speed_kmh.to_numpy()
     badk = np.abs(sd) > ACCURACY_INDEX
     if badk.any():
-        sk = stiff.speed_kmh.to_numpy()[badk]
         ktxt = (
-            f"|D| > 5 % for speeds {sk.min():g}-{sk.max():g} km/h "
-            f"({100 * sk.min() / v1:.0f}-{100 * sk.max() / v1:.0f} % of V_res,1), max |D| {100 * np.abs(sd).max():.1f} %"
+            f"|D| > 5 % for speeds {_pct_range(speeds[badk], v1)}, "
+            f"max |D| {100 * np.abs(sd).max():.1f} %"
         )
     else:
         ktxt = f"|D| ≤ 5 % everywhere (max {100 * np.abs(sd).max():.1f} %)"
-    claim(
+    return _Claim(
         "§3.4, Fig. 19",
         "sprung mass vs VBI over k1 = k0/10 … 10·k0: |D| > 5 % within 370-500 km/h "
         "(80.4-119.6 % of V_res,1), good agreement elsewhere",
         ktxt,
-        bool(badk.any())
-        and bool(np.all(_in_band(stiff.speed_kmh.to_numpy()[badk], v1, 0.78, 1.25))),
+        bool(badk.any()) and bool(np.all(_in_band(speeds[badk], v1, *_STIFFNESS_BAND))),
         _stiffness_cause(stiff, v1),
     )
-    return pd.DataFrame(rows)
+
+
+#: Where bridgecheck accepts the paper's 370-500 km/h band of Fig. 19 (× V_res,1).
+_STIFFNESS_BAND = (0.78, 1.25)
+
+_CLAIMS: tuple[Callable[[_ClaimInputs], _Claim], ...] = (
+    _claim_table3,
+    _claim_element_size,
+    _claim_analytic_fe,
+    _claim_peaks,
+    _claim_model_order,
+    _claim_moving_load_deviation,
+    _claim_mass_models_deviation,
+    _claim_acceleration,
+    _claim_mass_ratio_stability,
+    _claim_moving_load_band,
+    _claim_corrected,
+    _claim_stiffness,
+)
 
 
 def _both(a: bool, b: bool) -> bool | None:
@@ -809,7 +970,7 @@ def _both(a: bool, b: bool) -> bool | None:
 
 def _stiffness_cause(stiff: pd.DataFrame, v1: float) -> str:
     """Which stiffness conditions give the large deviations away from resonance."""
-    far = ~_in_band(stiff.speed_kmh.to_numpy(), v1, 0.78, 1.25)
+    far = ~_in_band(stiff.speed_kmh.to_numpy(), v1, *_STIFFNESS_BAND)
     bad = stiff[far & (np.abs(stiff.deviation.to_numpy()) > ACCURACY_INDEX)]
     if bad.empty:
         return ""
@@ -829,18 +990,20 @@ def _assumptions(config: StudyConfig, bridge: Bridge, train: Train) -> pd.DataFr
         (
             "number of cars",
             f"{config.cars}",
-            "not stated; a CRH3C unit has 8 cars (16 in the sensitivity table)",
+            f"not stated; a CRH3C unit has 8 cars ({_SENSITIVITY_CARS} in the sensitivity table)",
         ),
         (
             "first frequency",
             f"{config.first_frequency_hz} Hz",
-            "§3.1 prints 4.89 Hz; Table 3 implies 4.898 Hz",
+            f"§3.1 prints {PAPER_PRINTED_F1_HZ:g} Hz; Table 3 implies 4.898 Hz",
         ),
         (
             "bridge mass per metre",
             f"{bridge.mass_kg_per_m:,.0f} kg/m ({bridge.total_mass_kg / 1e3:,.0f} t per span)",
-            "not stated; from f1 and EI. Gives the paper's mass ratio ≈ 1/21; its Table 4 vehicle range "
-            "26.7-267 t would imply ≈ 1,335 t per span",
+            (
+                "not stated; from f1 and EI. Gives the paper's mass ratio ≈ 1/21; its Table 4 "
+                "vehicle range 26.7-267 t would imply ≈ 1,335 t per span"
+            ),
         ),
         (
             "damping",
@@ -849,12 +1012,15 @@ def _assumptions(config: StudyConfig, bridge: Bridge, train: Train) -> pd.DataFr
         ),
         (
             "modes",
-            f"{config.n_modes_moving_load} (moving load), {config.n_modes_time_stepping} (time-stepped models)",
+            (
+                f"{config.n_modes_moving_load} (moving load), "
+                f"{config.n_modes_time_stepping} (time-stepped models)"
+            ),
             "not stated; displacement converged to < 0.2 % (tests)",
         ),
         (
             "acceleration frequency range",
-            f"modes up to max(30 Hz, 1.5 f1, f3) = {bridge.acceleration_cutoff_hz():.1f} Hz",
+            f"modes up to {_cutoff_rule()} = {bridge.acceleration_cutoff_hz():.1f} Hz",
             "not stated; EN 1990 A2.4.4.2.1 (sensitivity shown)",
         ),
         ("time step", "min(1 ms, 1/(20 f_max)) (Newmark average acceleration)", "not stated"),
@@ -865,14 +1031,18 @@ def _assumptions(config: StudyConfig, bridge: Bridge, train: Train) -> pd.DataFr
         ),
         (
             "suspension values",
-            f"per side × 2: k1 = {car.primary_stiffness_n_per_m / 1e6:g} MN/m per wheelset, "
-            f"k2 = {car.secondary_stiffness_n_per_m / 1e6:g} MN/m per bogie",
+            (
+                f"per side × 2: k1 = {car.primary_stiffness_n_per_m / 1e6:g} MN/m per wheelset, "
+                f"k2 = {car.secondary_stiffness_n_per_m / 1e6:g} MN/m per bogie"
+            ),
             "Table 2 gives per-side values; planar model",
         ),
         (
             "sprung-mass parameters",
-            f"M1 = wheelset {car.wheelset_mass_kg:g} kg, M2 = car/4 − M1 = "
-            f"{car.total_mass_kg / 4 - car.wheelset_mass_kg:g} kg, k1, c1 of one wheelset",
+            (
+                f"M1 = wheelset {car.wheelset_mass_kg:g} kg, M2 = car/4 − M1 = "
+                f"{car.total_mass_kg / 4 - car.wheelset_mass_kg:g} kg, k1, c1 of one wheelset"
+            ),
             "paper §2.3 does not map Table 2 onto M1, M2",
         ),
         (
@@ -882,7 +1052,10 @@ def _assumptions(config: StudyConfig, bridge: Bridge, train: Train) -> pd.DataFr
         ),
         (
             "axle load",
-            f"car mass × g / 4 = {car.static_axle_load_n / 1e3:.3f} kN, g = 9.81 m/s²",
+            (
+                f"car mass × g / 4 = {n_to_kn(car.static_axle_load_n):.3f} kN, "
+                f"g = {GRAVITY_M_S2:g} m/s²"
+            ),
             "not stated",
         ),
         ("free vibration", "2 periods of f1 after the last axle leaves", "not stated"),
@@ -898,3 +1071,17 @@ def _assumptions(config: StudyConfig, bridge: Bridge, train: Train) -> pd.DataFr
         ),
     ]
     return pd.DataFrame(rows, columns=["assumption", "value used", "note"])
+
+
+def _cutoff_rule() -> str:
+    """The EN 1990 A2.4.4.2.1 frequency range of deck acceleration, from the standards data:
+    ``max(30 Hz, 1.5 f1, f3)``."""
+    from bridgecheck.rules.data import builtin_value
+
+    def value(name: str) -> float:
+        return builtin_value(f"en1990-a2/deck_acceleration.{name}").si
+
+    return (
+        f"max({value('cutoff_min'):g} Hz, {value('cutoff_f1_factor'):g} f1, "
+        f"f{value('cutoff_mode'):g})"
+    )
