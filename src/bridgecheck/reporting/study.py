@@ -1,4 +1,4 @@
-"""The validation report of the paper study (issue #6): figures and a plain context for
+"""The validation report of the paper study: figures and a plain context for
 ``templates/study/paper.html``, rendered with the design-check report's machinery (autoescaped
 jinja2, sanitised inline SVG, weasyprint with the confined URL fetcher, atomic write)."""
 
@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import datetime as _dt
 import os
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -24,9 +24,13 @@ from bridgecheck.reporting.figures import (
     _to_svg,
 )
 from bridgecheck.reporting.render import write_report
-from bridgecheck.study.paper import MODELS4, PaperStudy
+from bridgecheck.study.paper import ACCURACY_INDEX, MODELS4, PaperStudy
+from bridgecheck.study.paper.sensitivity import SENSITIVITY_BAND
 
 TEMPLATE = "study/paper.html"
+_SPEED = "speed [km/h]"
+#: The paper's accuracy index as a ±band in the deviation figures [%].
+_ACCURACY_BAND_PCT = (-100 * ACCURACY_INDEX, 100 * ACCURACY_INDEX)
 
 
 def _lines(
@@ -93,37 +97,101 @@ def _table(df: pd.DataFrame, cols: Sequence[str] | None = None, sig: int = 4) ->
 
 def build_study_context(study: PaperStudy) -> dict[str, Any]:
     """Plain context (str, lists, dicts, SVG strings) for the study template."""
+    return {
+        "meta": _meta(study),
+        "figs": _figures(study),
+        "table3": _table(study.table3),
+        "claims": [dict(r) for _, r in study.claims.iterrows()],
+        "assumptions": [dict(r) for _, r in study.assumptions.iterrows()],
+        "sensitivity": _table(study.sensitivity.copy(), _SENSITIVITY_COLUMNS),
+        "sensitivity_band": "{:.2f}–{:.2f}".format(*SENSITIVITY_BAND[:2]),
+        "mass_ratios": _table(_mass_ratio_summary(study.mass_ratios)),
+        "corrected": _table(_corrected_summary(study.corrected_deviation)),
+        "corrected_model": {
+            "in_band": fmt_num(study.corrected.factor_in_band),
+            "elsewhere": fmt_num(study.corrected.factor_elsewhere),
+            "band": f"{study.corrected.band_low:g}–{study.corrected.band_high:g}",
+        },
+        "stiffness": _table(_stiffness_summary(study.stiffness)),
+        "element": _table(_element_summary(study.element_study)),
+        "avf_max_pct": fmt_num(float(study.analytic_vs_fe.difference_pct.abs().max()), 3),
+        "timings": [{"stage": k, "seconds": fmt_num(v, 3)} for k, v in study.timings.items()],
+        "config": [{"key": k, "value": str(v)} for k, v in vars(study.config).items()],
+    }
+
+
+def _meta(study: PaperStudy) -> dict[str, Any]:
+    counts = study.claims.verdict.value_counts().to_dict()
+    return {
+        "title": "Validation: rerun of the seed paper's study",
+        "project": "bridgecheck paper study",
+        "software": f"bridgecheck {__version__}",
+        "created": _dt.datetime.now(_dt.UTC).strftime("%Y-%m-%d %H:%M UTC"),
+        "bridge": study.bridge.name,
+        "train": f"CRH3 (paper Table 2 car), {len(study.train.vehicles)} cars",
+        "input_hash": "paper study, built-in inputs",
+        "v_res1": fmt_num(_v1(study), 5),
+        "counts": {k: counts.get(k, 0) for k in ("agree", "partly", "disagree")},
+        "total_s": fmt_num(sum(study.timings.values()), 3),
+    }
+
+
+def _v1(study: PaperStudy) -> float:
+    """First resonance speed V_res,1 [km/h] (paper eq. (15))."""
+    return float(study.table3.bridgecheck_kmh.to_numpy(dtype=float)[0])
+
+
+# ---------------------------------------------------------------------------------- figures
+def _figures(study: PaperStudy) -> dict[str, str]:
+    """Every figure of the study as sanitised SVG, keyed ``fig5`` … ``fig19``."""
+    figs: dict[str, str] = {}
+    for draw in _FIGURES:
+        figs.update(draw(study))
+    return figs
+
+
+def _resonance_lines(study: PaperStudy) -> list[float]:
+    """Resonance speeds inside the speed range of the four-model comparison [km/h]."""
     cfg = study.config
     v_res = study.table3.bridgecheck_kmh.to_numpy(dtype=float)
-    v1 = float(v_res[0])
-    vl = [x for x in v_res if cfg.speed_from_kmh <= x <= cfg.speed_to_kmh]
-    figs: dict[str, str] = {}
+    return [x for x in v_res if cfg.speed_from_kmh <= x <= cfg.speed_to_kmh]
 
+
+def _base_deviation(study: PaperStudy) -> pd.DataFrame:
+    """The four-model deviation table of the paper's own train."""
+    dev = study.deviation
+    return dev[dev.train == dev.train.iloc[0]]
+
+
+def _fig5(study: PaperStudy) -> dict[str, str]:
     es = study.element_study
     nod = es[es.load_model == "nodal"]
     ref = nod[nod.element_size_m == nod.element_size_m.min()]
-    figs["fig5"] = _lines(
-        [
-            (f"{h:g} m, nodal loads", g.speed_kmh, g.max_displacement_mm, _pal(i))
-            for i, (h, g) in enumerate(nod.groupby("element_size_m"))
-        ]
-        + [("exact modal", ref.speed_kmh, ref.reference_mm, dict(color="black", lw=0.6, ls=":"))],
-        "speed [km/h]",
-        "max midspan displacement [mm]",
-        "Fig. 5 element-size study",
+    series = [
+        (f"{h:g} m, nodal loads", g.speed_kmh, g.max_displacement_mm, _pal(i))
+        for i, (h, g) in enumerate(nod.groupby("element_size_m"))
+    ]
+    series.append(
+        ("exact modal", ref.speed_kmh, ref.reference_mm, dict(color="black", lw=0.6, ls=":"))
     )
+    return {
+        "fig5": _lines(series, _SPEED, "max midspan displacement [mm]", "Fig. 5 element-size study")
+    }
+
+
+def _fig6_7(study: PaperStudy) -> dict[str, str]:
     a = study.analytic_vs_fe
-    figs["fig6"] = _lines(
+    fig6 = _lines(
         [
             ("analytical (modal, exact)", a.speed_kmh, a.analytic_mm, _model_style("moving_load")),
             ("FE, 1 m elements", a.speed_kmh, a.fe_mm, dict(color="#d62728", lw=0.8, ls="--")),
         ],
-        "speed [km/h]",
+        _SPEED,
         "max midspan displacement [mm]",
         "Fig. 6 analytic vs FE",
     )
     h7 = [(k, v) for k, v in study.histories.items() if k.startswith("fig7_")]
-    figs["fig7"] = _lines(
+    fig7 = _lines(
         [
             (f"{k[5:]} km/h {lab}", v.time_s, v[col], dict(color=_PALETTE[i], lw=0.8, ls=ls))
             for i, (k, v) in enumerate(h7)
@@ -133,71 +201,90 @@ def build_study_context(study: PaperStudy) -> dict[str, Any]:
         "midspan displacement [mm]",
         "Fig. 7 time histories",
     )
+    return {"fig6": fig6, "fig7": fig7}
 
-    base = study.deviation[study.deviation.train == study.deviation.train.iloc[0]]
-    figs["fig8"] = _lines(
-        [(MODEL_LABELS[m], base.speed_kmh, base[f"disp_mm_{m}"], _model_style(m)) for m in MODELS4],
-        "speed [km/h]",
-        "max midspan displacement [mm]",
-        "Fig. 8 four models",
-        vlines=vl,
-    )
-    figs["fig9"] = _lines(
-        [(MODEL_LABELS[m], base.speed_kmh, base[f"acc_{m}"], _model_style(m)) for m in MODELS4],
-        "speed [km/h]",
-        "max midspan acceleration [m/s²]",
-        "Fig. 9 four models",
-        vlines=vl,
-    )
+
+def _fig8_9(study: PaperStudy) -> dict[str, str]:
+    base, vl = _base_deviation(study), _resonance_lines(study)
+
+    def by_model(column: str) -> list[tuple[str, Any, Any, dict[str, Any]]]:
+        return [
+            (MODEL_LABELS[m], base.speed_kmh, base[column.format(m)], _model_style(m))
+            for m in MODELS4
+        ]
+
+    return {
+        "fig8": _lines(
+            by_model("disp_mm_{}"),
+            _SPEED,
+            "max midspan displacement [mm]",
+            "Fig. 8 four models",
+            vlines=vl,
+        ),
+        "fig9": _lines(
+            by_model("acc_{}"),
+            _SPEED,
+            "max midspan acceleration [m/s²]",
+            "Fig. 9 four models",
+            vlines=vl,
+        ),
+    }
+
+
+def _fig10_11(study: PaperStudy) -> dict[str, str]:
     h10 = next(v for k, v in study.histories.items() if k.startswith("fig10_"))
-    figs["fig10"] = _lines(
-        [(MODEL_LABELS[m], h10.time_s, h10[f"{m}_mm"], _model_style(m)) for m in MODELS4],
-        "time [s]",
-        "midspan displacement [mm]",
-        "Fig. 10 histories",
-    )
-    figs["fig11"] = _lines(
-        [(MODEL_LABELS[m], h10.time_s, h10[f"{m}_ms2"], _model_style(m)) for m in MODELS4],
-        "time [s]",
-        "midspan acceleration [m/s²]",
-        "Fig. 11 histories",
-    )
-    figs["fig12"] = _lines(
-        [
-            (MODEL_LABELS[m], base.speed_kmh, 100 * base[f"dev_daf_{m}"], _model_style(m))
-            for m in MODELS4[:3]
-        ],
-        "speed [km/h]",
-        "deviation rate of DAF [%]",
-        "Fig. 12 deviation",
-        band=(-5, 5),
-        vlines=vl,
-        hline=0.0,
-    )
-    figs["fig13"] = _lines(
-        [
-            (MODEL_LABELS[m], base.speed_kmh, 100 * base[f"dev_acc_{m}"], _model_style(m))
-            for m in MODELS4[:3]
-        ],
-        "speed [km/h]",
-        "deviation rate of acceleration [%]",
-        "Fig. 13 deviation",
-        band=(-5, 5),
-        vlines=vl,
-        hline=0.0,
-    )
-    mr = study.mass_ratios
-    groups = list(mr.groupby("train", sort=False))
-    for fig_no, m in (("fig14", "moving_load"), ("fig15", "moving_mass"), ("fig16", "sprung_mass")):
-        figs[fig_no] = _lines(
+
+    def by_model(suffix: str) -> list[tuple[str, Any, Any, dict[str, Any]]]:
+        return [
+            (MODEL_LABELS[m], h10.time_s, h10[f"{m}_{suffix}"], _model_style(m)) for m in MODELS4
+        ]
+
+    return {
+        "fig10": _lines(
+            by_model("mm"), "time [s]", "midspan displacement [mm]", "Fig. 10 histories"
+        ),
+        "fig11": _lines(
+            by_model("ms2"), "time [s]", "midspan acceleration [m/s²]", "Fig. 11 histories"
+        ),
+    }
+
+
+def _fig12_13(study: PaperStudy) -> dict[str, str]:
+    base, vl = _base_deviation(study), _resonance_lines(study)
+    figs = {}
+    for key, column, what in (
+        ("fig12", "dev_daf_{}", "DAF"),
+        ("fig13", "dev_acc_{}", "acceleration"),
+    ):
+        figs[key] = _lines(
+            [
+                (MODEL_LABELS[m], base.speed_kmh, 100 * base[column.format(m)], _model_style(m))
+                for m in MODELS4[:3]
+            ],
+            _SPEED,
+            f"deviation rate of {what} [%]",
+            f"Fig. {key[3:]} deviation",
+            band=_ACCURACY_BAND_PCT,
+            vlines=vl,
+            hline=0.0,
+        )
+    return figs
+
+
+def _fig14_17(study: PaperStudy) -> dict[str, str]:
+    groups = list(study.mass_ratios.groupby("train", sort=False))
+    v1 = _v1(study)
+    figs = {}
+    for key, m in (("fig14", "moving_load"), ("fig15", "moving_mass"), ("fig16", "sprung_mass")):
+        figs[key] = _lines(
             [
                 (f"mass ratio {name}", g.speed_kmh, 100 * g[f"dev_daf_{m}"], _pal(i))
                 for i, (name, g) in enumerate(groups)
             ],
-            "speed [km/h]",
+            _SPEED,
             f"deviation rate, {MODEL_LABELS[m]} [%]",
-            fig_no,
-            band=(-5, 5),
+            key,
+            band=_ACCURACY_BAND_PCT,
             vlines=[v1],
             hline=0.0,
         )
@@ -206,52 +293,83 @@ def build_study_context(study: PaperStudy) -> dict[str, Any]:
             (f"mass ratio {name}", g.speed_kmh, g.disp_mm_vbi, _pal(i))
             for i, (name, g) in enumerate(groups)
         ],
-        "speed [km/h]",
+        _SPEED,
         "max midspan displacement, VBI [mm]",
         "Fig. 17",
     )
-    c = study.corrected_deviation
-    figs["fig18"] = _lines(
+    return figs
+
+
+def _fig18(study: PaperStudy) -> dict[str, str]:
+    c, cm, v1 = study.corrected_deviation, study.corrected, _v1(study)
+    fig = _lines(
         [
             (f"mass ratio {name}", g.speed_kmh, 100 * g.deviation_corrected, _pal(i))
             for i, (name, g) in enumerate(c.groupby("train", sort=False))
         ],
-        "speed [km/h]",
+        _SPEED,
         "deviation rate, corrected moving load [%]",
         "Fig. 18",
-        band=(-5, 5),
-        vlines=[study.corrected.band_low * v1, study.corrected.band_high * v1],
+        band=_ACCURACY_BAND_PCT,
+        vlines=[cm.band_low * v1, cm.band_high * v1],
         hline=0.0,
     )
-    s = study.stiffness
-    figs["fig19"] = _lines(
+    return {"fig18": fig}
+
+
+def _fig19(study: PaperStudy) -> dict[str, str]:
+    fig = _lines(
         [
             (f"k1 = {g.k1_factor.iloc[0]:g}·k1,0", g.speed_kmh, 100 * g.deviation, _pal(i))
-            for i, (name, g) in enumerate(s.groupby("train", sort=False))
+            for i, (_, g) in enumerate(study.stiffness.groupby("train", sort=False))
         ],
-        "speed [km/h]",
+        _SPEED,
         "deviation rate, sprung mass vs VBI [%]",
         "Fig. 19",
-        band=(-5, 5),
-        vlines=[v1],
+        band=_ACCURACY_BAND_PCT,
+        vlines=[_v1(study)],
         hline=0.0,
     )
+    return {"fig19": fig}
 
-    # summary tables ------------------------------------------------------------------------
-    mr_sum = (
+
+_FIGURES: tuple[Callable[[PaperStudy], dict[str, str]], ...] = (
+    _fig5,
+    _fig6_7,
+    _fig8_9,
+    _fig10_11,
+    _fig12_13,
+    _fig14_17,
+    _fig18,
+    _fig19,
+)
+
+
+# ---------------------------------------------------------------------------------- tables
+def _max_abs_pct(x: pd.Series) -> float:
+    return float(100 * np.abs(x).max())
+
+
+def _mass_ratio_summary(mr: pd.DataFrame) -> pd.DataFrame:
+    """Table 4: per mass ratio, the largest |deviation| of each simplified model [%]."""
+    return (
         mr.groupby("train", sort=False)
         .agg(
             mass_ratio=("mass_ratio", "first"),
             car_mass_t=("car_mass_t", "first"),
-            max_abs_dev_moving_load=("dev_daf_moving_load", lambda x: 100 * np.abs(x).max()),
-            max_abs_dev_moving_mass=("dev_daf_moving_mass", lambda x: 100 * np.abs(x).max()),
-            max_abs_dev_sprung_mass=("dev_daf_sprung_mass", lambda x: 100 * np.abs(x).max()),
+            max_abs_dev_moving_load=("dev_daf_moving_load", _max_abs_pct),
+            max_abs_dev_moving_mass=("dev_daf_moving_mass", _max_abs_pct),
+            max_abs_dev_sprung_mass=("dev_daf_sprung_mass", _max_abs_pct),
             peak_daf_vbi=("daf_vbi", "max"),
         )
         .reset_index()
         .rename(columns={"train": "ratio"})
     )
-    corr_sum = (
+
+
+def _corrected_summary(c: pd.DataFrame) -> pd.DataFrame:
+    """Fig. 18: per mass ratio, the deviation range of the raw and corrected models [%]."""
+    return (
         c.groupby("train", sort=False)
         .agg(
             min_dev_raw_pct=("deviation_raw", lambda x: 100 * x.min()),
@@ -261,75 +379,45 @@ def build_study_context(study: PaperStudy) -> dict[str, Any]:
         .reset_index()
         .rename(columns={"train": "ratio"})
     )
-    k_sum = (
+
+
+def _stiffness_summary(s: pd.DataFrame) -> pd.DataFrame:
+    """Table 5: per primary stiffness, the largest |deviation| of the sprung mass [%]."""
+    return (
         s.groupby("train", sort=False)
         .agg(
             k1_factor=("k1_factor", "first"),
             k1_MN_per_m_per_side=("k1_MN_per_m_per_side", "first"),
             k1_over_k2=("k1_over_k2", "first"),
-            max_abs_dev_pct=("deviation", lambda x: 100 * np.abs(x).max()),
+            max_abs_dev_pct=("deviation", _max_abs_pct),
         )
         .reset_index()
         .rename(columns={"train": "condition"})
     )
-    sens = study.sensitivity.copy()
 
-    claims = [dict(r) for _, r in study.claims.iterrows()]
-    counts = study.claims.verdict.value_counts().to_dict()
-    return {
-        "meta": {
-            "title": "Validation: rerun of the seed paper's study",
-            "project": "bridgecheck paper study",
-            "software": f"bridgecheck {__version__}",
-            "created": _dt.datetime.now(_dt.UTC).strftime("%Y-%m-%d %H:%M UTC"),
-            "bridge": study.bridge.name,
-            "train": f"CRH3 (paper Table 2 car), {len(study.train.vehicles)} cars",
-            "input_hash": "paper study, built-in inputs",
-            "v_res1": fmt_num(v1, 5),
-            "counts": {
-                "agree": counts.get("agree", 0),
-                "partly": counts.get("partly", 0),
-                "disagree": counts.get("disagree", 0),
-            },
-            "total_s": fmt_num(sum(study.timings.values()), 3),
-        },
-        "figs": figs,
-        "table3": _table(study.table3),
-        "claims": claims,
-        "assumptions": [dict(r) for _, r in study.assumptions.iterrows()],
-        "sensitivity": _table(
-            sens,
-            [
-                "assumption",
-                "value",
-                "model",
-                "peak_daf",
-                "speed_at_peak_kmh",
-                "peak_acceleration_ms2",
-                "change_daf_pct",
-                "change_acceleration_pct",
-            ],
-        ),
-        "mass_ratios": _table(mr_sum),
-        "corrected": _table(corr_sum),
-        "corrected_model": {
-            "in_band": fmt_num(study.corrected.factor_in_band),
-            "elsewhere": fmt_num(study.corrected.factor_elsewhere),
-            "band": f"{study.corrected.band_low:g}–{study.corrected.band_high:g}",
-        },
-        "stiffness": _table(k_sum),
-        "element": _table(
-            es.groupby(["load_model", "element_size_m"])
-            .agg(
-                n_elements=("n_elements", "first"),
-                max_abs_error_pct=("error_pct", lambda x: np.abs(x).max()),
-            )
-            .reset_index()
-        ),
-        "avf_max_pct": fmt_num(float(study.analytic_vs_fe.difference_pct.abs().max()), 3),
-        "timings": [{"stage": k, "seconds": fmt_num(v, 3)} for k, v in study.timings.items()],
-        "config": [{"key": k, "value": str(v)} for k, v in vars(cfg).items()],
-    }
+
+def _element_summary(es: pd.DataFrame) -> pd.DataFrame:
+    """Fig. 5: per load model and element size, the largest |error| [%]."""
+    return (
+        es.groupby(["load_model", "element_size_m"])
+        .agg(
+            n_elements=("n_elements", "first"),
+            max_abs_error_pct=("error_pct", lambda x: np.abs(x).max()),
+        )
+        .reset_index()
+    )
+
+
+_SENSITIVITY_COLUMNS = (
+    "assumption",
+    "value",
+    "model",
+    "peak_daf",
+    "speed_at_peak_kmh",
+    "peak_acceleration_ms2",
+    "change_daf_pct",
+    "change_acceleration_pct",
+)
 
 
 def write_study_report(study: PaperStudy, path: str | os.PathLike[str], fmt: str = "pdf") -> Path:

@@ -15,7 +15,7 @@ from bridgecheck.model.train_library import get_train
 from bridgecheck.solvers.base import SolverSettings
 from bridgecheck.study.paper.inputs import StudyInputs, grid
 
-__all__ = ["PAPER_PRINTED_F1_HZ", "SENSITIVITY_CARS", "sensitivity_table"]
+__all__ = ["PAPER_PRINTED_F1_HZ", "SENSITIVITY_BAND", "SENSITIVITY_CARS", "sensitivity_table"]
 
 #: The sensitivity rows: a longer train (cars), the paper's printed f1 [Hz] (§3.1; Table 3
 #: implies 4.898 Hz), the modes of the time-stepped models, and the speed band around V_res,1
@@ -23,7 +23,7 @@ __all__ = ["PAPER_PRINTED_F1_HZ", "SENSITIVITY_CARS", "sensitivity_table"]
 SENSITIVITY_CARS = 16
 PAPER_PRINTED_F1_HZ = 4.89
 _SENSITIVITY_MODES = 10
-_SENSITIVITY_BAND = (0.9, 1.08, 2.0)
+SENSITIVITY_BAND = (0.9, 1.08, 2.0)
 
 
 @dataclass(frozen=True)
@@ -45,7 +45,7 @@ _Peak = tuple[float, float, float]
 def sensitivity_table(inp: StudyInputs, ex: Executor | str) -> pd.DataFrame:
     """How much the unstated assumptions move the key numbers (peak DAF near V_res,1, the
     speed of that peak, the peak acceleration), each against the same model's baseline."""
-    lo, hi, step = _SENSITIVITY_BAND
+    lo, hi, step = SENSITIVITY_BAND
     band = grid(lo * inp.v1, min(hi * inp.v1, inp.config.speed_to_kmh), step)
 
     def peak(var: _Variant) -> _Peak:
