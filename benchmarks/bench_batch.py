@@ -1,8 +1,8 @@
-"""Batch throughput: N bridges × HSLM-A1…A10 × 1 km/h speed steps (issue 7).
+"""Batch throughput: N bridges × HSLM-A1…A10 × 1 km/h speed steps.
 
 Usage::
 
-    python benchmarks/bench_batch.py                  # 200 bridges (the issue's benchmark)
+    python benchmarks/bench_batch.py                  # 200 bridges (the reference benchmark)
     python benchmarks/bench_batch.py --bridges 20     # quicker, same per-passage figures
     python benchmarks/bench_batch.py --backends pool2,dask2
 

@@ -1,4 +1,4 @@
-"""Catalogue of bad inputs (issue 8): every input path refuses each one with one clear message.
+"""Catalogue of bad inputs: every input path refuses each one with one clear message.
 
 Each row: the input path, a short id, how to build the bad input, the field the error must name
 and the fragments (value, what is allowed, hint) its message must contain. Paths:
@@ -577,7 +577,7 @@ def test_cli_refuses(tmp_path, capsys, argv, needle):
 
 
 def test_catalogue_size():
-    """Issue 8: at least 40 bad inputs, each with its message."""
+    """At least 40 bad inputs, each with its message."""
     n = len(PROJECT) + len(TRAIN_TOML) + len(TRAIN_CSV) + len(API) + len(CLI)
     assert n >= 40, n
 

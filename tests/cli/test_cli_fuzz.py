@@ -1,4 +1,4 @@
-"""Fuzzing the command line (issue 8): random argument lists for ``trains show``, ``resonance``,
+"""Fuzzing the command line: random argument lists for ``trains show``, ``resonance``,
 ``sweep`` and ``check`` on small valid and invalid project files → exit status 0, 1 or 2, never a
 traceback. In-process (``bridgecheck.cli.main``) for speed, plus subprocess runs of the real
 console entry point."""

@@ -38,7 +38,7 @@ def test_table3_exact(study):
 
 
 def test_analytic_matches_fe(study):
-    # two independent discretisations of the moving-load model (issue 3: within 0.5 %)
+    # two independent discretisations of the moving-load model: they agree within 0.5 %
     assert study.analytic_vs_fe.difference_pct.abs().max() < 0.5
 
 

@@ -16,12 +16,15 @@ from typing import Any
 from bridgecheck import __version__
 from bridgecheck.errors import BridgecheckError
 
-#: Command modules: each exposes ``register(subparsers)`` and ``run(args) -> int``.
-#: ``register`` must set ``func=run`` on its parser(s) with ``set_defaults``.
+#: The command modules, in the order ``--help`` lists them: one module per command, each with
+#: ``register(subparsers)``, which adds its parser and sets ``func`` (the function that runs the
+#: command and returns the exit status) with ``set_defaults``.
 COMMAND_MODULES: tuple[str, ...] = (
     "bridgecheck.cli.trains",
+    "bridgecheck.cli.resonance",
     "bridgecheck.cli.sweep",
     "bridgecheck.cli.check",
+    "bridgecheck.cli.rules",
     "bridgecheck.cli.study",
     "bridgecheck.cli.batch",
 )
@@ -43,13 +46,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"bridgecheck {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     for name in COMMAND_MODULES:
-        try:
-            mod = importlib.import_module(name)
-        except ModuleNotFoundError as exc:
-            if exc.name == name:
-                continue  # command not built yet
-            raise
-        mod.register(sub)
+        importlib.import_module(name).register(sub)
     return parser
 
 

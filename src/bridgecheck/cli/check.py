@@ -1,4 +1,4 @@
-"""``bridgecheck check PROJECT.toml`` and ``bridgecheck rules list``.
+"""``bridgecheck check PROJECT.toml``: every design check of a project, its report and JSON.
 
 Exit status of ``check``: 0 when no check fails (warnings are printed but pass), 1 when any check
 fails or errors, 2 on input errors (raised as BridgecheckError and handled by cli.main).
@@ -7,18 +7,17 @@ fails or errors, 2 on input errors (raised as BridgecheckError and handled by cl
 from __future__ import annotations
 
 import argparse
-import importlib
 import json
 import math
 import sys
+from collections.abc import Callable
 from typing import Any
 
 from bridgecheck.analysis.report import CheckReport
-from bridgecheck.errors import InputError
 from bridgecheck.rules.results import Status
 
 
-def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p = sub.add_parser(
         "check",
         help="run every design check of a project file",
@@ -31,17 +30,6 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     p.add_argument("--html", metavar="OUT.html", help="write the HTML report")
     p.add_argument("--quiet", action="store_true", help="no progress bar and no summary table")
     p.set_defaults(func=run)
-
-    r = sub.add_parser(
-        "rules",
-        help="the installed rule packs and their rules",
-        description="List every rule with id, clause, pack and distribution.",
-    )
-    rsub = r.add_subparsers(dest="rules_command", metavar="ACTION", parser_class=type(r))
-    rl = rsub.add_parser("list", help="list every rule", description="List every installed rule.")
-    rl.add_argument("--format", choices=("table", "md", "json"), default="table")
-    rl.set_defaults(func=run_rules_list)
-    r.set_defaults(func=lambda a: (r.print_help(), 2)[1])
 
 
 # ------------------------------------------------------------------------------------ check
@@ -69,7 +57,10 @@ def summary_table(report: CheckReport) -> str:
             )
         )
     widths = [max(len(row[i]) for row in rows) for i in range(6)]
-    lines = ["  ".join(c.ljust(w) for c, w in zip(row[:6], widths)) + "  " + row[6] for row in rows]
+    lines = [
+        "  ".join(c.ljust(w) for c, w in zip(row[:6], widths, strict=True)) + "  " + row[6]
+        for row in rows
+    ]
     lines.insert(1, "-" * (sum(widths) + 12))
     counts = {s: sum(1 for r in report.results if r.status is s) for s in Status}
     lines.append("")
@@ -109,8 +100,8 @@ def _records(df: Any) -> list[dict[str, Any]] | None:
 
 
 #: Run metadata left out of the JSON so that the same inputs give the same bytes on one process
-#: or many (issue 8): wall-clock date and timings, and how the sweeps were executed. The PDF/HTML
-#: report and the summary table still show them.
+#: or many: wall-clock date and timings, and how the sweeps were executed. The PDF/HTML report
+#: and the summary table still show them.
 RUN_SETTINGS = ("executor", "workers")
 
 
@@ -139,36 +130,21 @@ def exit_code(report: CheckReport) -> int:
     return 1 if any(r.status in (Status.FAIL, Status.ERROR) for r in report.results) else 0
 
 
-def _writer() -> Any:
-    try:
-        mod = importlib.import_module("bridgecheck.reporting.render")
-    except ModuleNotFoundError:
+def _report_writer(args: argparse.Namespace) -> Callable[..., Any] | None:
+    """``write_report`` when a report is asked for, imported before any work is done."""
+    if not (args.output or args.html):
         return None
-    return getattr(mod, "write_report", None)
+    from bridgecheck.reporting.render import write_report
+
+    return write_report
 
 
 def run(args: argparse.Namespace) -> int:
     from bridgecheck.analysis.pipeline import check
     from bridgecheck.model.project import load_project
-    from bridgecheck.runtime.files import check_target, write_text_atomic
 
-    # every output target is checked before any work: a bad path costs no solve, writes nothing
-    if args.json and args.json != "-":
-        check_target("--json", args.json)
-    if args.output:
-        check_target("-o/--output", args.output)
-    if args.html:
-        check_target("--html", args.html)
-    writer = None
-    if args.output or args.html:
-        writer = _writer()
-        if writer is None:
-            raise InputError(
-                "-o/--html",
-                args.output or args.html,
-                "report rendering, which is not available in this build "
-                "(bridgecheck.reporting.render.write_report missing)",
-            )
+    _check_targets(args)
+    writer = _report_writer(args)
     project = load_project(args.project)
     progress = None
     if not args.quiet:
@@ -177,52 +153,36 @@ def run(args: argparse.Namespace) -> int:
         progress = make_progress("check", quiet=args.quiet)
     report = check(project, progress=progress)
     if args.json:
-        text = json.dumps(report_as_dict(report), indent=1, ensure_ascii=False)
-        if args.json == "-":
-            sys.stdout.write(text + "\n")
-        else:
-            write_text_atomic("--json", args.json, text + "\n")
-    if args.output:
-        writer(report, args.output, fmt="pdf")
-    if args.html:
-        writer(report, args.html, fmt="html")
+        _write_json(args.json, report)
+    if writer is not None:
+        if args.output:
+            writer(report, args.output, fmt="pdf")
+        if args.html:
+            writer(report, args.html, fmt="html")
     if not args.quiet and args.json != "-":
         print(summary_table(report))
     return exit_code(report)
 
 
-# ------------------------------------------------------------------------------- rules list
-def rules_rows() -> list[dict[str, str]]:
-    from bridgecheck.rules.registry import discover
+def _check_targets(args: argparse.Namespace) -> None:
+    """Every output target is checked before any work: a bad path costs no solve, writes
+    nothing."""
+    from bridgecheck.runtime.files import check_target
 
-    reg = discover()
-    return [
-        {
-            "id": r.id,
-            "clause": str(r.clause),
-            "title": r.title,
-            "pack": lp.pack.name,
-            "distribution": f"{lp.distribution} {lp.version}".strip(),
-            "confidence": r.confidence,
-        }
-        for lp, r in reg.rules()
-    ]
+    if args.json and args.json != "-":
+        check_target("--json", args.json)
+    if args.output:
+        check_target("-o/--output", args.output)
+    if args.html:
+        check_target("--html", args.html)
 
 
-def run_rules_list(args: argparse.Namespace) -> int:
-    rows = rules_rows()
-    if args.format == "json":
-        print(json.dumps(rows, indent=1, ensure_ascii=False))
-        return 0
-    cols = ("id", "clause", "pack", "distribution", "confidence", "title")
-    if args.format == "md":
-        print("| " + " | ".join(cols) + " |")
-        print("|" + "---|" * len(cols))
-        for r in rows:
-            print("| " + " | ".join(r[c].replace("|", "\\|") for c in cols) + " |")
-        return 0
-    widths = [max(len(c), *(len(r[c]) for r in rows)) for c in cols[:-1]]
-    print("  ".join(c.ljust(w) for c, w in zip(cols[:-1], widths)) + "  title")
-    for r in rows:
-        print("  ".join(r[c].ljust(w) for c, w in zip(cols[:-1], widths)) + "  " + r["title"])
-    return 0
+def _write_json(target: str, report: CheckReport) -> None:
+    """The results as JSON on stdout (``-``) or in a file (written atomically)."""
+    from bridgecheck.runtime.files import write_text_atomic
+
+    text = json.dumps(report_as_dict(report), indent=1, ensure_ascii=False)
+    if target == "-":
+        sys.stdout.write(text + "\n")
+    else:
+        write_text_atomic("--json", target, text + "\n")

@@ -10,7 +10,7 @@ from pathlib import Path
 from bridgecheck.errors import InputError
 
 
-def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p = sub.add_parser(
         "study",
         help="rerun a published study as a validation report",

@@ -1,7 +1,8 @@
 """``bridgecheck sweep PROJECT.toml --model M [--speeds FROM:TO:STEP] [--serial] --out FILE.csv``.
 
-One row per (train, speed) of the project's trains (see :func:`bridgecheck.analysis.sweeps.sweep_many`),
-written atomically (temporary file in the target directory, then ``os.replace``).
+One row per (train, speed) of the project's trains (see
+:func:`bridgecheck.analysis.sweeps.sweep_many`), written atomically (temporary file in the target
+directory, then ``os.replace``).
 """
 
 from __future__ import annotations
@@ -11,13 +12,14 @@ import sys
 from pathlib import Path
 
 import numpy as np
+import pandas as pd
 
 from bridgecheck.analysis.sweeps import speed_grid, sweep_many
 from bridgecheck.errors import InputError
 from bridgecheck.solvers.base import MODELS, SolverSettings
 
 
-def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p = sub.add_parser(
         "sweep",
         help="speed sweep of one train model over the project's trains",
@@ -80,7 +82,7 @@ def parse_speeds(text: str) -> np.ndarray:
     if len(parts) != 3:
         raise InputError("--speeds", text, "FROM:TO:STEP in km/h, e.g. 50:500:1")
     vals = []
-    for name, part in zip(("FROM", "TO", "STEP"), parts):
+    for name, part in zip(("FROM", "TO", "STEP"), parts, strict=True):
         try:
             vals.append(float(part))
         except ValueError:
@@ -97,7 +99,7 @@ def parse_speeds(text: str) -> np.ndarray:
         raise InputError(field, exc.value, exc.allowed, exc.hint) from None
 
 
-def write_csv_atomic(df, path: str | Path) -> None:
+def write_csv_atomic(df: pd.DataFrame, path: str | Path) -> None:
     """Write ``df`` to ``path`` via a temporary file in the same directory and os.replace."""
     from bridgecheck.runtime.files import atomic_write_bytes, check_target
 

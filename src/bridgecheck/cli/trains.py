@@ -1,4 +1,4 @@
-"""``bridgecheck trains list|show`` and ``bridgecheck resonance``."""
+"""``bridgecheck trains list`` and ``bridgecheck trains show NAME``: the train library."""
 
 from __future__ import annotations
 
@@ -6,12 +6,13 @@ import argparse
 import csv
 import sys
 
-from bridgecheck.analysis.resonance import cancellation_speeds_kmh, resonance_speeds_kmh
+from bridgecheck.cli.text import print_table, show_help
 from bridgecheck.model import validate as v
 from bridgecheck.model.train_library import get_train, list_trains
+from bridgecheck.units import n_to_kn
 
 
-def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p = sub.add_parser(
         "trains", help="the train library", description="List or show library trains."
     )
@@ -19,7 +20,7 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     pl = tsub.add_parser(
         "list", help="list library trains", description="List every library train."
     )
-    pl.set_defaults(func=_list)
+    pl.set_defaults(func=run_list)
     ps = tsub.add_parser(
         "show",
         help="axles of one train",
@@ -36,35 +37,11 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
         "--spacing", type=float, default=None, help="HSLM-B: d [m] from EN 1991-2 Figure 6.14"
     )
     ps.add_argument("--format", choices=("table", "csv"), default="table")
-    ps.set_defaults(func=_show)
-    p.set_defaults(func=lambda a: (p.print_help(), 2)[1])
-
-    r = sub.add_parser(
-        "resonance",
-        help="resonance speeds V = f·L_V/i (paper eq. (15))",
-        description="Resonance speeds V_i = f·d/i (paper eq. (15)) and, with --span, "
-        "the single-load cancellation speeds 2·f·L/(2i−1).",
-    )
-    r.add_argument(
-        "--frequency", type=float, required=True, metavar="HZ", help="natural frequency f [Hz]"
-    )
-    r.add_argument(
-        "--spacing",
-        type=float,
-        required=True,
-        metavar="M",
-        help="characteristic load spacing L_V [m] (car length; D for HSLM-A)",
-    )
-    r.add_argument(
-        "--orders", type=int, default=5, metavar="N", help="number of orders i (default 5)"
-    )
-    r.add_argument(
-        "--span", type=float, default=None, metavar="M", help="span [m] for cancellation speeds"
-    )
-    r.set_defaults(func=_resonance)
+    ps.set_defaults(func=run_show)
+    p.set_defaults(func=show_help(p))
 
 
-def _list(args: argparse.Namespace) -> int:
+def run_list(args: argparse.Namespace) -> int:
     rows = []
     for name in list_trains():
         if name == "HSLM-B":
@@ -81,11 +58,11 @@ def _list(args: argparse.Namespace) -> int:
                 t.confidence,
             )
         )
-    _table(("name", "kind", "axles", "length_m", "data", "conf."), rows)
+    print_table(("name", "kind", "axles", "length_m", "data", "conf."), rows)
     return 0
 
 
-def _show(args: argparse.Namespace) -> int:
+def run_show(args: argparse.Namespace) -> int:
     kw = {}
     if args.n_forces is not None or args.spacing is not None:
         kw = {"n_forces": args.n_forces, "spacing_m": args.spacing}
@@ -93,8 +70,8 @@ def _show(args: argparse.Namespace) -> int:
         v.integer("--cars", args.cars, 1, 40)
     t = get_train(args.name, cars=args.cars, **kw)
     rows = [
-        (str(j + 1), f"{x:.4f}", f"{w / 1e3:.3f}")
-        for j, (x, w) in enumerate(zip(t.axle_positions_m, t.axle_loads_n))
+        (str(j + 1), f"{x:.4f}", f"{n_to_kn(w):.3f}")
+        for j, (x, w) in enumerate(zip(t.axle_positions_m, t.axle_loads_n, strict=True))
     ]
     if args.format == "csv":
         w = csv.writer(sys.stdout, lineterminator="\n")
@@ -103,40 +80,7 @@ def _show(args: argparse.Namespace) -> int:
         return 0
     print(
         f"{t.name}: {t.n_axles} axles, {t.length_m:.3f} m first to last axle, "
-        f"total {t.total_load_n / 1e3:.1f} kN; source: {t.source} [{t.confidence}]"
+        f"total {n_to_kn(t.total_load_n):.1f} kN; source: {t.source} [{t.confidence}]"
     )
-    _table(("axle", "position_m", "load_kn"), rows)
+    print_table(("axle", "position_m", "load_kn"), rows)
     return 0
-
-
-def _resonance(args: argparse.Namespace) -> int:
-    orders = v.integer("--orders", args.orders, 1, 100)
-    speeds = resonance_speeds_kmh(
-        v.positive("--frequency", args.frequency, unit="Hz", maximum=500.0),
-        v.positive("--spacing", args.spacing, unit="m", maximum=1000.0),
-        orders,
-    )
-    if args.span is not None:  # validated before anything is printed
-        v.positive("--span", args.span, unit="m", maximum=1000.0)
-    rows = [(str(i + 1), f"{s:.2f}", f"{s / 3.6:.3f}") for i, s in enumerate(speeds)]
-    print(
-        f"Resonance speeds V_i = f·L_V/i (paper eq. (15)), f = {args.frequency:g} Hz, "
-        f"L_V = {args.spacing:g} m"
-    )
-    _table(("i", "speed_kmh", "speed_m_s"), rows)
-    if args.span is not None:
-        span = v.positive("--span", args.span, unit="m", maximum=1000.0)
-        c = cancellation_speeds_kmh(args.frequency, span, orders)
-        print(f"\nCancellation speeds 2·f·L/(2i−1), L = {span:g} m (design-codes.md §5.2)")
-        _table(("i", "speed_kmh"), [(str(i + 2), f"{s:.2f}") for i, s in enumerate(c)])
-    return 0
-
-
-def _table(header: tuple[str, ...], rows: list[tuple[str, ...]]) -> None:
-    widths = [
-        max(len(h), *(len(r[i]) for r in rows)) if rows else len(h) for i, h in enumerate(header)
-    ]
-    print("  ".join(h.ljust(w) for h, w in zip(header, widths)))
-    print("  ".join("-" * w for w in widths))
-    for r in rows:
-        print("  ".join(c.ljust(w) for c, w in zip(r, widths)))

@@ -17,7 +17,7 @@ __all__ = ["Progress", "make_progress"]
 
 
 def _fmt_eta(seconds: float) -> str:
-    s = int(round(max(seconds, 0.0)))
+    s = round(max(seconds, 0.0))
     h, rem = divmod(s, 3600)
     m, s = divmod(rem, 60)
     return f"{h}:{m:02d}:{s:02d}" if h else f"{m}:{s:02d}"
@@ -56,7 +56,7 @@ class Progress:
         total = max(int(total), 0)
         done = min(max(int(done), 0), total) if total else max(int(done), 0)
         frac = done / total if total else 1.0
-        filled = int(round(frac * self.width))
+        filled = round(frac * self.width)
         bar = "█" * filled + "░" * (self.width - filled)
         elapsed = now - self._start
         rate = done / elapsed if elapsed > 0 else 0.0
