@@ -43,7 +43,7 @@ def fake_check(project: Any, executor: Any = None, progress: Any = None) -> Chec
     if "boom" in name:
         raise SolverError(f"fake solver diverged for {name}")
     if "bug" in name:
-        return 1 / 0  # type: ignore[return-value]
+        raise ZeroDivisionError("division by zero (a bug in the check)")
     if "crash-always" in name:
         os._exit(3)
     if "crash-once" in name:

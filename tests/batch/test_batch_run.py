@@ -8,12 +8,14 @@ import json
 import os
 import shutil
 from pathlib import Path
+from typing import Any
 
 import pytest
 
 from bridgecheck.batch import hashing, outputs, task
 from bridgecheck.batch.hashing import canonical_json
 from bridgecheck.batch.layout import TMP_PREFIX
+from bridgecheck.batch.outcomes import BatchSummary
 from bridgecheck.batch.outputs import atomic_write_bytes
 from bridgecheck.batch.runner import run_batch
 from bridgecheck.cli.app import main
@@ -44,7 +46,7 @@ ROWS = [
 ]
 
 
-def _run(inv: Path, out: Path, **kw):  # type: ignore[no-untyped-def]
+def _run(inv: Path, out: Path, **kw: Any) -> BatchSummary:
     kw.setdefault("executor", SerialExecutor())
     return run_batch(inv, out, check_fn=fake_check, render_fn=fake_render, **kw)
 

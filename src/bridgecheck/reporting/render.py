@@ -192,7 +192,7 @@ class SafeURLFetcher:
         base = _fetcher_base()
         folder = Path(root or templates_dir()).resolve()
 
-        class _Fetcher(base):  # type: ignore[misc, valid-type]
+        class _Fetcher(base):  # type: ignore[misc, valid-type]  # base is only known at run time
             def __init__(self) -> None:
                 super().__init__(
                     timeout=1,
@@ -251,7 +251,7 @@ def render_pdf(
 
 # ---------------------------------------------------------------------------------- writing
 def write_report(
-    report: CheckReport,
+    report: CheckReport | Mapping[str, Any],
     path: str | os.PathLike[str],
     fmt: Literal["pdf", "html"] = "pdf",
     template: str | None = None,

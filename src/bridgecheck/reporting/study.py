@@ -8,7 +8,7 @@ import datetime as _dt
 import os
 from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
 import pandas as pd
@@ -420,9 +420,11 @@ _SENSITIVITY_COLUMNS = (
 )
 
 
-def write_study_report(study: PaperStudy, path: str | os.PathLike[str], fmt: str = "pdf") -> Path:
+def write_study_report(
+    study: PaperStudy, path: str | os.PathLike[str], fmt: Literal["pdf", "html"] = "pdf"
+) -> Path:
     """Render the study report and write it atomically (PDF or HTML)."""
-    return write_report(build_study_context(study), path, fmt=fmt, template=TEMPLATE)  # type: ignore[arg-type]
+    return write_report(build_study_context(study), path, fmt=fmt, template=TEMPLATE)
 
 
 def write_study_tables(study: PaperStudy, folder: str | os.PathLike[str]) -> list[Path]:

@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import contextlib
 import ctypes
+import importlib
 import multiprocessing
 import os
 import re
@@ -263,7 +264,7 @@ def use_executor(
 def dask_available() -> tuple[bool, str]:
     """(True, "") when dask.distributed imports, else (False, the reason)."""
     try:
-        import distributed  # noqa: F401
+        importlib.import_module("distributed")
     except Exception as exc:
         return False, f"dask.distributed cannot be imported ({type(exc).__name__}: {exc})"
     return True, ""
