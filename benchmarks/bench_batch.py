@@ -13,9 +13,9 @@ bridge, default model (corrected moving load), no per-bridge PDF (reports are ti
 see BENCHMARKS.md). Each backend writes to a fresh folder; the result files of every backend are
 compared byte for byte with the first one.
 
-Backends: ``pool1``/``pool2`` (local spawn process pool), ``dask1``/``dask2`` (Dask LocalCluster
-of single-threaded worker processes), ``serial``. The load average (os.getloadavg) is printed
-before and after each run: the machine may be shared.
+Backends: ``pool1``/``pool2`` (the local process pool of every command), ``dask1``/``dask2``
+(Dask LocalCluster of single-threaded worker processes), ``serial``. The load average
+(os.getloadavg) is printed before and after each run: the machine may be shared.
 """
 
 from __future__ import annotations

@@ -1,6 +1,6 @@
 """The same inventory gives byte-identical result files on every backend.
 
-Serial (this process), the local spawn process pool (2 workers, BLAS pinned to 1 thread) and a
+Serial (this process), the local process pool (2 workers, BLAS pinned to 1 thread) and a
 Dask LocalCluster (2 single-threaded worker processes) must write identical result.json and
 summary.csv files: the per-bridge work is a pure function of the pickled project, and the files
 hold no timestamps (sorted keys, repr floats). Compared with ``==`` on bytes: any difference in

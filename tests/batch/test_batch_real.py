@@ -1,6 +1,6 @@
 """End to end with the real ``bridgecheck.check`` and ``write_report`` (short speed ranges).
 
-- serial, a 2-worker spawn pool and a 2-worker Dask LocalCluster write byte-identical
+- serial, a 2-worker local process pool and a 2-worker Dask LocalCluster write byte-identical
   result.json and summary.csv files with the real solvers and rule packs;
 - the summary block of each result agrees with the CheckResults stored next to it (recomputed
   here from the JSON, independently of summarise_report);
