@@ -1,8 +1,8 @@
-"""Batch throughput: N bridges × HSLM-A1…A10 × 1 km/h speed steps (issue 7).
+"""Batch throughput: N bridges × HSLM-A1…A10 × 1 km/h speed steps.
 
 Usage::
 
-    python benchmarks/bench_batch.py                  # 200 bridges (the issue's benchmark)
+    python benchmarks/bench_batch.py                  # 200 bridges (the reference benchmark)
     python benchmarks/bench_batch.py --bridges 20     # quicker, same per-passage figures
     python benchmarks/bench_batch.py --backends pool2,dask2
 
@@ -13,9 +13,9 @@ bridge, default model (corrected moving load), no per-bridge PDF (reports are ti
 see BENCHMARKS.md). Each backend writes to a fresh folder; the result files of every backend are
 compared byte for byte with the first one.
 
-Backends: ``pool1``/``pool2`` (local spawn process pool), ``dask1``/``dask2`` (Dask LocalCluster
-of single-threaded worker processes), ``serial``. The load average (os.getloadavg) is printed
-before and after each run: the machine may be shared.
+Backends: ``pool1``/``pool2`` (the local process pool of every command), ``dask1``/``dask2``
+(Dask LocalCluster of single-threaded worker processes), ``serial``. The load average
+(os.getloadavg) is printed before and after each run: the machine may be shared.
 """
 
 from __future__ import annotations
@@ -74,7 +74,8 @@ def main() -> int:
     ap.add_argument("--keep", action="store_true", help="keep the output folders")
     args = ap.parse_args()
 
-    from bridgecheck.batch.runner import load_inventory, run_batch
+    from bridgecheck.batch.inventory import load_inventory
+    from bridgecheck.batch.runner import run_batch
     from bridgecheck.runtime.executors import ExecutorSpec, open_executor
 
     work = Path(tempfile.mkdtemp(prefix="bench-batch-"))

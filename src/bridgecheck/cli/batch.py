@@ -15,7 +15,7 @@ from typing import IO, Any
 from bridgecheck.model import validate as v
 
 
-def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p = sub.add_parser(
         "batch",
         help="check every bridge of an inventory CSV (resumable, local pool or Dask)",
@@ -71,7 +71,7 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
 def _hms(seconds: float | None) -> str:
     if seconds is None:
         return "--:--"
-    s = int(round(seconds))
+    s = round(seconds)
     h, rem = divmod(s, 3600)
     m, s = divmod(rem, 60)
     return f"{h}:{m:02d}:{s:02d}" if h else f"{m:02d}:{s:02d}"
@@ -115,7 +115,8 @@ class ProgressLine:
 
 
 def run(args: argparse.Namespace) -> int:
-    from bridgecheck.batch.runner import load_defaults, load_inventory, run_batch
+    from bridgecheck.batch.inventory import load_defaults, load_inventory
+    from bridgecheck.batch.runner import run_batch
     from bridgecheck.runtime.executors import ExecutorSpec, open_executor
 
     if args.workers is not None:
