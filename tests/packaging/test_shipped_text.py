@@ -41,20 +41,10 @@ NOT_CITATIONS = frozenset({"Hz", "N", "Pa", "None", "Z", "PREFIX", "A-Za-z"})
 #: them at merge and removes them here); not strict, so a fixed file simply passes.
 _B2, _A, _C, _LEAD = "analysis/model/reporting (B2)", "solvers (A)", "cli/runtime/study (C)", "lead"
 KNOWN_OFFENDERS: dict[str, str] = {
-    "src/bridgecheck/analysis/resonance.py": _B2,
-    "src/bridgecheck/analysis/sweeps.py": _B2,
-    "src/bridgecheck/model/train.py": _B2,
-    "src/bridgecheck/reporting/figures.py": _B2,
-    "src/bridgecheck/cli/check.py": _C,
-    "src/bridgecheck/cli/trains.py": _C,
-    "src/bridgecheck/reporting/study.py": _C,
-    "src/bridgecheck/runtime/executors.py": _C,
-    "src/bridgecheck/study/paper.py": _C,
     "src/bridgecheck/solvers/moving_load_fe.py": _A,
     "src/bridgecheck/solvers/newmark.py": _A,
     "src/bridgecheck/solvers/sprung_mass.py": _A,
     "docs/validation.md": f"{_A} / {_LEAD}",
-    "examples/hslm_a_20m.toml": _LEAD,
 }
 
 

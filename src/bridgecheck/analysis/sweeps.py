@@ -3,7 +3,7 @@
 The work is split into a *plan* of chunks (train, consecutive speeds) that depends only on the
 inputs, never on the executor; each chunk is a pure, picklable function call; the results are put
 back in plan order. A serial run and a process-pool run therefore give the same DataFrame bit for
-bit (issue #3: "the results are identical to a serial run").
+bit (tested).
 
 Resonance speeds for the refined grid: ``V_i = f1·d/i`` (paper eq. (15); EN 1991-2 6.4.6.2(3)),
 from :mod:`bridgecheck.analysis.resonance` (the one implementation of eq. (15)).
