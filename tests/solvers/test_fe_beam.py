@@ -13,7 +13,9 @@ from bridgecheck.errors import InputError
 from bridgecheck.model.bridge import Bridge
 from bridgecheck.solvers.base import SolverSettings
 from bridgecheck.solvers.discretisation import fe_basis, fe_beam, make_basis, modal_basis
-from bridgecheck.solvers.newmark import VehicleSystem, integrate, newmark_linear
+from bridgecheck.solvers.newmark import newmark_linear
+from bridgecheck.solvers.time_stepping import integrate
+from bridgecheck.solvers.vehicle_system import VehicleSystem
 
 from _support.paper_case import paper_bridge
 
@@ -100,7 +102,7 @@ def test_modal_eigenbasis_integration_equals_nodal_newmark():
     pos = np.array([0.0, 2.5])
     F = np.zeros((n + 1, beam.free.size))
     for i in range(n + 1):
-        for p, load in zip(pos, P):
+        for p, load in zip(pos, P, strict=False):
             x = v * i * dt - p
             if 0 <= x <= b.span_m:
                 F[i] += beam.load_vector(x, load)

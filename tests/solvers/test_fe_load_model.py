@@ -30,7 +30,8 @@ def test_nodal_error_grows_with_element_size_and_consistent_does_not():
         for lm, df in (("c", cons), ("n", nod))
         for h in (1.0, 8.0)
     }
-    # consistent load vectors are exact for point loads: < 0.5 % even with 4 elements (measured 0.34 %)
+    # consistent load vectors are exact for point loads: < 0.5 % even with 4 elements
+    # (measured 0.34 %)
     assert e[("c", 8.0)] < 0.5 and e[("c", 1.0)] < 1e-3
     # nodal splitting: the error grows with the element (measured 1 m ~0.09 %, 8 m ~13 %)
     assert e[("n", 1.0)] < 0.5 < 2.0 < e[("n", 8.0)]

@@ -30,7 +30,7 @@ def _disp(rs):
 def _hist_err(a, b):
     return max(
         np.max(np.abs(x.displacement_m - y.displacement_m)) / np.abs(y.displacement_m).max()
-        for x, y in zip(a, b)
+        for x, y in zip(a, b, strict=False)
     )
 
 

@@ -7,6 +7,7 @@ exact statics, resonance speeds of eq. (15), and convergence in modes and sampli
 
 from __future__ import annotations
 
+import itertools
 import math
 
 import numpy as np
@@ -52,10 +53,10 @@ def closed_form_midspan(bridge: Bridge, speed: float, t: np.ndarray, n_modes: in
 
         if z == 0.0 and abs(W - w) < 1e-12 * w:
 
-            def q(tt: np.ndarray) -> np.ndarray:
+            def q(tt: np.ndarray, w: float = w) -> np.ndarray:
                 return F0 / (2 * w * w) * (np.sin(w * tt) - w * tt * np.cos(w * tt))
 
-            def qd(tt: np.ndarray) -> np.ndarray:
+            def qd(tt: np.ndarray, w: float = w) -> np.ndarray:
                 return F0 / (2 * w * w) * (w * w * tt * np.sin(w * tt))
         else:
             D = (w * w - W * W) ** 2 + (2 * z * w * W) ** 2
@@ -64,14 +65,16 @@ def closed_form_midspan(bridge: Bridge, speed: float, t: np.ndarray, n_modes: in
             C2 = -B
             C1 = (z * w * C2 - A * W) / wd
 
-            def q(tt: np.ndarray) -> np.ndarray:
+            def q(  # the mode's constants bound as defaults (B023)
+                tt: np.ndarray, A=A, B=B, W=W, w=w, C1=C1, C2=C2, wd=wd
+            ) -> np.ndarray:
                 return (
                     A * np.sin(W * tt)
                     + B * np.cos(W * tt)
                     + np.exp(-z * w * tt) * (C1 * np.sin(wd * tt) + C2 * np.cos(wd * tt))
                 )
 
-            def qd(tt: np.ndarray) -> np.ndarray:
+            def qd(tt: np.ndarray, A=A, B=B, W=W, w=w, C1=C1, C2=C2, wd=wd) -> np.ndarray:
                 e = np.exp(-z * w * tt)
                 return (
                     A * W * np.cos(W * tt)
@@ -170,7 +173,7 @@ def test_history_matches_solve_ivp_multi_axle() -> None:
     bounds = np.unique(np.concatenate([[0.0], ev[ev < ts[-1]], [ts[-1]]]))
     u = np.zeros(10)
     Q = np.zeros((ts.size, 5))
-    for a, b in zip(bounds[:-1], bounds[1:]):
+    for a, b in itertools.pairwise(bounds):
         sel = (ts >= a) & (ts <= b)
         sol = solve_ivp(
             rhs,
@@ -298,7 +301,7 @@ def test_solve_many_equals_solve() -> None:
     train = Train.from_axles("t", [0, 3, 17, 20], 120e3)
     sp = [20.0, 35.5, 61.0]
     many = ml.solve_many(bridge, train, sp, SolverSettings(keep_histories=False))
-    for s, rm in zip(sp, many):
+    for s, rm in zip(sp, many, strict=False):
         r1 = ml.solve(bridge, train, s, SolverSettings(keep_histories=False))
         assert rm.max_displacement_m == pytest.approx(r1.max_displacement_m, rel=1e-12)
         assert rm.max_acceleration_m_s2 == pytest.approx(r1.max_acceleration_m_s2, rel=1e-12)

@@ -1,8 +1,8 @@
 """Hypothesis properties of the exact modal moving-load solver and of the sweep engine.
 
-Strategies come from :mod:`bridgecheck.testing.strategies` (the ones users get). Each property would fail
-for a plausible bug: wrong load scaling, state not carried across events, response before the
-train arrives, asymmetric forcing, executor-dependent results.
+Strategies come from :mod:`bridgecheck.testing.strategies` (the ones users get). Each property
+would fail for a plausible bug: wrong load scaling, state not carried across events, response
+before the train arrives, asymmetric forcing, executor-dependent results.
 """
 
 from __future__ import annotations

@@ -26,7 +26,9 @@ def test_fe_1m_vs_modal_within_half_percent_paper_case(record_property):
     mo = moving_load_fe.solve_many(
         b, tr, v, SolverSettings(discretisation="modal", n_modes=20, keep_histories=False)
     )
-    err = [abs(a.max_displacement_m / c.max_displacement_m - 1) for a, c in zip(fe, mo)]
+    err = [
+        abs(a.max_displacement_m / c.max_displacement_m - 1) for a, c in zip(fe, mo, strict=True)
+    ]
     record_property("fe_vs_modal_rel_err", max(err))
     # issue #3: within 0.5 %; measured ~1e-6 (Hermite elements are nearly exact at 1 m)
     assert max(err) < 5e-3
@@ -42,7 +44,7 @@ def test_fe_vs_exact_modal_solution_of_h1():
         b, tr, v, SolverSettings(discretisation="fe", keep_histories=False)
     )
     ex = ml.solve_many(b, tr, v, SolverSettings(n_modes=20, keep_histories=False))
-    for a, c in zip(fe, ex):
+    for a, c in zip(fe, ex, strict=False):
         # issue #3: FE at 1 m within 0.5 % of the exact modal solution (Newmark at 1 ms adds
         # ≈ 1e-4 phase error, peak sampling at 1 ms ≈ 1e-4)
         assert a.max_displacement_m == pytest.approx(c.max_displacement_m, rel=5e-3)
@@ -62,7 +64,7 @@ def test_time_step_convergence_second_order(record_property):
             b, tr, v, SolverSettings(discretisation="modal", n_modes=3, time_step_s=dt)
         )[0]
         # compare whole histories on the common time grid (every dt/1.25e-4 reference sample)
-        k = int(round(dt / 1.25e-4))
+        k = round(dt / 1.25e-4)
         n = min(r.displacement_m.shape[0], ref.displacement_m[::k].shape[0])
         errs.append(np.max(np.abs(r.displacement_m[:n, 0] - ref.displacement_m[::k][:n, 0])))
     peak = np.abs(ref.displacement_m).max()

@@ -13,13 +13,9 @@ from bridgecheck.model.train import Train
 from bridgecheck.solvers import moving_load_fe, vbi
 from bridgecheck.solvers.base import SolverSettings
 from bridgecheck.solvers.discretisation import modal_basis
-from bridgecheck.solvers.newmark import (
-    MAX_TIME_STEP_S,
-    VehicleSystem,
-    auto_time_step,
-    integrate,
-    newmark_linear,
-)
+from bridgecheck.solvers.newmark import MAX_TIME_STEP_S, auto_time_step, newmark_linear
+from bridgecheck.solvers.time_stepping import integrate
+from bridgecheck.solvers.vehicle_system import VehicleSystem
 
 from _support.paper_case import crh3_car, paper_bridge
 
@@ -27,7 +23,7 @@ from _support.paper_case import crh3_car, paper_bridge
 def _sdof_free_error(dt: float) -> float:
     w = 2 * math.pi * 5.0
     T = 1.0
-    n = int(round(T / dt))
+    n = round(T / dt)
     x, _, _ = newmark_linear([[1.0]], [[0.0]], [[w * w]], np.zeros((n + 1, 1)), dt, x0=[1.0])
     t = np.arange(n + 1) * dt
     return float(np.max(np.abs(x[:, 0] - np.cos(w * t))))
@@ -46,7 +42,7 @@ def test_sdof_damped_harmonic_vs_closed_form():
     k, c = m * w * w, 2 * z * w * m
     Om, F0 = 2 * math.pi * 2.0, 10.0
     dt, T = 2.5e-4, 3.0
-    t = np.arange(int(round(T / dt)) + 1) * dt
+    t = np.arange(round(T / dt) + 1) * dt
     x, _, _ = newmark_linear([[m]], [[c]], [[k]], (F0 * np.sin(Om * t))[:, None], dt)
     # closed form (Clough & Penzien eq. 3-29 family): steady part + free transient fitted to
     # x(0) = 0, ẋ(0) = 0
@@ -103,7 +99,7 @@ def test_batch_equals_single_speed_runs():
     st = SolverSettings(n_modes=4, free_vibration_s=0.1)
     speeds = [40.0, 70.0, 110.0]
     many = vbi.solve_many(b, tr, speeds, st)
-    for v, r in zip(speeds, many):
+    for v, r in zip(speeds, many, strict=False):
         one = vbi.solve(b, tr, v, st)
         assert r.speed_m_s == v
         # identical arithmetic per speed; batching only changes BLAS blocking (1e-12)

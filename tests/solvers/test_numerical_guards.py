@@ -85,7 +85,7 @@ def test_api_under_resolved_time_step_is_noted_and_aliasing_refused():
     assert any("under-resolved" in w for w in r.info["warnings"])
     r = solve(b, tr, 50.0, "moving_mass", SolverSettings())
     assert "warnings" not in r.info
-    with pytest.raises(InputError, match="settings.time_step_s"):
+    with pytest.raises(InputError, match=r"settings\.time_step_s"):
         solve(b, tr, 50.0, "moving_mass", SolverSettings(time_step_s=0.02))
 
 
@@ -166,10 +166,10 @@ def test_cli_exits_non_zero_on_a_nan_solve(monkeypatch, tmp_path, capsys):
 
 def test_newmark_divergence_is_a_solver_error(monkeypatch):
     """A NaN in the time integration is caught (per step) and reported as SolverError."""
-    from bridgecheck.solvers import newmark
+    from bridgecheck.solvers import time_stepping
 
     b, tr = paper_bridge(), Train.from_axles("t", [0.0, 3.0], 170e3)
-    real = newmark._integrate_batch
+    real = time_stepping._integrate_batch
 
     def poisoned(basis, *a, **k):
         import dataclasses
@@ -177,6 +177,6 @@ def test_newmark_divergence_is_a_solver_error(monkeypatch):
         bad = dataclasses.replace(basis, stiffness=basis.stiffness * np.nan)
         return real(bad, *a, **k)
 
-    monkeypatch.setattr(newmark, "_integrate_batch", poisoned)
+    monkeypatch.setattr(time_stepping, "_integrate_batch", poisoned)
     with pytest.raises(SolverError):
         solve(b, tr, 50.0, "moving_mass", SolverSettings(n_modes=2))

@@ -13,7 +13,8 @@ from bridgecheck.model.train import Train
 from bridgecheck.solvers import vbi
 from bridgecheck.solvers.base import SolverSettings
 from bridgecheck.solvers.discretisation import modal_basis
-from bridgecheck.solvers.newmark import VehicleSystem, integrate
+from bridgecheck.solvers.time_stepping import integrate
+from bridgecheck.solvers.vehicle_system import VehicleSystem
 from bridgecheck.units import GRAVITY_M_S2
 
 from _support.paper_case import crh3, crh3_car, paper_bridge
@@ -21,7 +22,7 @@ from _support.paper_case import crh3, crh3_car, paper_bridge
 
 def test_car_matrices_symmetric_and_static_reactions():
     car = crh3_car()
-    M, C, K = vbi.car_matrices(car)
+    _M, C, K = vbi.car_matrices(car)
     assert np.allclose(K, K.T) and np.allclose(C, C.T)
     # rigid-body check: moving every DOF by the same bounce stores no energy
     bounce = np.array([1, 0, 1, 0, 1, 0, 1, 1, 1, 1.0])

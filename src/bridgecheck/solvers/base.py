@@ -4,9 +4,10 @@ Models (paper §2.1–2.4): ``moving_load``, ``moving_mass``, ``sprung_mass``, `
 Bridge discretisations: ``modal`` (sine modes of the simply supported beam) or ``fe``
 (Euler–Bernoulli beam elements, consistent mass).
 
-Time origin: t = 0 when the first axle is on the left bearing (x = 0); axle j is at
+Time origin: t = 0 when the first axle is on the entry bearing (x = 0); axle j is at
 ``x_j(t) = v·t − positions_m[j]``. A passage ends ``free_vibration_s`` after the last axle has
-left the span (x > L).
+left the deck (x > length of the deck). With ``approach_m`` > 0 the first axle starts that far
+before the entry support and the histories start at t = −approach/v.
 """
 
 from __future__ import annotations
@@ -16,6 +17,9 @@ from typing import Literal
 
 import numpy as np
 from numpy.typing import NDArray
+
+from bridgecheck.solvers.track import RailProfile
+from bridgecheck.units import ms_to_kmh
 
 MODELS: tuple[str, ...] = ("moving_load", "moving_mass", "sprung_mass", "vbi")
 DISCRETISATIONS: tuple[str, ...] = ("modal", "fe")
@@ -46,6 +50,14 @@ class SolverSettings:
             ``"nodal"`` (split between the element's two nodes in proportion to distance,
             translations only — a common simplification that makes results depend on the
             element size, as in the paper's Fig. 5).
+        irregularity: rail profile (:class:`~bridgecheck.solvers.track.RailProfile`, elevation
+            positive upward, x = 0 at the entry support) felt by moving_mass, sprung_mass and
+            vbi; None → smooth track. Moving loads ignore it (with a warning).
+        approach_m: track before the entry support where the first axle starts [m] (≥ 0); the
+            time origin stays t = 0 with the first axle at x = 0.
+        kernel: ``"auto"`` (the compiled kernel when numba is installed, unless the environment
+            variable ``BRIDGECHECK_KERNEL=numpy``), ``"compiled"`` or ``"numpy"`` (the
+            reference path) for the time-stepped models; the numbers agree within 1e-12.
     """
 
     n_modes: int | None = None
@@ -58,6 +70,9 @@ class SolverSettings:
     convective_terms: bool = False
     keep_histories: bool = True
     fe_load_model: Literal["consistent", "nodal"] = "consistent"
+    irregularity: RailProfile | None = None
+    approach_m: float = 0.0
+    kernel: Literal["auto", "compiled", "numpy"] = "auto"
 
 
 @dataclass(frozen=True)
@@ -65,13 +80,19 @@ class VehicleResponse:
     """Vehicle outputs of the VBI (and sprung-mass) models.
 
     Attributes:
-        body_acceleration_m_s2: (n_t, n_cars) vertical car-body acceleration at the body centre.
+        body_acceleration_m_s2: (n_t, n_cars) vertical car-body acceleration at the body centre
+            (downward positive, like every displacement of the core).
         contact_force_n: (n_t, n_axles) wheel–rail contact force, compression positive; the
             static value is the axle load.
+        body_pitch_acceleration_rad_s2: (n_t, n_cars) car-body pitch acceleration θ̈ (VBI; None
+            for models without pitch). A point at forward offset ξ from the body centre
+            accelerates ``z̈ + ξ θ̈``: above the front bogie ``z̈ + l_c θ̈``, above the rear one
+            ``z̈ − l_c θ̈`` (l_c = half the bogie spacing).
     """
 
     body_acceleration_m_s2: NDArray[np.float64]
     contact_force_n: NDArray[np.float64]
+    body_pitch_acceleration_rad_s2: NDArray[np.float64] | None = None
 
 
 @dataclass(frozen=True)
@@ -106,7 +127,7 @@ class Response:
 
     @property
     def speed_kmh(self) -> float:
-        return self.speed_m_s * 3.6
+        return float(ms_to_kmh(self.speed_m_s))
 
 
 def deviation_rate(

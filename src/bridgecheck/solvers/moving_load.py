@@ -182,7 +182,7 @@ def _tables(
     C = H[:, None, :] * S[None, :, :]
     Z = g[None, :, :] * z[:, None, :]
     t_e = s_e[None, :] / speeds[:, None]  # (nv, E)
-    Y = np.empty_like(Z)
+    Y: NDArray[np.complex128] = np.empty_like(Z, dtype=np.complex128)
     Y[:, 0, :] = Z[:, 0, :]
     decay = np.exp(lam_v[:, None, :] * np.diff(t_e, axis=1)[:, :, None])  # (nv, E-1, M)
     for e in range(1, s_e.size):
@@ -255,68 +255,105 @@ def _interp_bound(
 
 
 # ---------------------------------------------------------------------------- coarse pass
+@dataclass(frozen=True)
+class _CoarseGrid:
+    """Flat layout of the coarse samples t = k·dt (k < n_samples[i]) of every speed i, each
+    sample attributed to the last event before it ("owner" rows of the event tables)."""
+
+    n_samples: NDArray[np.intp]  # (nv,) K_i
+    offsets: NDArray[np.intp]  # (nv+1,) start of each speed in the flat arrays
+    owner: NDArray[np.intp]  # flat (speed·E + event) index of the events owning samples
+    owner_speed: NDArray[np.intp]  # speed of each owner
+    owner_first_k: NDArray[np.intp]  # first sample index k of each owner
+    owner_event_t: NDArray[np.float64]  # event time of each owner
+    run: NDArray[np.intp]  # samples owned by each owner
+    steps_after_event: NDArray[np.intp]  # per flat sample: k − owner_first_k
+    sample_speed: NDArray[np.intp]  # per flat sample: its speed
+
+
+def _coarse_grid(tab: _Tables, dt: float) -> _CoarseGrid:
+    n_events = tab.s_e.size
+    n_samples = np.floor(tab.t_end / dt + 1e-9).astype(np.intp) + 1
+    offsets = np.concatenate([[0], np.cumsum(n_samples)])
+    total = int(offsets[-1])
+    t_event = tab.s_e[None, :] / tab.speeds[:, None]
+    k_event = np.ceil(t_event / dt - 1e-12).astype(np.intp)  # first sample at or after it
+    owner = np.flatnonzero((k_event < n_samples[:, None]).ravel())  # in time order
+    first_flat = (offsets[:-1, None] + k_event).ravel()[owner]
+    run = np.diff(np.append(first_flat, total))
+    owner_speed = owner // n_events
+    return _CoarseGrid(
+        n_samples=n_samples,
+        offsets=offsets,
+        owner=owner,
+        owner_speed=owner_speed,
+        owner_first_k=k_event.ravel()[owner],
+        owner_event_t=t_event.ravel()[owner],
+        run=run,
+        steps_after_event=np.arange(total, dtype=np.intp) - np.repeat(first_flat, run),
+        sample_speed=np.repeat(owner_speed, run),
+    )
+
+
+def _coarse_modal_parts(
+    tab: _Tables, grid: _CoarseGrid, dt: float, cols: NDArray[np.intp]
+) -> tuple[NDArray[np.complex128], NDArray[np.complex128]]:
+    """Particular ``C e^{iΩt}`` and homogeneous ``Y e^{λ(t − t_e)}`` parts at every coarse
+    sample (flat, modes ``cols``), by powers of e^{iΩdt} and e^{λdt} tabulated per speed."""
+    n_speeds, n_events = tab.speeds.size, tab.s_e.size
+    # per speed the longest run of samples after one event → tables of e^{iΩ m dt}, e^{λ m dt}
+    longest = np.maximum.reduceat(grid.steps_after_event, grid.offsets[:-1])
+    table_offsets = np.concatenate([[0], np.cumsum(longest + 1)])
+    table_speed = np.repeat(np.arange(n_speeds), longest + 1)
+    table_m = np.arange(int(table_offsets[-1])) - table_offsets[:-1][table_speed]
+    Om = tab.Omega[:, cols]
+    lam = tab.lam_v[:, cols]
+    rotation = np.exp(1j * Om[table_speed] * (table_m * dt)[:, None])  # (T, M)
+    decay = np.exp(lam[table_speed] * (table_m * dt)[:, None])  # (T, M)
+    C_own = tab.C[:, :, cols].reshape(n_speeds * n_events, cols.size)[grid.owner]
+    Y_own = tab.Y[:, :, cols].reshape(n_speeds * n_events, cols.size)[grid.owner]
+    k_dt = grid.owner_first_k * dt
+    sp = grid.owner_speed
+    particular_0 = C_own * np.exp(1j * Om[sp] * k_dt[:, None])  # at each owner's first sample
+    homogeneous_0 = Y_own * np.exp(lam[sp] * (k_dt - grid.owner_event_t)[:, None])
+    table_index = grid.steps_after_event + np.repeat(table_offsets[:-1][sp], grid.run)
+    particular = np.repeat(particular_0, grid.run, axis=0)
+    particular *= np.take(rotation, table_index, axis=0)
+    homogeneous = np.repeat(homogeneous_0, grid.run, axis=0)
+    homogeneous *= np.take(decay, table_index, axis=0)
+    return particular, homogeneous
+
+
 def _coarse(
     tab: _Tables,
     dt: float,
     cols: NDArray[np.intp],
     phi_y: NDArray[np.float64],
     phi_a: NDArray[np.float64],
-    nsq: NDArray[np.float64],
+    n_squared: NDArray[np.float64],
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.intp], NDArray[np.intp]]:
     """Sample |y| and |a| at t = k·dt (k < K_i) for every speed, from precomputed tables.
 
-    Returns (abs_y, abs_a, offsets, K): flat arrays over (speed, k).
+    ``y = Σ φ_n q_n`` and ``a = Σ φ_n q_n''`` with ``q'' = −Ω_n² Im(C e^{iΩt}) + Re(λ² Y e^{λτ})``
+    and ``Ω_n² = n² Ω_1²``. Returns (abs_y, abs_a, offsets, K): flat arrays over (speed, k).
     """
-    nv = tab.speeds.size
-    E = tab.s_e.size
-    K = np.floor(tab.t_end / dt + 1e-9).astype(np.intp) + 1
-    off = np.concatenate([[0], np.cumsum(K)])
-    N = int(off[-1])
-    t_e = tab.s_e[None, :] / tab.speeds[:, None]
-    k_e = np.ceil(t_e / dt - 1e-12).astype(np.intp)
-    valid = k_e < K[:, None]
-    rows = np.flatnonzero(valid.ravel())  # events that own samples, in order
-    kabs = (off[:-1, None] + k_e).ravel()[rows]  # first flat sample of each
-    seg = np.diff(np.append(kabs, N))  # samples owned by each event row
-    iv_r = rows // E
-    m = np.arange(N, dtype=np.intp) - np.repeat(kabs, seg)
-    iv_s = np.repeat(iv_r, seg)
-    # per speed the longest run of samples after one event → per-speed tables ρ^m, r^m
-    mmax = np.maximum.reduceat(m, off[:-1])
-    roff = np.concatenate([[0], np.cumsum(mmax + 1)])
-    T = int(roff[-1])
-    iv_tab = np.repeat(np.arange(nv), mmax + 1)
-    m_tab = np.arange(T) - roff[:-1][iv_tab]
-    Om = tab.Omega[:, cols]
-    lam = tab.lam_v[:, cols]
-    rho = np.exp(1j * Om[iv_tab] * (m_tab * dt)[:, None])  # (T, M)
-    rdec = np.exp(lam[iv_tab] * (m_tab * dt)[:, None])  # (T, M)
-    Cf = tab.C[:, :, cols].reshape(nv * E, cols.size)[rows]
-    Yf = tab.Y[:, :, cols].reshape(nv * E, cols.size)[rows]
-    ke_f = k_e.ravel()[rows]
-    te_f = t_e.ravel()[rows]
-    Cp = Cf * np.exp(1j * Om[iv_r] * (ke_f * dt)[:, None])  # particular, at sample k_e
-    Wh = Yf * np.exp(lam[iv_r] * (ke_f * dt - te_f)[:, None])  # homogeneous, at sample k_e
-    ti = m + np.repeat(roff[:-1][iv_r], seg)
-    Pp = np.repeat(Cp, seg, axis=0)
-    Pp *= np.take(rho, ti, axis=0)
-    Qh = np.repeat(Wh, seg, axis=0)
-    Qh *= np.take(rdec, ti, axis=0)
-    Pim = Pp.imag
-    Qre = Qh.real
-    y = Pim @ phi_y + Qre @ phi_y
+    grid = _coarse_grid(tab, dt)
+    particular, homogeneous = _coarse_modal_parts(tab, grid, dt, cols)
+    p_im = particular.imag
+    h_re = homogeneous.real
+    y = p_im @ phi_y + h_re @ phi_y
     if np.any(phi_a != 0):
-        Om1sq = tab.Omega[:, 0] ** 2
-        l2 = lam**2  # λ² per speed (differs only on degenerate modes)
-        a = -(Om1sq[iv_s]) * (Pim @ (nsq * phi_a))
-        if np.all(l2 == l2[:1]):
-            a += Qre @ (l2[0].real * phi_a) - Qh.imag @ (l2[0].imag * phi_a)
+        omega1_sq = tab.Omega[:, 0] ** 2
+        lam_sq = tab.lam_v[:, cols] ** 2  # λ² per speed (differs only on degenerate modes)
+        a = -(omega1_sq[grid.sample_speed]) * (p_im @ (n_squared * phi_a))
+        if np.all(lam_sq == lam_sq[:1]):
+            a += h_re @ (lam_sq[0].real * phi_a) - homogeneous.imag @ (lam_sq[0].imag * phi_a)
         else:
-            ls = l2[iv_s]
-            a += (ls.real * Qre - ls.imag * Qh.imag) @ phi_a
+            ls = lam_sq[grid.sample_speed]
+            a += (ls.real * h_re - ls.imag * homogeneous.imag) @ phi_a
     else:
-        a = np.zeros(N)
-    return np.abs(y), np.abs(a), off, K
+        a = np.zeros(grid.steps_after_event.size)
+    return np.abs(y), np.abs(a), grid.offsets, grid.n_samples
 
 
 # ---------------------------------------------------------------------------- maxima engine
@@ -378,53 +415,319 @@ def _refine(
     best_in: NDArray[np.float64],
     t_in: NDArray[np.float64],
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """Fine exact re-sampling of windows [t−half, t+half] and a parabolic polish."""
+    """Fine exact re-sampling of windows [t−half, t+half] and a Newton polish of the best."""
     nv = tab.speeds.size
     if cand_iv.size == 0:
         return best_in, t_in
-    nf = int(math.ceil(2 * half / h)) + 1
-    u = np.linspace(-1.0, 1.0, nf)
+    n_fine = math.ceil(2 * half / h) + 1
+    u = np.linspace(-1.0, 1.0, n_fine)
     lo = np.maximum(cand_t - half, 0.0)
     hi = np.minimum(cand_t + half, tab.t_end[cand_iv])
-    mid = 0.5 * (lo + hi)
-    rad = 0.5 * (hi - lo)
-    tt = (mid[:, None] + rad[:, None] * u[None, :]).ravel()
-    ii = np.repeat(cand_iv, nf)
+    centre = 0.5 * (lo + hi)
+    radius = 0.5 * (hi - lo)
+    fine_t = (centre[:, None] + radius[:, None] * u[None, :]).ravel()
+    fine_iv = np.repeat(cand_iv, n_fine)
     best = best_in.copy()
-    tb = t_in.copy()
-    chunk = max(1, _BLOCK_SAMPLES // max(1, cols.size))
-    vals = np.empty(tt.size)
-    for s in range(0, tt.size, chunk):
-        (q,) = _modal_at(tab, ii[s : s + chunk], tt[s : s + chunk], cols, (deriv,))
-        vals[s : s + chunk] = q @ phi
-    av = np.abs(vals)
-    b, tbest, pos = _group_best(ii, av, tt, nv)
+    t_best = t_in.copy()
+    values = _modal_sum(tab, fine_iv, fine_t, cols, phi, deriv)
+    b, tb, pos = _group_best(fine_iv, np.abs(values), fine_t, nv)
     better = b > best
     best[better] = b[better]
-    tb[better] = tbest[better]
-    # Newton polish (f' = 0) from each speed's best fine sample, kept only where it improves
+    t_best[better] = tb[better]
     sel = np.flatnonzero(pos >= 0)
     if sel.size:
-        pp = pos[sel]
-        t0 = tt[pp]
-        tv = t0.copy()
-        sgn = np.sign(vals[pp])
-        lo_w = np.maximum(t0 - h, 0.0)
-        hi_w = np.minimum(t0 + h, tab.t_end[sel])
-        isel = sel.astype(np.intp)
-        for _ in range(4):
-            d1, d2 = _modal_at(tab, isel, tv, cols, (deriv + 1, deriv + 2))
-            f1 = (d1 @ phi) * sgn
-            f2 = (d2 @ phi) * sgn
-            with np.errstate(divide="ignore", invalid="ignore"):
-                step = np.where(f2 < 0, -f1 / f2, 0.0)
-            tv = np.clip(tv + np.nan_to_num(step), lo_w, hi_w)
-        (q,) = _modal_at(tab, isel, tv, cols, (deriv,))
-        pv = np.abs(q @ phi)
+        pv, tv = _newton_polish(tab, cols, phi, deriv, sel, fine_t[pos[sel]], values[pos[sel]], h)
         better = pv > best[sel]
         best[sel[better]] = pv[better]
-        tb[sel[better]] = tv[better]
-    return best, tb
+        t_best[sel[better]] = tv[better]
+    return best, t_best
+
+
+def _modal_sum(
+    tab: _Tables,
+    iv: NDArray[np.intp],
+    t: NDArray[np.float64],
+    cols: NDArray[np.intp],
+    phi: NDArray[np.float64],
+    deriv: int,
+) -> NDArray[np.float64]:
+    """``Σ_n φ_n q_n^(deriv)(t)`` at points (speed, t), in memory-bounded chunks."""
+    chunk = max(1, _BLOCK_SAMPLES // max(1, cols.size))
+    values = np.empty(t.size)
+    for s in range(0, t.size, chunk):
+        (q,) = _modal_at(tab, iv[s : s + chunk], t[s : s + chunk], cols, (deriv,))
+        values[s : s + chunk] = q @ phi
+    return values
+
+
+def _newton_polish(
+    tab: _Tables,
+    cols: NDArray[np.intp],
+    phi: NDArray[np.float64],
+    deriv: int,
+    speeds_idx: NDArray[np.intp],
+    t0: NDArray[np.float64],
+    v0: NDArray[np.float64],
+    h: float,
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Four Newton steps on f′ = 0 from each speed's best fine sample (kept within ±h of it);
+    returns |f| and t at the polished points (the caller keeps them only where they improve)."""
+    tv = t0.copy()
+    sign = np.sign(v0)
+    lo = np.maximum(t0 - h, 0.0)
+    hi = np.minimum(t0 + h, tab.t_end[speeds_idx])
+    iv = speeds_idx.astype(np.intp)
+    for _ in range(4):
+        d1, d2 = _modal_at(tab, iv, tv, cols, (deriv + 1, deriv + 2))
+        f1 = (d1 @ phi) * sign
+        f2 = (d2 @ phi) * sign
+        with np.errstate(divide="ignore", invalid="ignore"):
+            step = np.where(f2 < 0, -f1 / f2, 0.0)
+        tv = np.clip(tv + np.nan_to_num(step), lo, hi)
+    (q,) = _modal_at(tab, iv, tv, cols, (deriv,))
+    return np.abs(q @ phi), tv
+
+
+@dataclass(frozen=True)
+class _ModeSets:
+    """Which modes each stage of :func:`_maxima_tables` evaluates (midspan, φ ≠ 0 only)."""
+
+    disp: NDArray[np.intp]  # every mode with φ(L/2) ≠ 0: the full displacement
+    acc: NDArray[np.intp]  # those kept for deck acceleration
+    coarse: NDArray[np.intp]  # the modes sampled on the coarse grid
+    phi_disp: NDArray[np.float64]
+    phi_acc: NDArray[np.float64]
+    phi_coarse_disp: NDArray[np.float64]
+    phi_coarse_acc: NDArray[np.float64]  # φ on the coarse modes that are acceleration modes
+    n_squared_coarse: NDArray[np.float64]
+    omitted: NDArray[np.intp]  # displacement modes left out of the coarse pass
+
+
+def _mode_sets(modes: _Modes) -> _ModeSets:
+    disp = np.flatnonzero(modes.phi_mid != 0)
+    acc = np.flatnonzero((modes.phi_mid != 0) & modes.acc)
+    if acc.size == 0:
+        acc = disp[:1]
+    coarse = disp if _COARSE_ALL_MODES else acc
+    return _ModeSets(
+        disp=disp,
+        acc=acc,
+        coarse=coarse,
+        phi_disp=modes.phi_mid[disp],
+        phi_acc=modes.phi_mid[acc],
+        phi_coarse_disp=modes.phi_mid[coarse],
+        phi_coarse_acc=np.where(np.isin(coarse, acc), modes.phi_mid[coarse], 0.0),
+        n_squared_coarse=modes.n[coarse] ** 2,
+        omitted=np.setdiff1d(disp, coarse),
+    )
+
+
+@dataclass(frozen=True)
+class _Bounds:
+    """Per speed: interpolation bounds on the coarse grid and the omitted-mode bound B."""
+
+    coarse_disp: NDArray[np.float64]  # bound_C(dt): coarse-mode displacement
+    full_disp: NDArray[np.float64]  # bound_full(dt): all-mode displacement
+    acc: NDArray[np.float64]  # bound_a(dt)
+    omitted: NDArray[np.float64]  # B = Σ_{n∉C} |φ_n| (|HS| + |Y|)
+
+
+def _bounds(tab: _Tables, modes: _Modes, ms: _ModeSets) -> _Bounds:
+    dt = modes.dt
+    omitted = (
+        (tab.P_amp[:, ms.omitted] + tab.Q_amp[:, ms.omitted]) @ np.abs(modes.phi_mid[ms.omitted])
+        if ms.omitted.size
+        else np.zeros(tab.speeds.size)
+    )
+    return _Bounds(
+        coarse_disp=_interp_bound(tab, dt, ms.coarse, ms.phi_coarse_disp, 0),
+        full_disp=_interp_bound(tab, dt, ms.disp, ms.phi_disp, 0),
+        acc=_interp_bound(tab, dt, ms.acc, ms.phi_acc, 2),
+        omitted=omitted,
+    )
+
+
+@dataclass(frozen=True)
+class _ExtraPoints:
+    """Acceleration at the event times (the jerk jumps there) and at the passage end, and the
+    displacement at the passage end (these points are off the coarse grid)."""
+
+    acc_speed: NDArray[np.intp]  # flat (speed, E+1) layout
+    acc_t: NDArray[np.float64]
+    acc_abs: NDArray[np.float64]  # (nv, E+1)
+    end_disp: NDArray[np.float64]  # (nv,) all displacement modes
+    end_coarse_disp: NDArray[np.float64]  # (nv,) coarse modes only
+
+
+def _extra_points(tab: _Tables, ms: _ModeSets) -> _ExtraPoints:
+    nv, n_events = tab.speeds.size, tab.s_e.size
+    acc_speed = np.repeat(np.arange(nv), n_events + 1)
+    acc_t = np.concatenate(
+        [tab.s_e[None, :] / tab.speeds[:, None], tab.t_end[:, None]], axis=1
+    ).ravel()
+    acc_t = np.minimum(acc_t, np.repeat(tab.t_end, n_events + 1))
+    # q'' just after each event from the event tables: e^{iΩ_n t_e} = e^{inπ s_e/L} does not
+    # depend on the speed, and the homogeneous part is Y_e itself
+    rot = np.exp(
+        1j * np.pi * tab.s_e[:, None] * (tab.Omega[0, ms.acc] / (np.pi * tab.speeds[0]))[None, :]
+    )
+    om2 = tab.Omega[:, ms.acc] ** 2
+    lam2 = tab.lam_v[:, ms.acc] ** 2
+    qdd_event = (
+        -om2[:, None, :] * (tab.C[:, :, ms.acc] * rot[None, :, :]).imag
+        + (lam2[:, None, :] * tab.Y[:, :, ms.acc]).real
+    )
+    all_speeds = np.arange(nv)
+    (qdd_end,) = _modal_at(tab, all_speeds, tab.t_end, ms.acc, (2,))
+    acc_abs = np.abs(
+        np.concatenate([qdd_event @ ms.phi_acc, (qdd_end @ ms.phi_acc)[:, None]], axis=1)
+    )
+    (q_end,) = _modal_at(tab, all_speeds, tab.t_end, ms.disp, (0,))
+    return _ExtraPoints(
+        acc_speed=acc_speed,
+        acc_t=acc_t,
+        acc_abs=acc_abs,
+        end_disp=q_end @ ms.phi_disp,
+        end_coarse_disp=q_end[:, np.searchsorted(ms.disp, ms.coarse)] @ ms.phi_coarse_disp,
+    )
+
+
+@dataclass
+class _CoarseResult:
+    """Outcome of the coarse pass: running bests and the candidate points of both stages."""
+
+    best_coarse_disp: NDArray[np.float64]
+    best_acc: NDArray[np.float64]
+    t_best_acc: NDArray[np.float64]
+    disp_speed: list[NDArray[np.intp]]  # stage-1 displacement candidates (speed, k)
+    disp_k: list[NDArray[np.intp]]
+    acc_speed: list[NDArray[np.intp]]  # acceleration candidates (speed, t)
+    acc_t: list[NDArray[np.float64]]
+
+
+def _speed_blocks(n_samples: NDArray[np.intp], capacity: int) -> list[slice]:
+    """Consecutive speeds grouped so that each block holds ≤ ``capacity`` coarse samples."""
+    blocks, start, nv = [], 0, n_samples.size
+    while start < nv:
+        stop, total = start, 0
+        while stop < nv and (stop == start or total + n_samples[stop] <= capacity):
+            total += int(n_samples[stop])
+            stop += 1
+        blocks.append(slice(start, stop))
+        start = stop
+    return blocks
+
+
+def _coarse_pass(
+    tab: _Tables, modes: _Modes, ms: _ModeSets, bd: _Bounds, ex: _ExtraPoints
+) -> _CoarseResult:
+    """Coarse samples of the coarse modes, block by block: running bests and candidates.
+
+    Stage 1 displacement candidates: |y_C| ≥ best_C − bound_C − 2B. Acceleration candidates:
+    |a| ≥ best_a − bound_a (|a| is exact on the grid: the coarse modes include the acceleration
+    modes).
+    """
+    dt = modes.dt
+    nv = tab.speeds.size
+    n_samples = np.floor(tab.t_end / dt + 1e-9).astype(np.intp) + 1
+    res = _CoarseResult(
+        best_coarse_disp=np.abs(ex.end_coarse_disp),
+        best_acc=np.zeros(nv),
+        t_best_acc=np.zeros(nv),
+        disp_speed=[],
+        disp_k=[],
+        acc_speed=[],
+        acc_t=[],
+    )
+    capacity = max(1, _BLOCK_SAMPLES // max(1, ms.coarse.size))
+    for blk in _speed_blocks(n_samples, capacity):
+        first = blk.start
+        sub = _subtables(tab, blk)
+        abs_y, abs_a, off, counts = _coarse(
+            sub, dt, ms.coarse, ms.phi_coarse_disp, ms.phi_coarse_acc, ms.n_squared_coarse
+        )
+        speed = np.repeat(np.arange(blk.stop - first), counts)
+        k = np.arange(abs_y.size) - off[:-1][speed]
+        best_y = np.maximum(np.maximum.reduceat(abs_y, off[:-1]), res.best_coarse_disp[blk])
+        best_a = np.maximum(np.maximum.reduceat(abs_a, off[:-1]), ex.acc_abs[blk].max(axis=1))
+        res.best_coarse_disp[blk] = best_y
+        threshold_y = best_y - bd.coarse_disp[blk] - 2.0 * bd.omitted[blk]
+        hit_y = np.flatnonzero(abs_y >= threshold_y[speed])
+        res.disp_speed.append(speed[hit_y] + first)
+        res.disp_k.append(k[hit_y])
+        hit_a = np.flatnonzero(abs_a >= (best_a - bd.acc[blk])[speed])
+        res.acc_speed.append(speed[hit_a] + first)
+        res.acc_t.append(k[hit_a] * dt)
+        grid_best_a, grid_t_a, _ = _group_best(speed, abs_a, k * dt, blk.stop - first)
+        res.best_acc[blk] = grid_best_a
+        res.t_best_acc[blk] = grid_t_a
+    return res
+
+
+@dataclass(frozen=True)
+class _DisplacementWindows:
+    speed: NDArray[np.intp]  # window centres kept for the fine pass
+    t: NDArray[np.float64]
+    best: NDArray[np.float64]  # best full displacement found so far, per speed
+    t_best: NDArray[np.float64]
+    stage1_speed: NDArray[np.intp]  # all stage-1 points (diagnostics)
+
+
+def _displacement_windows(
+    tab: _Tables, modes: _Modes, ms: _ModeSets, bd: _Bounds, ex: _ExtraPoints, cr: _CoarseResult
+) -> _DisplacementWindows:
+    """Stage 2: the full displacement at each stage-1 point and its two grid neighbours; a
+    window is kept only if max(|y| at p−, p, p+) + bound_full reaches the best full value."""
+    dt = modes.dt
+    n_samples = np.floor(tab.t_end / dt + 1e-9).astype(np.intp) + 1
+    grid_speed = np.concatenate(cr.disp_speed)
+    grid_k = np.concatenate(cr.disp_k)
+    threshold = cr.best_coarse_disp - bd.coarse_disp - 2.0 * bd.omitted
+    end_speed = np.flatnonzero(np.abs(ex.end_coarse_disp) >= threshold)
+    t_p = np.concatenate([grid_k * dt, tab.t_end[end_speed]])
+    speed_p = np.concatenate([grid_speed, end_speed]).astype(np.intp)
+    is_end = np.concatenate([np.zeros(grid_k.size, bool), np.ones(end_speed.size, bool)])
+    k_p = np.concatenate([grid_k, n_samples[end_speed]])  # the end sits after grid point K−1
+    t_lo = np.where(k_p >= 1, (k_p - 1) * dt, t_p)
+    t_lo = np.where(is_end, (n_samples[speed_p] - 1) * dt, t_lo)
+    t_hi = np.where(
+        is_end, t_p, np.where(k_p + 1 < n_samples[speed_p], (k_p + 1) * dt, tab.t_end[speed_p])
+    )
+    n_p = t_p.size
+    pts_t = np.concatenate([t_p, t_lo, t_hi])
+    pts_speed = np.concatenate([speed_p, speed_p, speed_p])
+    values = np.abs(_modal_sum(tab, pts_speed, pts_t, ms.disp, ms.phi_disp, 0))
+    o = np.lexsort((pts_t, pts_speed))
+    best, t_best, _ = _group_best(pts_speed[o], values[o], pts_t[o], tab.speeds.size)
+    end_better = np.abs(ex.end_disp) > best
+    best[end_better] = np.abs(ex.end_disp[end_better])
+    t_best[end_better] = tab.t_end[end_better]
+    upper = (
+        np.maximum(np.maximum(values[:n_p], values[n_p : 2 * n_p]), values[2 * n_p :])
+        + bd.full_disp[speed_p]
+    )
+    keep = upper >= best[speed_p]
+    speed_w, t_w = _dedupe(speed_p[keep], t_p[keep], dt)
+    return _DisplacementWindows(
+        speed=speed_w, t=t_w, best=best, t_best=t_best, stage1_speed=speed_p
+    )
+
+
+def _acceleration_windows(
+    tab: _Tables, modes: _Modes, bd: _Bounds, ex: _ExtraPoints, cr: _CoarseResult
+) -> tuple[NDArray[np.intp], NDArray[np.float64]]:
+    """The event and end points join the running best and, within bound_a of it, the
+    candidates; returns the deduplicated window centres (speed, t)."""
+    nv, n_events = tab.speeds.size, tab.s_e.size
+    j = ex.acc_abs.argmax(axis=1)
+    val = ex.acc_abs[np.arange(nv), j]
+    better = val > cr.best_acc
+    cr.best_acc[better] = val[better]
+    cr.t_best_acc[better] = ex.acc_t.reshape(nv, n_events + 1)[np.arange(nv), j][better]
+    hit = np.flatnonzero(ex.acc_abs.ravel() >= (cr.best_acc - bd.acc)[ex.acc_speed])
+    cr.acc_speed.append(ex.acc_speed[hit])
+    cr.acc_t.append(ex.acc_t[hit])
+    return _dedupe(np.concatenate(cr.acc_speed), np.concatenate(cr.acc_t), modes.dt)
 
 
 def _maxima_tables(tab: _Tables, modes: _Modes) -> dict[str, NDArray[np.float64]]:
@@ -441,134 +744,30 @@ def _maxima_tables(tab: _Tables, modes: _Modes) -> dict[str, NDArray[np.float64]
     """
     nv = tab.speeds.size
     dt = modes.dt
-    E = tab.s_e.size
-    mid_cols = np.flatnonzero(modes.phi_mid != 0)
-    acc_cols = np.flatnonzero((modes.phi_mid != 0) & modes.acc)
-    if acc_cols.size == 0:
-        acc_cols = mid_cols[:1]
-    phi_y = modes.phi_mid[mid_cols]
-    phi_acc = modes.phi_mid[acc_cols]
-    cols = mid_cols if _COARSE_ALL_MODES else acc_cols
-    phi_yc = modes.phi_mid[cols]
-    phi_ac = np.where(np.isin(cols, acc_cols), modes.phi_mid[cols], 0.0)
-    nsq = modes.n[cols] ** 2
-    omitted = np.setdiff1d(mid_cols, cols)
-    B = (
-        (tab.P_amp[:, omitted] + tab.Q_amp[:, omitted]) @ np.abs(modes.phi_mid[omitted])
-        if omitted.size
-        else np.zeros(nv)
-    )
-    margin_c = _interp_bound(tab, dt, cols, phi_yc, 0)
-    margin_full = _interp_bound(tab, dt, mid_cols, phi_y, 0)
-    margin_a = _interp_bound(tab, dt, acc_cols, phi_acc, 2)
-    # extra points: event times (acceleration kinks) and the passage end
-    ex_iv = np.repeat(np.arange(nv), E + 1)
-    ex_t = np.concatenate(
-        [tab.s_e[None, :] / tab.speeds[:, None], tab.t_end[:, None]], axis=1
-    ).ravel()
-    ex_t = np.minimum(ex_t, np.repeat(tab.t_end, E + 1))
-    # q'' just after each event from the event tables: e^{iΩ_n t_e} = e^{inπ s_e/L} does not
-    # depend on the speed, and the homogeneous part is Y_e itself
-    rot = np.exp(
-        1j * np.pi * tab.s_e[:, None] * (tab.Omega[0, acc_cols] / (np.pi * tab.speeds[0]))[None, :]
-    )
-    Om2 = tab.Omega[:, acc_cols] ** 2
-    l2 = tab.lam_v[:, acc_cols] ** 2
-    Ca = tab.C[:, :, acc_cols]
-    Ya = tab.Y[:, :, acc_cols]
-    qdd_e = -Om2[:, None, :] * (Ca * rot[None, :, :]).imag + (l2[:, None, :] * Ya).real
-    (qa_end,) = _modal_at(tab, np.arange(nv), tab.t_end, acc_cols, (2,))
-    ex_a = np.abs(np.concatenate([qdd_e @ phi_acc, (qa_end @ phi_acc)[:, None]], axis=1))
-    (qe,) = _modal_at(tab, np.arange(nv), tab.t_end, mid_cols, (0,))
-    end_full = qe @ phi_y
-    end_c = qe[:, np.searchsorted(mid_cols, cols)] @ phi_yc
-    K = np.floor(tab.t_end / dt + 1e-9).astype(np.intp) + 1
-    best_c = np.abs(end_c)
-    best_a = np.zeros(nv)
-    ta = np.zeros(nv)
-    s1_iv: list[NDArray[np.intp]] = []
-    s1_k: list[NDArray[np.intp]] = []
-    ca_iv: list[NDArray[np.intp]] = []
-    ca_t: list[NDArray[np.float64]] = []
-    cap = max(1, _BLOCK_SAMPLES // max(1, cols.size))
-    start = 0
-    while start < nv:
-        stop, tot = start, 0
-        while stop < nv and (stop == start or tot + K[stop] <= cap):
-            tot += int(K[stop])
-            stop += 1
-        sub = _subtables(tab, slice(start, stop))
-        ay, aa, off, Ks = _coarse(sub, dt, cols, phi_yc, phi_ac, nsq)
-        iv_s = np.repeat(np.arange(stop - start), Ks)
-        k_s = np.arange(ay.size) - off[:-1][iv_s]
-        by = np.maximum(np.maximum.reduceat(ay, off[:-1]), best_c[start:stop])
-        ba = np.maximum(np.maximum.reduceat(aa, off[:-1]), ex_a[start:stop].max(axis=1))
-        best_c[start:stop] = by
-        thr1 = by - margin_c[start:stop] - 2.0 * B[start:stop]
-        sy = np.flatnonzero(ay >= thr1[iv_s])
-        s1_iv.append(iv_s[sy] + start)
-        s1_k.append(k_s[sy])
-        sa = np.flatnonzero(aa >= (ba - margin_a[start:stop])[iv_s])
-        ca_iv.append(iv_s[sa] + start)
-        ca_t.append(k_s[sa] * dt)
-        ga, tga, _ = _group_best(iv_s, aa, k_s * dt, stop - start)
-        best_a[start:stop] = ga
-        ta[start:stop] = tga
-        start = stop
-    # ---- displacement, stage 2: full modes at stage-1 points and their neighbours
-    iv1 = np.concatenate(s1_iv)
-    k1 = np.concatenate(s1_k)
-    t1 = k1 * dt
-    end_cand = np.flatnonzero(np.abs(end_c) >= best_c - margin_c - 2.0 * B)
-    tp = np.concatenate([t1, tab.t_end[end_cand]])
-    ivp = np.concatenate([iv1, end_cand]).astype(np.intp)
-    is_end = np.concatenate([np.zeros(t1.size, bool), np.ones(end_cand.size, bool)])
-    kp = np.concatenate([k1, K[end_cand]])  # the end point sits after grid point K−1
-    t_lo = np.where(kp >= 1, (kp - 1) * dt, tp)
-    t_lo = np.where(is_end, (K[ivp] - 1) * dt, t_lo)
-    t_hi = np.where(is_end, tp, np.where(kp + 1 < K[ivp], (kp + 1) * dt, tab.t_end[ivp]))
-    n1 = tp.size
-    pts_t = np.concatenate([tp, t_lo, t_hi])
-    pts_iv = np.concatenate([ivp, ivp, ivp])
-    vals = np.empty(pts_t.size)
-    chunk = max(1, _BLOCK_SAMPLES // max(1, mid_cols.size))
-    for s0 in range(0, pts_t.size, chunk):
-        (q,) = _modal_at(tab, pts_iv[s0 : s0 + chunk], pts_t[s0 : s0 + chunk], mid_cols, (0,))
-        vals[s0 : s0 + chunk] = np.abs(q @ phi_y)
-    o = np.lexsort((pts_t, pts_iv))
-    bests_y, ty, _ = _group_best(pts_iv[o], vals[o], pts_t[o], nv)
-    upd = np.abs(end_full) > bests_y
-    bests_y[upd] = np.abs(end_full[upd])
-    ty[upd] = tab.t_end[upd]
-    ub = np.maximum(np.maximum(vals[:n1], vals[n1 : 2 * n1]), vals[2 * n1 :]) + margin_full[ivp]
-    keep = ub >= bests_y[ivp]
-    civ, ct = _dedupe(ivp[keep], tp[keep], dt)
-    # acceleration extras (events, end) as candidates and in the running best
-    jb = ex_a.argmax(axis=1)
-    va = ex_a[np.arange(nv), jb]
-    upd = va > best_a
-    best_a[upd] = va[upd]
-    ta[upd] = ex_t.reshape(nv, E + 1)[np.arange(nv), jb][upd]
-    ea = np.flatnonzero(ex_a.ravel() >= (best_a - margin_a)[ex_iv])
-    ca_iv.append(ex_iv[ea])
-    ca_t.append(ex_t[ea])
-    aiv, at = _dedupe(np.concatenate(ca_iv), np.concatenate(ca_t), dt)
-    # ---- fine refinement
-    f_y = float(modes.omega[mid_cols].max() / (2 * np.pi))
+    ms = _mode_sets(modes)
+    bd = _bounds(tab, modes, ms)
+    ex = _extra_points(tab, ms)
+    cr = _coarse_pass(tab, modes, ms, bd, ex)
+    dw = _displacement_windows(tab, modes, ms, bd, ex, cr)
+    acc_speed, acc_t = _acceleration_windows(tab, modes, bd, ex, cr)
+    # fine refinement: at least 8 samples per period of the highest mode of each quantity
+    f_y = float(modes.omega[ms.disp].max() / (2 * np.pi))
     h_y = min(dt / 8.0, 1.0 / (_FINE_PER_PERIOD * f_y))
-    f_a = float(modes.omega[acc_cols].max() / (2 * np.pi))
+    f_a = float(modes.omega[ms.acc].max() / (2 * np.pi))
     h_a = min(dt / 8.0, 1.0 / (_FINE_PER_PERIOD * f_a))
-    bests_y, ty = _refine(tab, mid_cols, phi_y, 0, civ, ct, dt, h_y, bests_y, ty)
-    best_a, ta = _refine(tab, acc_cols, phi_acc, 2, aiv, at, dt, h_a, best_a, ta)
+    best_y, t_y = _refine(tab, ms.disp, ms.phi_disp, 0, dw.speed, dw.t, dt, h_y, dw.best, dw.t_best)
+    best_a, t_a = _refine(
+        tab, ms.acc, ms.phi_acc, 2, acc_speed, acc_t, dt, h_a, cr.best_acc, cr.t_best_acc
+    )
     return {
-        "max_displacement_m": bests_y,
-        "time_of_max_displacement_s": ty,
+        "max_displacement_m": best_y,
+        "time_of_max_displacement_s": t_y,
         "max_acceleration_m_s2": best_a,
-        "time_of_max_acceleration_s": ta,
-        "displacement_error_bound_m": _interp_bound(tab, h_y, mid_cols, phi_y, 0),
-        "acceleration_error_bound_m_s2": _interp_bound(tab, h_a, acc_cols, phi_acc, 2),
-        "n_windows_displacement": np.bincount(civ, minlength=nv).astype(float),
-        "n_stage1_points": np.bincount(ivp, minlength=nv).astype(float),
+        "time_of_max_acceleration_s": t_a,
+        "displacement_error_bound_m": _interp_bound(tab, h_y, ms.disp, ms.phi_disp, 0),
+        "acceleration_error_bound_m_s2": _interp_bound(tab, h_a, ms.acc, ms.phi_acc, 2),
+        "n_windows_displacement": np.bincount(dw.speed, minlength=nv).astype(float),
+        "n_stage1_points": np.bincount(dw.stage1_speed, minlength=nv).astype(float),
     }
 
 
@@ -741,13 +940,15 @@ def _response(
     xs = np.asarray(
         settings.output_x_m if settings.output_x_m else (bridge.span_m / 2,), dtype=float
     )
-    t_hist = y = vel = acc = None
+    t_hist: NDArray[np.float64] | None = None
+    y = vel = acc = None
     if settings.keep_histories:
         dt = _history_step(bridge, settings, modes)
         t_end = (train.length_m + bridge.span_m) / speed + _free_time(bridge, settings)
-        t_hist = np.arange(int(math.floor(t_end / dt + 1e-9)) + 1) * dt
-        if t_hist[-1] < t_end - 1e-12:
-            t_hist = np.append(t_hist, t_end)
+        grid = np.arange(math.floor(t_end / dt + 1e-9) + 1) * dt
+        if grid[-1] < t_end - 1e-12:
+            grid = np.append(grid, t_end)
+        t_hist = np.asarray(grid, dtype=float)
         y, vel, acc = evaluate_history(bridge, train, speed, t_hist, xs, settings)
     info: dict[str, object] = {
         "discretisation": "modal",

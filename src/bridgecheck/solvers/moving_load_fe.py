@@ -16,7 +16,8 @@ import numpy as np
 from bridgecheck.model.bridge import Bridge
 from bridgecheck.model.train import Train
 from bridgecheck.solvers.base import Response, SolverSettings
-from bridgecheck.solvers.newmark import VehicleSystem, run_passages
+from bridgecheck.solvers.passages import run_passages
+from bridgecheck.solvers.vehicle_system import VehicleSystem
 
 __all__ = ["MODEL", "solve", "solve_many"]
 
@@ -49,7 +50,7 @@ def solve_many(
         speeds_m_s,
         st,
         info={"method": f"newmark-{st.discretisation}"},
-    )  # type: ignore[return-value]
+    )
 
 
 def solve(

@@ -19,7 +19,8 @@ from bridgecheck.model import validate as v
 from bridgecheck.model.bridge import Bridge
 from bridgecheck.model.train import Train
 from bridgecheck.solvers.base import Response, SolverSettings
-from bridgecheck.solvers.newmark import VehicleSystem, run_passages
+from bridgecheck.solvers.passages import run_passages
+from bridgecheck.solvers.vehicle_system import VehicleSystem
 
 __all__ = ["MODEL", "solve", "solve_many", "system"]
 
@@ -32,15 +33,11 @@ def system(train: Train, masses_kg: ArrayLike | None = None) -> VehicleSystem:
     if masses_kg is None:
         m = train.masses_kg
     else:
-        m = (
-            np.broadcast_to(np.asarray(masses_kg, dtype=float), (n,)).copy()
-            if np.ndim(masses_kg) == 0 or np.size(masses_kg) == n
-            else None
-        )
-        if m is None:
+        if not (np.ndim(masses_kg) == 0 or np.size(masses_kg) == n):
             raise InputError(
                 "masses_kg", np.shape(masses_kg), f"one mass per axle ({n}) or a scalar"
             )
+        m = np.broadcast_to(np.asarray(masses_kg, dtype=float), (n,)).copy()
         for j, x in enumerate(m):
             v.non_negative(f"masses_kg[{j}]", float(x), unit="kg")
     return VehicleSystem(
@@ -67,7 +64,7 @@ def solve_many(
         speeds_m_s,
         st,
         info={"convective_terms": bool(st.convective_terms)},
-    )  # type: ignore[return-value]
+    )
 
 
 def solve(

@@ -22,7 +22,8 @@ from bridgecheck.model import validate as v
 from bridgecheck.model.bridge import Bridge
 from bridgecheck.model.train import Train
 from bridgecheck.solvers.base import Response, SolverSettings
-from bridgecheck.solvers.newmark import VehicleSystem, run_passages
+from bridgecheck.solvers.passages import run_passages
+from bridgecheck.solvers.vehicle_system import VehicleSystem
 
 __all__ = ["MODEL", "SprungMassParameters", "solve", "solve_many", "system"]
 
@@ -129,7 +130,7 @@ def solve_many(
         st,
         vehicle_frequencies_hz=sysm.static_frequencies_hz(),
         info={"convective_terms": bool(st.convective_terms)},
-    )  # type: ignore[return-value]
+    )
 
 
 def solve(

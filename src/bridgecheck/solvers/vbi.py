@@ -9,7 +9,7 @@ Wheels stay in close contact with the rail (``z_w = deck displacement`` at the c
 no irregularities), so each car has 6 free DOFs and its four wheelset masses ride on the deck.
 
 Bridge and cars are solved as ONE monolithic time-varying system at every Newmark step
-(:func:`bridgecheck.solvers.newmark.integrate`: the constant per-car blocks are condensed onto
+(:func:`bridgecheck.solvers.time_stepping.integrate`: the constant per-car blocks are condensed onto
 the bridge coordinates), not by the paper's iteration between subsystems, so there is no
 convergence loop to check. Coordinates are measured from the static state under gravity on a
 rigid track, so the cars start exactly in static equilibrium: contact force = static axle load,
@@ -32,7 +32,8 @@ from bridgecheck.errors import InputError
 from bridgecheck.model.bridge import Bridge
 from bridgecheck.model.train import Train, Vehicle
 from bridgecheck.solvers.base import Response, SolverSettings
-from bridgecheck.solvers.newmark import VehicleSystem, run_passages
+from bridgecheck.solvers.passages import run_passages
+from bridgecheck.solvers.vehicle_system import VehicleSystem
 from bridgecheck.units import GRAVITY_M_S2
 
 __all__ = ["MODEL", "car_matrices", "solve", "solve_many", "static_contact_forces", "system"]
@@ -176,7 +177,7 @@ def solve_many(
         vehicle_frequencies_hz=sysm.static_frequencies_hz(),
         info={"static_load_mismatch": mism, "coupling": "monolithic Newmark"},
         front_x0_m=-float(lead_in_m),
-    )  # type: ignore[return-value]
+    )
 
 
 def solve(
