@@ -27,6 +27,10 @@ finely with the exact solution and polished by a parabolic step. The remaining b
 in ``Response.info`` (``max_displacement_error_bound_m``, ``max_acceleration_error_bound_m_s2``).
 
 Static reference: ``bridge.max_static_deflection(train)`` (exact statics, not modal-truncated).
+
+A moving load does not feel the rail: ``settings.irregularity`` is ignored with a warning, and
+``settings.approach_m`` changes nothing (the bridge is at rest until the first axle arrives;
+histories start at t = 0).
 """
 
 from __future__ import annotations
@@ -44,6 +48,7 @@ from bridgecheck.model import validate as v
 from bridgecheck.model.bridge import Bridge
 from bridgecheck.model.train import Train
 from bridgecheck.solvers.base import Response, SolverSettings
+from bridgecheck.solvers.passages import ignored_irregularity_notes
 
 __all__ = ["MAX_SPEED_M_S", "ModalMaxima", "evaluate_history", "maxima_many", "solve", "solve_many"]
 
@@ -919,10 +924,11 @@ def solve_many(
     Histories are added per speed when ``settings.keep_histories`` is true.
     """
     settings = SolverSettings() if settings is None else settings
+    notes = ignored_irregularity_notes(settings) if isinstance(settings, SolverSettings) else ()
     mx = maxima_many(bridge, train, speeds_m_s, settings)
     out = []
     for i, sp in enumerate(mx.speeds_m_s):
-        out.append(_response(bridge, train, float(sp), settings, mx, i))
+        out.append(_response(bridge, train, float(sp), settings, mx, i, notes))
     return out
 
 
@@ -934,7 +940,13 @@ def solve(
 
 
 def _response(
-    bridge: Bridge, train: Train, speed: float, settings: SolverSettings, mx: ModalMaxima, i: int
+    bridge: Bridge,
+    train: Train,
+    speed: float,
+    settings: SolverSettings,
+    mx: ModalMaxima,
+    i: int,
+    notes: tuple[str, ...] = (),
 ) -> Response:
     modes = _modes(bridge, settings)
     xs = np.asarray(
@@ -959,6 +971,8 @@ def _response(
         "max_displacement_error_bound_m": float(mx.displacement_error_bound_m[i]),
         "max_acceleration_error_bound_m_s2": float(mx.acceleration_error_bound_m_s2[i]),
     }
+    if notes:
+        info["warnings"] = notes
     return Response(
         model=MODEL,
         train=train.name,

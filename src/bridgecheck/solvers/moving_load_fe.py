@@ -4,7 +4,8 @@ Constant axle forces ``P_a`` at ``x_a = v t − p_a`` (paper eq. (1)); the bridg
 discretisation of ``settings.discretisation`` (``"fe"``: Euler–Bernoulli elements, 1 m by
 default as the paper's §3.2; ``"modal"``: sine modes) integrated by the Newmark core
 (:mod:`bridgecheck.solvers.newmark`). This is method (b) of issue #3, to be checked against the
-exact modal solution of :mod:`bridgecheck.solvers.moving_load`.
+exact modal solution of :mod:`bridgecheck.solvers.moving_load`. A moving load does not feel
+the rail: ``settings.irregularity`` is ignored with a warning.
 """
 
 from __future__ import annotations
@@ -16,7 +17,7 @@ import numpy as np
 from bridgecheck.model.bridge import Bridge
 from bridgecheck.model.train import Train
 from bridgecheck.solvers.base import Response, SolverSettings
-from bridgecheck.solvers.passages import run_passages
+from bridgecheck.solvers.passages import ignored_irregularity_notes, run_passages
 from bridgecheck.solvers.vehicle_system import VehicleSystem
 
 __all__ = ["MODEL", "solve", "solve_many"]
@@ -50,6 +51,8 @@ def solve_many(
         speeds_m_s,
         st,
         info={"method": f"newmark-{st.discretisation}"},
+        use_irregularity=False,
+        notes=ignored_irregularity_notes(st),
     )
 
 

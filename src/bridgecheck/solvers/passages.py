@@ -19,6 +19,7 @@ the bridge and the loading and noted in ``Response.info["warnings"]`` below
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -49,10 +50,12 @@ from bridgecheck.solvers.vehicle_system import VehicleSystem
 from bridgecheck.units import ms_to_kmh
 
 __all__ = [
+    "IGNORED_IRREGULARITY",
     "MAX_SPEED_M_S",
     "TimeStep",
     "check_speeds",
     "choose_time_step",
+    "ignored_irregularity_notes",
     "run_on_rigid_track",
     "run_passages",
 ]
@@ -121,15 +124,15 @@ def choose_time_step(
             f"{f_hard:.4g} Hz; under {NYQUIST_STEPS_PER_PERIOD} it aliases)",
             "leave time_step_s unset for the automatic step",
         )
-    warnings: tuple[str, ...] = ()
+    notes: tuple[str, ...] = ()
     if f_fast > 0 and dt > 1.0 / (MIN_STEPS_PER_PERIOD * f_fast) * (1 + 1e-9):
         note = (
             f"time_step_s = {dt:g} s gives {1.0 / (dt * f_fast):.3g} steps per "
             f"period of the {what} ({f_fast:.4g} Hz), fewer than "
             f"{MIN_STEPS_PER_PERIOD}: under-resolved"
         )
-        warnings = (note,)
-    return TimeStep(dt, "given", f_fast, warnings)
+        notes = (note,)
+    return TimeStep(dt, "given", f_fast, notes)
 
 
 def free_vibration_time(basis: BridgeBasis, settings: SolverSettings) -> float:
@@ -240,6 +243,22 @@ def _responses(
             )
         )
     return out
+
+
+IGNORED_IRREGULARITY = (
+    "settings.irregularity is ignored by the moving_load model (a moving load does not feel "
+    "the rail; use moving_mass, sprung_mass or vbi)"
+)
+
+
+def ignored_irregularity_notes(settings: SolverSettings) -> tuple[str, ...]:
+    """For models that do not feel the rail: warn (``warnings.warn``) when a profile is set and
+    return the note for ``Response.info["warnings"]``."""
+    if settings.irregularity is None:
+        return ()
+    check_irregularity(settings.irregularity)
+    warnings.warn(IGNORED_IRREGULARITY, UserWarning, stacklevel=3)
+    return (IGNORED_IRREGULARITY,)
 
 
 def approach_length(settings: SolverSettings) -> float:

@@ -22,10 +22,10 @@ from bridgecheck.model import validate as v
 from bridgecheck.model.bridge import Bridge
 from bridgecheck.model.train import Train
 from bridgecheck.solvers.base import Response, SolverSettings
-from bridgecheck.solvers.passages import run_passages
+from bridgecheck.solvers.passages import run_on_rigid_track, run_passages
 from bridgecheck.solvers.vehicle_system import VehicleSystem
 
-__all__ = ["MODEL", "SprungMassParameters", "solve", "solve_many", "system"]
+__all__ = ["MODEL", "SprungMassParameters", "run_on_track", "solve", "solve_many", "system"]
 
 MODEL = "sprung_mass"
 
@@ -130,6 +130,28 @@ def solve_many(
         st,
         vehicle_frequencies_hz=sysm.static_frequencies_hz(),
         info={"convective_terms": bool(st.convective_terms)},
+    )
+
+
+def run_on_track(
+    train: Train,
+    speed_m_s: float,
+    distance_m: float,
+    settings: SolverSettings | None = None,
+    params: SprungMassParameters | None = None,
+) -> Response:
+    """The sprung masses on rigid ground for ``distance_m`` of travel (see
+    :func:`bridgecheck.solvers.vbi.run_on_track`)."""
+    st = SolverSettings() if settings is None else settings
+    sysm = system(train, params)
+    return run_on_rigid_track(
+        MODEL,
+        train,
+        sysm,
+        speed_m_s,
+        distance_m,
+        st,
+        vehicle_frequencies_hz=sysm.static_frequencies_hz(),
     )
 
 

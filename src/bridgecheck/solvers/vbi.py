@@ -5,8 +5,9 @@ and four wheelsets (bounce ``z_w1…z_w4``); the secondary suspension (k_s, c_s 
 sides) joins the body to the bogie pivots at ±l_c = ±(bogie spacing)/2 and the primary
 suspension (k_p, c_p per wheelset, both sides) joins each bogie to its wheelsets at
 ±l_w = ±wheelbase/2. A point at forward offset ξ from a centre moves ``z + ξθ``.
-Wheels stay in close contact with the rail (``z_w = deck displacement`` at the contact point;
-no irregularities), so each car has 6 free DOFs and its four wheelset masses ride on the deck.
+Wheels stay in close contact with the rail (``z_w = deck displacement − rail elevation`` at the
+contact point; ``settings.irregularity`` gives the rail, None a smooth track), so each car has 6
+free DOFs and its four wheelset masses ride on the deck.
 
 Bridge and cars are solved as ONE monolithic time-varying system at every Newmark step
 (:func:`bridgecheck.solvers.time_stepping.integrate`: the constant per-car blocks are condensed onto
@@ -15,9 +16,11 @@ convergence loop to check. Coordinates are measured from the static state under 
 rigid track, so the cars start exactly in static equilibrium: contact force = static axle load,
 body acceleration = 0 until the first axle reaches the bridge (tested).
 
-Outputs: bridge response; per car the body-centre vertical acceleration; per axle the
-wheel–rail contact force (compression positive, static value = axle load) — for ΔP/P and
-passenger comfort. Default bridge: the sine modes of ``settings`` (``n_modes`` None →
+Outputs: bridge response; per car the body-centre vertical acceleration and the body pitch
+acceleration (the acceleration above a bogie is z̈ ± l_c θ̈); per axle the wheel–rail contact
+force (compression positive, static value = axle load) — for ΔP/P and passenger comfort.
+:func:`run_on_track` runs the same cars on rigid ground (the plain-track baseline).
+Default bridge: the sine modes of ``settings`` (``n_modes`` None →
 ``bridge.n_modes``); ``discretisation="fe"`` works too (slower: an n×n solve per step).
 """
 
@@ -32,11 +35,19 @@ from bridgecheck.errors import InputError
 from bridgecheck.model.bridge import Bridge
 from bridgecheck.model.train import Train, Vehicle
 from bridgecheck.solvers.base import Response, SolverSettings
-from bridgecheck.solvers.passages import run_passages
+from bridgecheck.solvers.passages import run_on_rigid_track, run_passages
 from bridgecheck.solvers.vehicle_system import VehicleSystem
 from bridgecheck.units import GRAVITY_M_S2
 
-__all__ = ["MODEL", "car_matrices", "solve", "solve_many", "static_contact_forces", "system"]
+__all__ = [
+    "MODEL",
+    "car_matrices",
+    "run_on_track",
+    "solve",
+    "solve_many",
+    "static_contact_forces",
+    "system",
+]
 
 MODEL = "vbi"
 
@@ -142,6 +153,7 @@ def system(train: Train) -> VehicleSystem:
         c_ww=Cs[:, w, w],
         k_ww=Ks[:, w, w],
         body_dof=0,
+        pitch_dof=1,
     )
 
 
@@ -155,8 +167,9 @@ def solve_many(
 ) -> list[Response]:
     """Passages at many speeds, integrated as one batch.
 
-    ``lead_in_m`` ≥ 0 starts the train that far before the bridge (times then start at
-    −lead_in/v); the response before t = 0 must be exactly the static state (tested).
+    ``lead_in_m`` ≥ 0 starts the train that far before the bridge, in addition to
+    ``settings.approach_m`` (times then start at −(lead_in + approach)/v); on a smooth track
+    the response before t = 0 is exactly the static state (tested).
     The static contact forces are the train's axle loads; for a train built from its cars they
     equal the cars' own static wheel reactions (``info["static_load_mismatch"]`` reports the
     largest relative difference).
@@ -177,6 +190,29 @@ def solve_many(
         vehicle_frequencies_hz=sysm.static_frequencies_hz(),
         info={"static_load_mismatch": mism, "coupling": "monolithic Newmark"},
         front_x0_m=-float(lead_in_m),
+    )
+
+
+def run_on_track(
+    train: Train, speed_m_s: float, distance_m: float, settings: SolverSettings | None = None
+) -> Response:
+    """The same cars on rigid ground for ``distance_m`` of travel of the first axle (after
+    ``settings.approach_m``), on ``settings.irregularity`` (None → smooth).
+
+    Returns a :class:`Response` with ``time_s`` and the vehicle histories kept (body and pitch
+    acceleration per car, contact force per axle); no deck outputs.
+    """
+    st = SolverSettings() if settings is None else settings
+    sysm = system(train)
+    return run_on_rigid_track(
+        MODEL,
+        train,
+        sysm,
+        speed_m_s,
+        distance_m,
+        st,
+        vehicle_frequencies_hz=sysm.static_frequencies_hz(),
+        info={"coupling": "rigid ground"},
     )
 
 
