@@ -56,7 +56,8 @@ def test_one_simple_span_passages_equal_modal():
     """VBI and moving mass (with convective terms) through both bases: displacement and contact
     force histories within 1e-12 of their peak (same algebra, shape rows n·ε apart); deck
     acceleration within 1e-10 (ẍ = a₀(q_{n+1} − q_n) − … differences nearly equal numbers:
-    round-off is amplified by ≈ 1/(ω₁Δt)² ≈ 1e3; measured 1.4e-11)."""
+    round-off is amplified by ≈ 1/(ω₁Δt)² ≈ 1e3; measured 1.4e-11). On the compiled path the
+    LU solve of the convective system accumulates to 1.04e-12 on displacement: bound 2e-12."""
     b, tr = paper_bridge(), crh3(2)
     st_ = SolverSettings(n_modes=6, free_vibration_s=0.2, convective_terms=True)
     sp = [150 / 3.6, 420 / 3.6]
@@ -70,9 +71,9 @@ def test_one_simple_span_passages_equal_modal():
         for r, s in zip(ref, seg, strict=True):
             assert s.time_s.shape == r.time_s.shape
             for a, c, tol in (
-                (s.displacement_m, r.displacement_m, 1e-12),
+                (s.displacement_m, r.displacement_m, 2e-12),
                 (s.acceleration_m_s2, r.acceleration_m_s2, 1e-10),
-                (s.vehicle.contact_force_n, r.vehicle.contact_force_n, 1e-12),
+                (s.vehicle.contact_force_n, r.vehicle.contact_force_n, 2e-12),
             ):
                 assert np.max(np.abs(a - c)) <= tol * np.abs(c).max()
 

@@ -35,16 +35,27 @@ def test_test_profiles_follow_the_protocol():
 
 
 @pytest.mark.parametrize("module", [vbi, sprung_mass, moving_mass])
-def test_zero_profile_is_the_smooth_track_bit_for_bit(module):
-    """r ≡ 0 adds exact zeros to every term: the very same numbers as no profile."""
+def test_zero_profile_is_the_smooth_track_bit_for_bit(module, kernel_path):
+    """r ≡ 0 adds exact zeros to every term: on the numpy path the very same numbers as no
+    profile. The compiled kernel integrates units on smooth rigid ground by a shorter exact
+    form that a profile switches off, so there the two agree to round-off: 1e-12 of the peak
+    (displacement, contact force), 1e-10 for accelerations (× 1/(ωΔt)², see
+    test_kernel.py)."""
     b, tr = paper_bridge(), crh3(2)
     smooth = module.solve_many(b, tr, SPEEDS, ST)
     zero = module.solve_many(b, tr, SPEEDS, replace(ST, irregularity=PolynomialProfile()))
     for s, z in zip(smooth, zero, strict=True):
-        assert np.array_equal(s.displacement_m, z.displacement_m)
-        assert np.array_equal(s.acceleration_m_s2, z.acceleration_m_s2)
-        assert np.array_equal(s.vehicle.contact_force_n, z.vehicle.contact_force_n)
-        assert np.array_equal(s.vehicle.body_acceleration_m_s2, z.vehicle.body_acceleration_m_s2)
+        pairs = (
+            (s.displacement_m, z.displacement_m, 1e-12),
+            (s.acceleration_m_s2, z.acceleration_m_s2, 1e-10),
+            (s.vehicle.contact_force_n, z.vehicle.contact_force_n, 1e-12),
+            (s.vehicle.body_acceleration_m_s2, z.vehicle.body_acceleration_m_s2, 1e-10),
+        )
+        for a, c, tol in pairs:
+            if kernel_path == "compiled":
+                assert np.max(np.abs(a - c), initial=0.0) <= tol * np.abs(a).max(initial=0.0)
+            else:
+                assert np.array_equal(a, c)
 
 
 @pytest.mark.parametrize("module", [vbi, sprung_mass, moving_mass])

@@ -32,6 +32,7 @@ from bridgecheck.model.train import Train
 from bridgecheck.solvers.base import Response, SolverSettings, VehicleResponse
 from bridgecheck.solvers.basis import BridgeBasis
 from bridgecheck.solvers.discretisation import make_basis, rigid_basis
+from bridgecheck.solvers.kernel import use_compiled
 from bridgecheck.solvers.newmark import (
     MAX_STEPS,
     MIN_STEPS_PER_PERIOD,
@@ -371,6 +372,7 @@ def _integrate(
         keep_histories=settings.keep_histories,
         front_x0_m=front_x0_m,
         profile=profile,
+        compiled=use_compiled(settings.kernel),
     )
 
 

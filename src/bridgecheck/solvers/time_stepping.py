@@ -756,8 +756,10 @@ def _integrate_batch(
     q0: ArrayLike | None,
     qd0: ArrayLike | None,
     profile: RailProfile | None = None,
+    compiled: bool = False,
 ) -> list[Passage]:
-    """Integrate one batch of speeds step by step (the steps are the functions above)."""
+    """Integrate one batch of speeds step by step (the steps are the functions above), or
+    with the compiled kernel (:mod:`bridgecheck.solvers.kernel`, the same equations)."""
     s = _setup(
         basis,
         system,
@@ -772,6 +774,12 @@ def _integrate_batch(
         keep_states,
         profile,
     )
+    if compiled:
+        from bridgecheck.solvers import kernel
+
+        if q0 is not None:
+            _initial_state(s, q0, qd0)  # the same check of q0 as the numpy path
+        return _pack(s, *kernel.run_batch(s, q0, qd0))
     st = _initial_state(s, q0, qd0)
     v0 = _initial_vehicle(s, st)
     ex = _initial_extremes(s, st, v0)
@@ -827,6 +835,7 @@ def integrate(
     q0: ArrayLike | None = None,
     qd0: ArrayLike | None = None,
     profile: RailProfile | None = None,
+    compiled: bool | None = None,
 ) -> list[Passage]:
     """Integrate the coupled system for many speeds at once (see the module docstring).
 
@@ -847,10 +856,17 @@ def integrate(
             axle on the deck at t = 0.
         profile: rail profile felt by the wheels (None → smooth track); ignored when the
             system has neither wheel masses nor units (a moving load).
+        compiled: use the compiled kernel (:mod:`bridgecheck.solvers.kernel`) instead of the
+            numpy steps (same equations; agreement within the bounds of docs/validation.md);
+            None → as ``SolverSettings.kernel = "auto"``.
 
     Returns one :class:`Passage` per speed, in the order given.
     """
     system.check()
+    if compiled is None:
+        from bridgecheck.solvers.kernel import use_compiled
+
+        compiled = use_compiled("auto")
     speeds = np.atleast_1d(np.asarray(speeds_m_s, dtype=float))
     ns_all = np.broadcast_to(np.asarray(n_steps, dtype=np.int64), speeds.shape).copy()
     if not (np.isfinite(dt) and dt > 0):
@@ -860,8 +876,12 @@ def integrate(
     n_series = x_out.size * 3 + (n_unit_series * system.n_units + system.n_axles)
     if keep_states:
         n_series += 2 * basis.n + 2 * system.n_units * system.n_u
+    budgeted = keep_histories
+    if compiled and profile is not None:  # the kernel takes r, r′, r″ of every step and axle
+        n_series = (n_series if budgeted else 0) + 3 * system.n_axles
+        budgeted = True
     out: list[Passage | None] = [None] * speeds.size
-    for batch in _history_batches(ns_all, n_series, keep_histories):
+    for batch in _history_batches(ns_all, n_series, budgeted):
         res = _integrate_batch(
             basis,
             system,
@@ -877,6 +897,7 @@ def integrate(
             q0,
             qd0,
             profile,
+            compiled,
         )
         for i, r in zip(batch, res, strict=True):
             out[int(i)] = r

@@ -1,0 +1,1444 @@
+"""The compiled time-stepping kernel (numba): the same Newmark step as the numpy path.
+
+:mod:`bridgecheck.solvers.time_stepping` is the reference: readable, vectorised over speeds.
+This module integrates the same equations (that module's eq. (1)–(5)) speed by speed in
+compiled loops, with the work the numpy path spends on zeros left out:
+
+- only axles on the deck get shape rows and couple to the bridge (``G`` rows of the others
+  are zero), so ``S = K̂_b + Gᵀ E G`` is assembled from the units with a wheel on the deck;
+- a unit that is at rest with its wheels on rigid smooth ground stays exactly at rest (its
+  step gives u = 0 exactly and F = P): units are integrated from the step their first wheel
+  reaches the deck (from the start on a rail profile);
+- ``S`` is symmetric positive definite without convective terms: Cholesky (LU otherwise);
+- with no unit coupled the bridge step is the diagonal one;
+- the speeds are shared between threads (``numba.prange``; one thread when the BLAS threads
+  are pinned to 1, as in the process-pool workers).
+
+Every basis kind (modal, FE uniform/non-uniform/nodal, segments, rigid), convective terms, the
+rail profile (r, r′, r″ evaluated by the profile in Python for every step and axle — the
+same values the numpy path uses, so no interpolation error), histories and states are
+supported. Agreement with the numpy path is tested (paper case and hypothesis cases): 1e-12
+relative on displacements, velocities and contact forces; accelerations are formed as
+``a₀(x_{n+1} − x_n) − a₂ẋ_n − ẍ_n`` and carry the round-off of x amplified by ≈ 1/(ωΔt)²
+(see docs/validation.md for the measured bounds).
+
+``cache=True``: the compiled code is written next to this file (or numba's user cache) on the
+first call and loaded by later processes.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from collections.abc import Callable
+from typing import TYPE_CHECKING, Any, Literal, TypeVar, cast
+
+import numpy as np
+from numpy.typing import NDArray
+
+from bridgecheck.errors import InputError
+
+if TYPE_CHECKING:
+    from bridgecheck.solvers.time_stepping import BatchSetup, Extremes, Histories
+
+__all__ = ["KERNEL_ENV", "compiled_available", "kernel_threads", "run_batch", "use_compiled"]
+
+#: Environment variable that selects the numpy path for ``SolverSettings.kernel = "auto"``.
+KERNEL_ENV = "BRIDGECHECK_KERNEL"
+
+try:  # numba is a dependency; the numpy path stays usable without it
+    import numba
+
+    _HAVE_NUMBA = True
+except ImportError:  # pragma: no cover - exercised only in installs without numba
+    _HAVE_NUMBA = False
+
+# basis kinds (codes passed to the kernel)
+RIGID, MODAL, FE_UNIFORM, FE_SEARCH, SEGMENTS = 0, 1, 2, 3, 4
+
+
+def compiled_available() -> bool:
+    """True when numba is importable."""
+    return _HAVE_NUMBA
+
+
+def use_compiled(kernel: str) -> bool:
+    """Whether ``SolverSettings.kernel`` selects the compiled kernel (module docstring)."""
+    if kernel == "numpy":
+        return False
+    if kernel == "compiled":
+        if not _HAVE_NUMBA:
+            raise InputError(
+                "settings.kernel", kernel, "'numpy' or 'auto' (numba is not installed)"
+            )
+        return True
+    if kernel != "auto":
+        raise InputError("settings.kernel", kernel, "one of 'auto', 'compiled', 'numpy'")
+    return _HAVE_NUMBA and os.environ.get(KERNEL_ENV, "").strip().lower() != "numpy"
+
+
+def kernel_threads(n_speeds: int) -> int:
+    """Threads for one batch: numba's, or 1 when the environment pins BLAS/OpenMP threads."""
+    if not _HAVE_NUMBA or os.environ.get("OMP_NUM_THREADS", "") == "1":
+        return 1
+    return max(1, min(int(numba.get_num_threads()), n_speeds))
+
+
+_F = TypeVar("_F", bound=Callable[..., Any])
+
+
+def _njit(
+    *, inline: Literal["never", "always"] = "never", parallel: bool = False
+) -> Callable[[_F], _F]:
+    """numba.njit(cache=True, …) when numba is installed, else the plain function."""
+    if not _HAVE_NUMBA:  # pragma: no cover
+
+        def plain(f: _F) -> _F:
+            return f
+
+        return plain
+    return cast(Callable[[_F], _F], numba.njit(cache=True, inline=inline, parallel=parallel))
+
+
+# --------------------------------------------------------------------------- shape rows
+@_njit(inline="always")
+def _hermite(xi: float, h: float, d: int) -> tuple[float, float, float, float]:
+    xi2 = xi * xi
+    if d == 0:
+        return (
+            1 - 3 * xi2 + 2 * xi2 * xi,
+            h * (xi - 2 * xi2 + xi2 * xi),
+            3 * xi2 - 2 * xi2 * xi,
+            h * (xi2 * xi - xi2),
+        )
+    if d == 1:
+        return (
+            (-6 * xi + 6 * xi2) / h,
+            1 - 4 * xi + 3 * xi2,
+            (6 * xi - 6 * xi2) / h,
+            3 * xi2 - 2 * xi,
+        )
+    return ((-6 + 12 * xi) / h**2, (-4 + 6 * xi) / h, (6 - 12 * xi) / h**2, (6 * xi - 2) / h)
+
+
+@_njit(inline="always")
+def _shape_row(
+    kind: int,
+    x: float,
+    d: int,
+    out: NDArray[np.float64],
+    span: float,
+    length: float,
+    wave: NDArray[np.float64],
+    element: float,
+    nodes: NDArray[np.float64],
+    phi_w: NDArray[np.float64],
+    phi_t: NDArray[np.float64],
+    nodal: bool,
+    edges: NDArray[np.float64],
+    seg_ptr: NDArray[np.int64],
+    seg_coord: NDArray[np.int64],
+    seg_terms: NDArray[np.float64],
+) -> None:
+    """N(x) (d = 0), N′(x) (1) or N″(x) (2) into ``out``; the caller checks x is on the deck.
+
+    Same arithmetic as :meth:`bridgecheck.solvers.basis.BridgeBasis.shape`.
+    """
+    nb = out.size
+    if kind == MODAL:
+        th = x * (math.pi / span)
+        s1 = math.sin(th)
+        c1 = math.cos(th)
+        prev = 0.0 if d != 1 else 1.0
+        cur = s1 if d != 1 else c1
+        two_c = 2.0 * c1
+        for i in range(nb):
+            out[i] = cur
+            prev, cur = cur, two_c * cur - prev
+        if d == 1:
+            for i in range(nb):
+                out[i] *= wave[i]
+        elif d == 2:
+            for i in range(nb):
+                out[i] *= -(wave[i] * wave[i])
+        return
+    if FE_UNIFORM <= kind <= FE_SEARCH:
+        n_el = phi_w.shape[0] - 1
+        if kind == FE_UNIFORM:
+            h = element
+            s = min(max(x, 0.0), length) / h
+            e = min(math.floor(s), n_el - 1)
+            xi = s - e
+        else:
+            xc = min(max(x, nodes[0]), nodes[-1])
+            e = min(max(int(np.searchsorted(nodes, xc, side="right")) - 1, 0), n_el - 1)
+            h = nodes[e + 1] - nodes[e]
+            xi = (xc - nodes[e]) / h
+        if nodal:
+            for i in range(nb):
+                out[i] = (1.0 - xi) * phi_w[e, i] + xi * phi_w[e + 1, i]
+            return
+        h1, h2, h3, h4 = _hermite(xi, h, d)
+        for i in range(nb):
+            out[i] = (
+                h1 * phi_w[e, i] + h2 * phi_t[e, i] + h3 * phi_w[e + 1, i] + h4 * phi_t[e + 1, i]
+            )
+        return
+    if kind == SEGMENTS:
+        for i in range(nb):
+            out[i] = 0.0
+        n_seg = edges.size - 1
+        seg = min(max(int(np.searchsorted(edges, x, side="right")) - 1, 0), n_seg - 1)
+        ell = edges[seg + 1] - edges[seg]
+        xi = x - edges[seg]
+        for k in range(seg_ptr[seg], seg_ptr[seg + 1]):
+            beta = seg_terms[k, 0]
+            a = seg_terms[k, 1]
+            b = seg_terms[k, 2]
+            c = seg_terms[k, 3]
+            dd = seg_terms[k, 4]
+            sn = math.sin(beta * xi)
+            cs = math.cos(beta * xi)
+            el = math.exp(-beta * xi)
+            er = math.exp(-beta * (ell - xi))
+            if d == 0:
+                val = a * sn + b * cs + c * el + dd * er
+            elif d == 1:
+                val = beta * (a * cs - b * sn - c * el + dd * er)
+            else:
+                val = beta * beta * (-a * sn - b * cs + c * el + dd * er)
+            out[seg_coord[k]] = val
+        return
+
+
+# --------------------------------------------------------------------------- small algebra
+@_njit()
+def _cholesky_solve(
+    S: NDArray[np.float64], b: NDArray[np.float64], out: NDArray[np.float64]
+) -> bool:
+    """Solve S x = b for symmetric positive definite S (lower Cholesky in place)."""
+    n = b.size
+    for j in range(n):
+        s = S[j, j]
+        for k in range(j):
+            s -= S[j, k] * S[j, k]
+        if not s > 0.0:
+            return False
+        ljj = math.sqrt(s)
+        inv = 1.0 / ljj
+        S[j, j] = inv  # the diagonal keeps 1/L_jj (multiplications instead of divisions)
+        for i in range(j + 1, n):
+            s = S[i, j]
+            for k in range(j):
+                s -= S[i, k] * S[j, k]
+            S[i, j] = s * inv
+    for i in range(n):
+        s = b[i]
+        for k in range(i):
+            s -= S[i, k] * out[k]
+        out[i] = s * S[i, i]
+    for i in range(n - 1, -1, -1):
+        s = out[i]
+        for k in range(i + 1, n):
+            s -= S[k, i] * out[k]
+        out[i] = s * S[i, i]
+    return True
+
+
+@_njit()
+def _lu_solve(S: NDArray[np.float64], b: NDArray[np.float64], out: NDArray[np.float64]) -> bool:
+    """Solve S x = b by LU with partial pivoting (in place; general S)."""
+    n = b.size
+    for i in range(n):
+        out[i] = b[i]
+    for j in range(n):
+        p = j
+        big = abs(S[j, j])
+        for i in range(j + 1, n):
+            if abs(S[i, j]) > big:
+                big = abs(S[i, j])
+                p = i
+        if big == 0.0:
+            return False
+        if p != j:
+            for k in range(n):
+                S[j, k], S[p, k] = S[p, k], S[j, k]
+            out[j], out[p] = out[p], out[j]
+        for i in range(j + 1, n):
+            f = S[i, j] / S[j, j]
+            if f != 0.0:
+                for k in range(j + 1, n):
+                    S[i, k] -= f * S[j, k]
+                out[i] -= f * out[j]
+    for i in range(n - 1, -1, -1):
+        s = out[i]
+        for k in range(i + 1, n):
+            s -= S[i, k] * out[k]
+        out[i] = s / S[i, i]
+    return True
+
+
+@_njit(inline="always")
+def _dot(a: NDArray[np.float64], b: NDArray[np.float64]) -> float:
+    s = 0.0
+    for i in range(a.size):
+        s += a[i] * b[i]
+    return s
+
+
+@_njit(inline="always")
+def _rdot(A: NDArray[np.float64], r: int, b: NDArray[np.float64]) -> float:
+    """Row r of A times b (no view)."""
+    s = 0.0
+    for i in range(b.size):
+        s += A[r, i] * b[i]
+    return s
+
+
+# --------------------------------------------------------------------------- one speed
+@_njit()
+def _run_speed(  # type: ignore[no-untyped-def]  # numba infers the argument types
+    i,
+    v,
+    N,
+    x_start,
+    dt,
+    a0,
+    a1,
+    a2,
+    kind,
+    span,
+    length,
+    wave,
+    element,
+    nodes,
+    phi_w,
+    phi_t,
+    nodal,
+    edges,
+    seg_ptr,
+    seg_coord,
+    seg_terms,
+    mb,
+    cb,
+    kb,
+    k_hat,
+    phi_out,
+    phi_out_acc,
+    phi_mid,
+    phi_mid_acc,
+    P,
+    mw,
+    nun,
+    nw,
+    nu,
+    E,
+    E1,
+    cww,
+    kww,
+    muu,
+    cuu,
+    kuu,
+    cuw,
+    kuw,
+    Ainv,
+    Bw,
+    AinvBu,
+    AinvCuw,
+    cwu,
+    kwu,
+    minv,
+    follow,
+    Pu,
+    Pud,
+    Pudd,
+    body_dof,
+    pitch_dof,
+    conv,
+    lti,
+    springs,
+    rec_veh,
+    keep_h,
+    keep_s,
+    has_track,
+    track,
+    q0,
+    qd0,
+    maxd,
+    tmaxd,
+    maxa,
+    tmaxa,
+    fmin,
+    fmax,
+    bmax,
+    pmax,
+    hd,
+    hv,
+    ha,
+    hf,
+    hb,
+    hp,
+    hq,
+    hqd,
+    hu,
+    hud,
+    fail,
+):
+    nb = mb.size
+    n_ax = P.size
+    q = q0.copy()
+    qd = qd0.copy()
+    qdd = np.empty(nb)
+    for m in range(nb):
+        qdd[m] = (-kb[m] * q[m] - cb[m] * qd[m]) / mb[m]
+    u = np.zeros((nun, nu))
+    ud = np.zeros((nun, nu))
+    udd = np.zeros((nun, nu))
+    un = np.zeros((nun, nu))
+    G = np.zeros((n_ax, nb))
+    G1 = np.zeros((n_ax, nb))
+    G2 = np.zeros((n_ax, nb))
+    on = np.zeros(n_ax, dtype=np.bool_)
+    moving = np.zeros(nun, dtype=np.bool_)
+    coupled = np.zeros(nun, dtype=np.bool_)
+    y = np.zeros((nun, nu))
+    uh_all = np.zeros((nun, nu))
+    wqt = np.zeros(nw)
+    wqh = np.zeros(nw)
+    rw = np.zeros(nw)
+    hrow = np.zeros((nw, nb))
+    z = np.zeros(nw)
+    z1 = np.zeros(nw)
+    ut = np.zeros(nu)
+    Ru = np.zeros(nu)
+    S = np.zeros((nb, nb))
+    Rq = np.zeros(nb)
+    qn = np.zeros(nb)
+    qdn = np.zeros(nb)
+    qddn = np.zeros(nb)
+    qt = np.zeros(nb)
+    qh = np.zeros(nb)
+    F = np.empty(n_ax)
+    # ---------------------------------------------------------------- start (t = 0)
+    if has_track:
+        for a in range(n_ax):
+            x = x_start[a]
+            on[a] = (x >= 0.0) and (x <= length)
+            if on[a]:
+                _shape_row(
+                    kind,
+                    x,
+                    0,
+                    G[a],
+                    span,
+                    length,
+                    wave,
+                    element,
+                    nodes,
+                    phi_w,
+                    phi_t,
+                    nodal,
+                    edges,
+                    seg_ptr,
+                    seg_coord,
+                    seg_terms,
+                )
+                if conv:
+                    _shape_row(
+                        kind,
+                        x,
+                        1,
+                        G1[a],
+                        span,
+                        length,
+                        wave,
+                        element,
+                        nodes,
+                        phi_w,
+                        phi_t,
+                        nodal,
+                        edges,
+                        seg_ptr,
+                        seg_coord,
+                        seg_terms,
+                    )
+                    _shape_row(
+                        kind,
+                        x,
+                        2,
+                        G2[a],
+                        span,
+                        length,
+                        wave,
+                        element,
+                        nodes,
+                        phi_w,
+                        phi_t,
+                        nodal,
+                        edges,
+                        seg_ptr,
+                        seg_coord,
+                        seg_terms,
+                    )
+        for k in range(nun):
+            moving[k] = True
+            if nu == 0:
+                continue
+            for j in range(nw):
+                a = k * nw + j
+                gq = _rdot(G, a, q) if on[a] else 0.0
+                gqd = _rdot(G, a, qd) if on[a] else 0.0
+                z[j] = gq - track[i, 0, a, 0]
+                z1[j] = gqd - v * track[i, 0, a, 1]
+            for p in range(nu):
+                s0 = 0.0
+                s1 = 0.0
+                for j in range(nw):
+                    s0 += follow[k, p, j] * z[j]
+                    s1 += follow[k, p, j] * z1[j]
+                u[k, p] = s0
+                ud[k, p] = s1
+            for p in range(nu):
+                s = 0.0
+                for m in range(nu):
+                    s += cuu[k, p, m] * ud[k, m]
+                for m in range(nu):
+                    s += kuu[k, p, m] * u[k, m]
+                for j in range(nw):
+                    s += cuw[k, p, j] * z1[j]
+                for j in range(nw):
+                    s += kuw[k, p, j] * z[j]
+                Ru[p] = s
+            for p in range(nu):
+                s = 0.0
+                for m in range(nu):
+                    s += minv[k, p, m] * Ru[m]
+                udd[k, p] = -s
+    if rec_veh:
+        for a in range(n_ax):
+            F[a] = P[a]
+        if has_track:
+            _contact(
+                z,
+                z1,
+                F,
+                0,
+                i,
+                v,
+                q,
+                qd,
+                qdd,
+                u,
+                ud,
+                G,
+                G1,
+                G2,
+                on,
+                moving,
+                P,
+                mw,
+                nun,
+                nw,
+                nu,
+                cww,
+                kww,
+                cwu,
+                kwu,
+                conv,
+                springs,
+                has_track,
+                track,
+            )
+        for a in range(n_ax):
+            fmin[i, a] = F[a]
+            fmax[i, a] = F[a]
+        for k in range(nun):
+            if body_dof >= 0:
+                bmax[i, k] = abs(udd[k, body_dof])
+            if pitch_dof >= 0:
+                pmax[i, k] = abs(udd[k, pitch_dof])
+    maxd[i] = abs(_dot(q, phi_mid))
+    maxa[i] = abs(_dot(qdd, phi_mid_acc))
+    tmaxd[i] = 0.0
+    tmaxa[i] = 0.0
+    _record(
+        0,
+        i,
+        q,
+        qd,
+        qdd,
+        u,
+        ud,
+        udd,
+        F,
+        phi_out,
+        phi_out_acc,
+        nun,
+        nu,
+        body_dof,
+        pitch_dof,
+        rec_veh,
+        keep_h,
+        keep_s,
+        hd,
+        hv,
+        ha,
+        hf,
+        hb,
+        hp,
+        hq,
+        hqd,
+        hu,
+        hud,
+    )
+    # ---------------------------------------------------------------- steps
+    for n in range(N):
+        t = (n + 1) * dt
+        row = n + 1
+        for a in range(n_ax):
+            x = v * t + x_start[a]
+            on[a] = (x >= 0.0) and (x <= length)
+            if on[a]:
+                _shape_row(
+                    kind,
+                    x,
+                    0,
+                    G[a],
+                    span,
+                    length,
+                    wave,
+                    element,
+                    nodes,
+                    phi_w,
+                    phi_t,
+                    nodal,
+                    edges,
+                    seg_ptr,
+                    seg_coord,
+                    seg_terms,
+                )
+                if conv and not lti:
+                    _shape_row(
+                        kind,
+                        x,
+                        1,
+                        G1[a],
+                        span,
+                        length,
+                        wave,
+                        element,
+                        nodes,
+                        phi_w,
+                        phi_t,
+                        nodal,
+                        edges,
+                        seg_ptr,
+                        seg_coord,
+                        seg_terms,
+                    )
+                    _shape_row(
+                        kind,
+                        x,
+                        2,
+                        G2[a],
+                        span,
+                        length,
+                        wave,
+                        element,
+                        nodes,
+                        phi_w,
+                        phi_t,
+                        nodal,
+                        edges,
+                        seg_ptr,
+                        seg_coord,
+                        seg_terms,
+                    )
+        any_coupled = False
+        for k in range(nun):
+            c = False
+            for j in range(nw):
+                if on[k * nw + j]:
+                    c = True
+            coupled[k] = c
+            if c:
+                moving[k] = True
+                any_coupled = True
+            elif nu == 0 and not has_track:
+                moving[k] = False  # a bare wheel off the deck on smooth ground: F = P exactly
+        for m in range(nb):
+            qt[m] = a0 * q[m] + a2 * qd[m] + qdd[m]
+            qh[m] = a1 * q[m] + qd[m]
+            Rq[m] = mb[m] * qt[m] + cb[m] * qh[m]
+        if lti:
+            for a in range(n_ax):
+                if on[a]:
+                    for m in range(nb):
+                        Rq[m] += P[a] * G[a, m]
+            for m in range(nb):
+                qn[m] = Rq[m] / k_hat[m]
+        else:
+            if any_coupled:
+                for p in range(nb):
+                    for m in range(nb):
+                        S[p, m] = 0.0
+                    S[p, p] = k_hat[p]
+            for k in range(nun):
+                if not moving[k]:
+                    continue
+                if not coupled[k] and not has_track and nu > 0:
+                    # on rigid smooth ground: u_{n+1} = A⁻¹(M ũ + C û) = Pu u + Pud u̇ + Pudd ü
+                    for p in range(nu):
+                        s = 0.0
+                        for m in range(nu):
+                            s += Pu[k, p, m] * u[k, m] + Pud[k, p, m] * ud[k, m]
+                        for m in range(nu):
+                            s += Pudd[k, p, m] * udd[k, m]
+                        un[k, p] = s
+                    continue
+                for j in range(nw):
+                    a = k * nw + j
+                    if on[a]:
+                        wqt[j] = _rdot(G, a, qt)
+                        wqh[j] = _rdot(G, a, qh)
+                    else:
+                        wqt[j] = 0.0
+                        wqh[j] = 0.0
+                    if has_track:
+                        wqt[j] = wqt[j] + v * v * track[i, row, a, 2]
+                        wqh[j] = wqh[j] + v * track[i, row, a, 1]
+                if nu > 0:
+                    for p in range(nu):
+                        ut[p] = a0 * u[k, p] + a2 * ud[k, p] + udd[k, p]
+                        uh_all[k, p] = a1 * u[k, p] + ud[k, p]
+                    for p in range(nu):
+                        s = 0.0
+                        for m in range(nu):
+                            s += muu[k, p, m] * ut[m]
+                        s2 = 0.0
+                        for m in range(nu):
+                            s2 += cuu[k, p, m] * uh_all[k, m]
+                        s3 = 0.0
+                        for j in range(nw):
+                            s3 += cuw[k, p, j] * wqh[j]
+                        Ru[p] = s + s2 + s3
+                        if has_track:
+                            s4 = 0.0
+                            for j in range(nw):
+                                s4 += kuw[k, p, j] * track[i, row, k * nw + j, 0]
+                            Ru[p] += s4
+                    for p in range(nu):
+                        s = 0.0
+                        for m in range(nu):
+                            s += Ainv[k, p, m] * Ru[m]
+                        y[k, p] = s
+                if not coupled[k]:
+                    continue
+                for j in range(nw):
+                    a = k * nw + j
+                    r = P[a] + mw[a] * wqt[j]
+                    if springs:
+                        s = 0.0
+                        for jl in range(nw):
+                            s += cww[k, j, jl] * wqh[jl]
+                        r += s
+                        if has_track:
+                            s = 0.0
+                            for jl in range(nw):
+                                s += kww[k, j, jl] * track[i, row, k * nw + jl, 0]
+                            r += s
+                    if conv and on[a]:
+                        r += 2.0 * v * mw[a] * _rdot(G1, a, qh)
+                    if nu > 0:
+                        s = 0.0
+                        for m in range(nu):
+                            s += cwu[k, j, m] * uh_all[k, m]
+                        s2 = 0.0
+                        for m in range(nu):
+                            s2 += Bw[k, j, m] * y[k, m]
+                        r += s - s2
+                    rw[j] = r
+                for j in range(nw):
+                    a = k * nw + j
+                    if not on[a]:
+                        continue
+                    for m in range(nb):
+                        Rq[m] += rw[j] * G[a, m]
+                    for m in range(nb):
+                        s = 0.0
+                        for jl in range(nw):
+                            if on[k * nw + jl]:
+                                s += E[k, j, jl] * G[k * nw + jl, m]
+                        hrow[j, m] = s
+                    for p in range(nb):
+                        g = G[a, p]
+                        if g == 0.0:
+                            continue
+                        for m in range(nb if conv else p + 1):  # Cholesky reads the lower half
+                            S[p, m] += g * hrow[j, m]
+                if conv:
+                    for j in range(nw):
+                        a = k * nw + j
+                        if not on[a]:
+                            continue
+                        for m in range(nb):
+                            s = 0.0
+                            for jl in range(nw):
+                                if on[k * nw + jl]:
+                                    s += E1[k, j, jl] * G1[k * nw + jl, m]
+                            hrow[j, m] = s
+                        for p in range(nb):
+                            g = G[a, p]
+                            for m in range(nb):
+                                S[p, m] += v * (g * hrow[j, m]) + (v * v) * (g * (mw[a] * G2[a, m]))
+            if any_coupled:
+                ok = _lu_solve(S, Rq, qn) if conv else _cholesky_solve(S, Rq, qn)
+                if not ok:
+                    fail[i] = n
+                    return
+            else:
+                for m in range(nb):
+                    qn[m] = Rq[m] / k_hat[m]
+            for k in range(nun):
+                if not moving[k] or nu == 0 or (not coupled[k] and not has_track):
+                    continue
+                for j in range(nw):
+                    a = k * nw + j
+                    z[j] = _rdot(G, a, qn) if on[a] else 0.0
+                    if conv:
+                        z1[j] = _rdot(G1, a, qn) if on[a] else 0.0
+                for p in range(nu):
+                    s = 0.0
+                    for j in range(nw):
+                        s += AinvBu[k, p, j] * z[j]
+                    val = y[k, p] - s
+                    if conv:
+                        s = 0.0
+                        for j in range(nw):
+                            s += AinvCuw[k, p, j] * z1[j]
+                        val -= v * s
+                    un[k, p] = val
+        for m in range(nb):
+            qddn[m] = a0 * (qn[m] - q[m]) - a2 * qd[m] - qdd[m]
+            qdn[m] = qd[m] + (0.5 * dt) * (qdd[m] + qddn[m])
+        for m in range(nb):
+            q[m] = qn[m]
+            qd[m] = qdn[m]
+            qdd[m] = qddn[m]
+        if nu > 0:
+            for k in range(nun):
+                if not moving[k]:
+                    continue
+                for p in range(nu):
+                    uddn = a0 * (un[k, p] - u[k, p]) - a2 * ud[k, p] - udd[k, p]
+                    udn = ud[k, p] + (0.5 * dt) * (udd[k, p] + uddn)
+                    u[k, p] = un[k, p]
+                    ud[k, p] = udn
+                    udd[k, p] = uddn
+        # ---------------------------------------------------------------- records
+        dm = abs(_dot(q, phi_mid))
+        am = abs(_dot(qdd, phi_mid_acc))
+        if dm > maxd[i]:
+            maxd[i] = dm
+            tmaxd[i] = t
+        if am > maxa[i]:
+            maxa[i] = am
+            tmaxa[i] = t
+        if rec_veh:
+            for a in range(n_ax):
+                F[a] = P[a]
+            _contact(
+                z,
+                z1,
+                F,
+                row,
+                i,
+                v,
+                q,
+                qd,
+                qdd,
+                u,
+                ud,
+                G,
+                G1,
+                G2,
+                on,
+                moving,
+                P,
+                mw,
+                nun,
+                nw,
+                nu,
+                cww,
+                kww,
+                cwu,
+                kwu,
+                conv,
+                springs,
+                has_track,
+                track,
+            )
+            for a in range(n_ax):
+                if F[a] < fmin[i, a]:
+                    fmin[i, a] = F[a]
+                if F[a] > fmax[i, a]:
+                    fmax[i, a] = F[a]
+            for k in range(nun):
+                if body_dof >= 0 and abs(udd[k, body_dof]) > bmax[i, k]:
+                    bmax[i, k] = abs(udd[k, body_dof])
+                if pitch_dof >= 0 and abs(udd[k, pitch_dof]) > pmax[i, k]:
+                    pmax[i, k] = abs(udd[k, pitch_dof])
+        _record(
+            row,
+            i,
+            q,
+            qd,
+            qdd,
+            u,
+            ud,
+            udd,
+            F,
+            phi_out,
+            phi_out_acc,
+            nun,
+            nu,
+            body_dof,
+            pitch_dof,
+            rec_veh,
+            keep_h,
+            keep_s,
+            hd,
+            hv,
+            ha,
+            hf,
+            hb,
+            hp,
+            hq,
+            hqd,
+            hu,
+            hud,
+        )
+        for m in range(nb):
+            if not math.isfinite(q[m]):
+                fail[i] = n
+                return
+
+
+@_njit(inline="always")
+def _contact(  # type: ignore[no-untyped-def]  # numba infers the argument types
+    w,
+    wd,
+    F,
+    row,
+    i,
+    v,
+    q,
+    qd,
+    qdd,
+    u,
+    ud,
+    G,
+    G1,
+    G2,
+    on,
+    moving,
+    P,
+    mw,
+    nun,
+    nw,
+    nu,
+    cww,
+    kww,
+    cwu,
+    kwu,
+    conv,
+    springs,
+    has_track,
+    track,
+):
+    """Eq. (2) for the moving units (F = P for the others, set by the caller)."""
+    for k in range(nun):
+        if not moving[k]:
+            continue
+        for j in range(nw):
+            a = k * nw + j
+            wj = 0.0
+            wdj = 0.0
+            wddj = 0.0
+            if on[a]:
+                wj = _rdot(G, a, q)
+                wdj = _rdot(G, a, qd)
+                wddj = _rdot(G, a, qdd)
+                if conv:
+                    wdj = wdj + v * _rdot(G1, a, q)
+                    wddj = wddj + 2 * v * _rdot(G1, a, qd) + (v * v) * _rdot(G2, a, q)
+            if has_track:
+                wj = wj - track[i, row, a, 0]
+                wdj = wdj - v * track[i, row, a, 1]
+                wddj = wddj - v * v * track[i, row, a, 2]
+            w[j] = wj
+            wd[j] = wdj
+            F[a] = P[a] - mw[a] * wddj
+        for j in range(nw):
+            fw = 0.0
+            if springs:
+                s1 = 0.0
+                for jl in range(nw):
+                    s1 += kww[k, j, jl] * w[jl]
+                s2 = 0.0
+                for jl in range(nw):
+                    s2 += cww[k, j, jl] * wd[jl]
+                fw = s1 + s2
+            if nu > 0:
+                s3 = 0.0
+                for m in range(nu):
+                    s3 += kwu[k, j, m] * u[k, m]
+                s4 = 0.0
+                for m in range(nu):
+                    s4 += cwu[k, j, m] * ud[k, m]
+                fw += s3 + s4
+            F[k * nw + j] -= fw
+
+
+@_njit(inline="always")
+def _record(  # type: ignore[no-untyped-def]  # numba infers the argument types
+    row,
+    i,
+    q,
+    qd,
+    qdd,
+    u,
+    ud,
+    udd,
+    F,
+    phi_out,
+    phi_out_acc,
+    nun,
+    nu,
+    body_dof,
+    pitch_dof,
+    rec_veh,
+    keep_h,
+    keep_s,
+    hd,
+    hv,
+    ha,
+    hf,
+    hb,
+    hp,
+    hq,
+    hqd,
+    hu,
+    hud,
+):
+    if keep_h:
+        for xk in range(phi_out.shape[0]):
+            hd[i, row, xk] = _rdot(phi_out, xk, q)
+            hv[i, row, xk] = _rdot(phi_out, xk, qd)
+            ha[i, row, xk] = _rdot(phi_out_acc, xk, qdd)
+        if rec_veh:
+            for a in range(F.size):
+                hf[i, row, a] = F[a]
+            for k in range(nun):
+                if body_dof >= 0:
+                    hb[i, row, k] = udd[k, body_dof]
+                if pitch_dof >= 0:
+                    hp[i, row, k] = udd[k, pitch_dof]
+    if keep_s:
+        for m in range(q.size):
+            hq[i, row, m] = q[m]
+            hqd[i, row, m] = qd[m]
+        for k in range(nun):
+            for p in range(nu):
+                hu[i, row, k, p] = u[k, p]
+                hud[i, row, k, p] = ud[k, p]
+
+
+@_njit(parallel=True)
+def _run_speeds(  # type: ignore[no-untyped-def]  # numba infers the argument types
+    n_workers,
+    speeds,
+    n_steps,
+    x_start,
+    dt,
+    a0,
+    a1,
+    a2,
+    kind,
+    span,
+    length,
+    wave,
+    element,
+    nodes,
+    phi_w,
+    phi_t,
+    nodal,
+    edges,
+    seg_ptr,
+    seg_coord,
+    seg_terms,
+    mb,
+    cb,
+    kb,
+    k_hat,
+    phi_out,
+    phi_out_acc,
+    phi_mid,
+    phi_mid_acc,
+    P,
+    mw,
+    nun,
+    nw,
+    nu,
+    E,
+    E1,
+    cww,
+    kww,
+    muu,
+    cuu,
+    kuu,
+    cuw,
+    kuw,
+    Ainv,
+    Bw,
+    AinvBu,
+    AinvCuw,
+    cwu,
+    kwu,
+    minv,
+    follow,
+    Pu,
+    Pud,
+    Pudd,
+    body_dof,
+    pitch_dof,
+    conv,
+    lti,
+    springs,
+    rec_veh,
+    keep_h,
+    keep_s,
+    has_track,
+    track,
+    q0,
+    qd0,
+    maxd,
+    tmaxd,
+    maxa,
+    tmaxa,
+    fmin,
+    fmax,
+    bmax,
+    pmax,
+    hd,
+    hv,
+    ha,
+    hf,
+    hb,
+    hp,
+    hq,
+    hqd,
+    hu,
+    hud,
+    fail,
+):
+    """Every speed of the batch; worker w takes speeds w, w + n_workers, … (speeds are sorted
+    by their number of steps, so the strided split balances the work)."""
+    ns = speeds.size
+    for w in numba.prange(n_workers):
+        for i in range(w, ns, n_workers):
+            _run_speed(
+                i,
+                speeds[i],
+                n_steps[i],
+                x_start,
+                dt,
+                a0,
+                a1,
+                a2,
+                kind,
+                span,
+                length,
+                wave,
+                element,
+                nodes,
+                phi_w,
+                phi_t,
+                nodal,
+                edges,
+                seg_ptr,
+                seg_coord,
+                seg_terms,
+                mb,
+                cb,
+                kb,
+                k_hat,
+                phi_out,
+                phi_out_acc,
+                phi_mid,
+                phi_mid_acc,
+                P,
+                mw,
+                nun,
+                nw,
+                nu,
+                E,
+                E1,
+                cww,
+                kww,
+                muu,
+                cuu,
+                kuu,
+                cuw,
+                kuw,
+                Ainv,
+                Bw,
+                AinvBu,
+                AinvCuw,
+                cwu,
+                kwu,
+                minv,
+                follow,
+                Pu,
+                Pud,
+                Pudd,
+                body_dof,
+                pitch_dof,
+                conv,
+                lti,
+                springs,
+                rec_veh,
+                keep_h,
+                keep_s,
+                has_track,
+                track,
+                q0,
+                qd0,
+                maxd,
+                tmaxd,
+                maxa,
+                tmaxa,
+                fmin,
+                fmax,
+                bmax,
+                pmax,
+                hd,
+                hv,
+                ha,
+                hf,
+                hb,
+                hp,
+                hq,
+                hqd,
+                hu,
+                hud,
+                fail,
+            )
+
+
+# --------------------------------------------------------------------------- driver
+def _f(a: object, ndim: int) -> NDArray[np.float64]:
+    """A C-contiguous float64 array with ``ndim`` dimensions (an empty one for None)."""
+    if a is None:
+        return np.zeros((0,) * ndim)
+    return np.ascontiguousarray(np.asarray(a, dtype=np.float64))
+
+
+def _track_values(s: BatchSetup, n_rows: int) -> NDArray[np.float64]:
+    """(n_s, n_rows, n_ax, 3): r, r′, r″ at every axle at t = row·Δt (the numpy path's x)."""
+    assert s.profile is not None
+    ns, n_ax = s.speeds.size, s.x_start.size
+    out = np.zeros((ns, n_rows, n_ax, 3))
+    t = np.arange(1, n_rows) * s.coef.dt
+    for i, v in enumerate(s.speeds):
+        rows = int(s.n_steps[i]) + 1
+        x = np.empty((rows, n_ax))
+        x[0] = s.x_start
+        x[1:] = v * t[: rows - 1, None] + s.x_start
+        r, r1, r2 = (
+            np.broadcast_to(np.asarray(a, dtype=float), x.shape) for a in s.profile.evaluate(x)
+        )
+        out[i, :rows, :, 0] = r
+        out[i, :rows, :, 1] = r1
+        out[i, :rows, :, 2] = r2
+    return out
+
+
+def _ground_step(
+    muu: NDArray[np.float64], cuu: NDArray[np.float64], Ainv: NDArray[np.float64], coef: object
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    """Matrices of the unit step on rigid smooth ground (z = 0):
+    u_{n+1} = A⁻¹(M(a₀u + a₂u̇ + ü) + C(a₁u + u̇)) = Pu u + Pud u̇ + Pudd ü."""
+    a0, a1, a2 = coef.a0, coef.a1, coef.a2  # type: ignore[attr-defined]
+    AM, AC = Ainv @ muu, Ainv @ cuu
+    return tuple(np.ascontiguousarray(m) for m in (a0 * AM + a1 * AC, a2 * AM + AC, AM))  # type: ignore[return-value]
+
+
+def run_batch(s: BatchSetup, q0: object, qd0: object) -> tuple[Extremes, Histories]:
+    """Integrate one sorted batch with the compiled kernel; the same records as the numpy path."""
+    from bridgecheck.solvers.time_stepping import Extremes, Histories
+
+    b, sysm, cu = s.basis, s.system, s.units
+    if s.convective and not s.lti and b.kind == "fe" and b.load_model == "nodal":
+        b.shape(np.zeros(1), 1)  # raises the numpy path's SolverError (no shape derivatives)
+    ns, nb, n_ax = s.speeds.size, b.n, sysm.n_axles
+    nun, nw, nu = sysm.n_units, sysm.n_w, sysm.n_u
+    n_rows = (int(s.n_steps.max()) if ns else 0) + 1
+    nx = s.phi_out.shape[0]
+    if b.kind == "modal":
+        kind, wave = MODAL, np.asarray(b.mode_numbers, dtype=float) * (math.pi / b.span_m)
+    elif b.kind == "fe":
+        kind, wave = (FE_UNIFORM if b.element_m > 0 else FE_SEARCH), np.zeros(0)
+    elif b.kind == "segments":
+        kind, wave = SEGMENTS, np.zeros(0)
+    else:
+        kind, wave = RIGID, np.zeros(0)
+    empty2 = np.zeros((0, 0))
+    sw = lambda a: None if a is None else np.swapaxes(a, 1, 2)  # noqa: E731  # undo …T
+    units3 = (nun, nu, nu)
+    zeros_u = np.zeros(units3)
+    cww = sysm.c_ww if sysm.c_ww is not None else np.zeros((nun, nw, nw))
+    kww = sysm.k_ww if sysm.k_ww is not None else np.zeros((nun, nw, nw))
+    if nu:
+        assert sysm.m_uu is not None
+        mats = [
+            sysm.m_uu,
+            sysm.c_uu,
+            sysm.k_uu,
+            sysm.c_uw,
+            sysm.k_uw,
+            sw(cu.AinvT),
+            sw(cu.BwT),
+            sw(cu.AinvBuT),
+            sw(cu.AinvCuwT),
+            sw(cu.cwuT),
+            sw(cu.kwuT),
+            np.linalg.inv(sysm.m_uu),
+        ]
+    else:
+        uw, wu = np.zeros((nun, 0, nw)), np.zeros((nun, nw, 0))
+        mats = [zeros_u, zeros_u, zeros_u, uw, uw, zeros_u, wu, uw, uw, wu, wu, zeros_u]
+    muu, cuu, kuu, cuw, kuw, Ainv, Bw, AinvBu, AinvCuw, cwu, kwu, minv = (_f(m, 3) for m in mats)
+    follow = _f(s.static_follow, 3) if s.static_follow is not None else np.zeros((nun, nu, nw))
+    has_track = s.profile is not None and (nu > 0 or s.has_mass)
+    track = _track_values(s, n_rows) if has_track else np.zeros((1, 1, 1, 3))
+    q_init = np.zeros(nb) if q0 is None else _f(np.broadcast_to(np.asarray(q0, float), (nb,)), 1)
+    qd_init = np.zeros(nb) if qd0 is None else _f(np.broadcast_to(np.asarray(qd0, float), (nb,)), 1)
+    rec = s.records_vehicle
+    keep_h, keep_s = s.keep_histories, s.keep_states
+    shape_h = (ns, n_rows) if keep_h else (1, 1)
+    shape_s = (ns, n_rows) if keep_s else (1, 1)
+    out = {
+        "maxd": np.zeros(ns),
+        "tmaxd": np.zeros(ns),
+        "maxa": np.zeros(ns),
+        "tmaxa": np.zeros(ns),
+        "fmin": np.zeros((ns, n_ax)),
+        "fmax": np.zeros((ns, n_ax)),
+        "bmax": np.zeros((ns, nun)),
+        "pmax": np.zeros((ns, nun)),
+        "hd": np.zeros(shape_h + (nx,)),
+        "hv": np.zeros(shape_h + (nx,)),
+        "ha": np.zeros(shape_h + (nx,)),
+        "hf": np.zeros(shape_h + (n_ax,) if rec else (1, 1, 1)),
+        "hb": np.zeros(shape_h + (nun,) if s.records_body else (1, 1, 1)),
+        "hp": np.zeros(shape_h + (nun,) if s.records_pitch else (1, 1, 1)),
+        "hq": np.zeros(shape_s + (nb,)),
+        "hqd": np.zeros(shape_s + (nb,)),
+        "hu": np.zeros(shape_s + (nun, nu)),
+        "hud": np.zeros(shape_s + (nun, nu)),
+        "fail": np.full(ns, -1, dtype=np.int64),
+    }
+    _run_speeds(
+        kernel_threads(ns),
+        _f(s.speeds, 1),
+        np.ascontiguousarray(s.n_steps, dtype=np.int64),
+        _f(s.x_start, 1),
+        s.coef.dt,
+        s.coef.a0,
+        s.coef.a1,
+        s.coef.a2,
+        kind,
+        float(b.span_m),
+        float(b.length_m),
+        _f(wave, 1),
+        float(b.element_m),
+        _f(b.node_x_m, 1),
+        _f(b.phi_w, 2) if b.phi_w is not None else empty2,
+        _f(b.phi_t, 2) if b.phi_t is not None else empty2,
+        b.load_model == "nodal",
+        _f(b.edges_m, 1),
+        np.ascontiguousarray(b.seg_ptr, dtype=np.int64),
+        np.ascontiguousarray(b.seg_coord, dtype=np.int64),
+        _f(b.seg_terms, 2),
+        _f(b.mass, 1),
+        _f(b.damping, 1),
+        _f(b.stiffness, 1),
+        _f(s.k_hat, 1),
+        _f(s.phi_out, 2),
+        _f(s.phi_out_acc, 2),
+        _f(s.phi_mid, 1),
+        _f(s.phi_mid_acc, 1),
+        _f(sysm.static_loads_n, 1),
+        _f(sysm.wheel_mass_kg, 1),
+        nun,
+        nw,
+        nu,
+        _f(cu.E, 3),
+        _f(cu.E1, 3),
+        _f(cww, 3),
+        _f(kww, 3),
+        muu,
+        cuu,
+        kuu,
+        cuw,
+        kuw,
+        Ainv,
+        Bw,
+        AinvBu,
+        AinvCuw,
+        cwu,
+        kwu,
+        minv,
+        follow,
+        *_ground_step(muu, cuu, Ainv, s.coef),
+        sysm.body_dof if s.records_body and sysm.body_dof is not None else -1,
+        sysm.pitch_dof if s.records_pitch and sysm.pitch_dof is not None else -1,
+        s.convective,
+        s.lti,
+        s.has_wheel_springs,
+        rec,
+        keep_h,
+        keep_s,
+        has_track,
+        track,
+        q_init,
+        qd_init,
+        *out.values(),
+    )
+    failed = np.flatnonzero(out["fail"] >= 0)
+    if failed.size:
+        from bridgecheck.errors import SolverError
+
+        t_fail = (int(out["fail"][failed[0]]) + 1) * s.coef.dt
+        raise SolverError(f"integration diverged at t = {t_fail:.4g} s (non-finite response)")
+    ex = Extremes(
+        max_d=out["maxd"],
+        t_max_d=out["tmaxd"],
+        max_a=out["maxa"],
+        t_max_a=out["tmaxa"],
+        body_max=out["bmax"] if s.records_body else None,
+        f_min=out["fmin"] if rec else None,
+        f_max=out["fmax"] if rec else None,
+        pitch_max=out["pmax"] if s.records_pitch else None,
+    )
+    st = lambda a: np.swapaxes(a, 0, 1)  # noqa: E731  # (speed, step) → (step, speed) views
+    h = Histories()
+    if keep_h:
+        h.d, h.v, h.a = st(out["hd"]), st(out["hv"]), st(out["ha"])
+        h.force = st(out["hf"]) if rec else None
+        h.body = st(out["hb"]) if s.records_body else None
+        h.pitch = st(out["hp"]) if s.records_pitch else None
+    if keep_s:
+        h.q, h.qd, h.u, h.ud = st(out["hq"]), st(out["hqd"]), st(out["hu"]), st(out["hud"])
+    return ex, h
