@@ -53,6 +53,10 @@ try:  # numba is a dependency; the numpy path stays usable without it
 except ImportError:  # pragma: no cover - exercised only in installs without numba
     _HAVE_NUMBA = False
 
+#: Modal rows: sin/cos of the axle angle are advanced by the step rotation and evaluated
+#: exactly every RESEED steps (and when the axle enters the deck).
+RESEED = 16
+
 # basis kinds (codes passed to the kernel)
 RIGID, MODAL, FE_UNIFORM, FE_SEARCH, SEGMENTS = 0, 1, 2, 3, 4
 
@@ -122,6 +126,26 @@ def _hermite(xi: float, h: float, d: int) -> tuple[float, float, float, float]:
 
 
 @_njit(inline="always")
+def _sine_rows(
+    s1: float, c1: float, d: int, out: NDArray[np.float64], wave: NDArray[np.float64]
+) -> None:
+    """sin(nθ) rows (or derivatives) from sin θ, cos θ by the Chebyshev recurrence."""
+    nb = out.size
+    prev = 0.0 if d != 1 else 1.0
+    cur = s1 if d != 1 else c1
+    two_c = 2.0 * c1
+    for i in range(nb):
+        out[i] = cur
+        prev, cur = cur, two_c * cur - prev
+    if d == 1:
+        for i in range(nb):
+            out[i] *= wave[i]
+    elif d == 2:
+        for i in range(nb):
+            out[i] *= -(wave[i] * wave[i])
+
+
+@_njit(inline="always")
 def _shape_row(
     kind: int,
     x: float,
@@ -147,20 +171,7 @@ def _shape_row(
     nb = out.size
     if kind == MODAL:
         th = x * (math.pi / span)
-        s1 = math.sin(th)
-        c1 = math.cos(th)
-        prev = 0.0 if d != 1 else 1.0
-        cur = s1 if d != 1 else c1
-        two_c = 2.0 * c1
-        for i in range(nb):
-            out[i] = cur
-            prev, cur = cur, two_c * cur - prev
-        if d == 1:
-            for i in range(nb):
-                out[i] *= wave[i]
-        elif d == 2:
-            for i in range(nb):
-                out[i] *= -(wave[i] * wave[i])
+        _sine_rows(math.sin(th), math.cos(th), d, out, wave)
         return
     if FE_UNIFORM <= kind <= FE_SEARCH:
         n_el = phi_w.shape[0] - 1
@@ -388,6 +399,13 @@ def _run_speed(  # type: ignore[no-untyped-def]  # numba infers the argument typ
     n_ax = P.size
     q = q0.copy()
     qd = qd0.copy()
+    sin_a = np.zeros(P.size)
+    cos_a = np.ones(P.size)
+    s_step = 0.0
+    c_step = 1.0
+    if kind == MODAL:
+        s_step = math.sin(v * dt * (math.pi / span))
+        c_step = math.cos(v * dt * (math.pi / span))
     qdd = np.empty(nb)
     for m in range(nb):
         qdd[m] = (-kb[m] * q[m] - cb[m] * qd[m]) / mb[m]
@@ -597,8 +615,24 @@ def _run_speed(  # type: ignore[no-untyped-def]  # numba infers the argument typ
         row = n + 1
         for a in range(n_ax):
             x = v * t + x_start[a]
+            was_on = on[a]
             on[a] = (x >= 0.0) and (x <= length)
-            if on[a]:
+            if on[a] and kind == MODAL:
+                # sin θ, cos θ of θ = πx/L advanced by the constant step rotation (exactly
+                # re-evaluated when the axle enters and every RESEED steps: drift ≤ 2·RESEED·ε)
+                if was_on and n % RESEED != 0:
+                    s_new = sin_a[a] * c_step + cos_a[a] * s_step
+                    cos_a[a] = cos_a[a] * c_step - sin_a[a] * s_step
+                    sin_a[a] = s_new
+                else:
+                    th = x * (math.pi / span)
+                    sin_a[a] = math.sin(th)
+                    cos_a[a] = math.cos(th)
+                _sine_rows(sin_a[a], cos_a[a], 0, G[a], wave)
+                if conv and not lti:
+                    _sine_rows(sin_a[a], cos_a[a], 1, G1[a], wave)
+                    _sine_rows(sin_a[a], cos_a[a], 2, G2[a], wave)
+            elif on[a]:
                 _shape_row(
                     kind,
                     x,
