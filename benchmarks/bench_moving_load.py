@@ -4,8 +4,9 @@
 
 Prints, in one run:
   1. the sweep of 10 trains × 451 speeds (50–500 km/h at 1 km/h) = 4,510 passages through
-     ``bridgecheck.analysis.sweeps.sweep_many`` (default process pool, all cores) and serially, with wall
-     time and peak memory (tracemalloc of the serial engine; max RSS of parent and workers);
+     ``bridgecheck.analysis.sweeps.sweep_many`` (default process pool, all cores) and serially,
+     with wall time and peak memory (tracemalloc of the serial engine; max RSS of parent and
+     workers);
   2. a straightforward per-speed reference — Newmark average acceleration on the same 10 modal
      equations, dt = 0.1 ms, Python loop over time steps — on a few speeds per train, its
      agreement with the engine and the time ratio scaled to 4,510 passages by simulated time.
@@ -29,8 +30,9 @@ from bridgecheck.model.bridge import Bridge
 from bridgecheck.model.train import Train
 from bridgecheck.solvers import moving_load as ml
 from bridgecheck.solvers.base import SolverSettings
+from bridgecheck.units import kmh_to_ms
 
-HSLM_A = {  # EN 1991-2 Table E.1 (design-codes.md §1.1): N, D [m], d [m], P [kN]
+HSLM_A = {  # EN 1991-2 Table E.1: N, D [m], d [m], P [kN]
     1: (18, 18, 2.0, 170),
     2: (17, 19, 3.5, 200),
     3: (16, 20, 2.0, 180),
@@ -134,7 +136,8 @@ def main() -> None:
     kmh = speed_grid(50, 500, 1)
     n_pass = len(trains) * kmh.size
     print(
-        f"machine: {platform.platform()}, {os.cpu_count()} cores, python {platform.python_version()}"
+        f"machine: {platform.platform()}, {os.cpu_count()} cores, "
+        f"python {platform.python_version()}"
     )
     print(
         f"case: {len(trains)} trains x {kmh.size} speeds = {n_pass} passages, 32 m span, "
@@ -206,21 +209,22 @@ def main() -> None:
     t_ref = sim_ref = 0.0
     worst_d = worst_a = 0.0
     for tr in sel_trains:
-        mx = ml.maxima_many(bridge, tr, ref_kmh / 3.6, SolverSettings(keep_histories=False))
+        mx = ml.maxima_many(bridge, tr, kmh_to_ms(ref_kmh), SolverSettings(keep_histories=False))
         for j, vk in enumerate(ref_kmh):
             t0 = time.perf_counter()
-            yref, aref, sim = newmark_reference(bridge, tr, vk / 3.6)
+            yref, aref, sim = newmark_reference(bridge, tr, float(kmh_to_ms(vk)))
             t_ref += time.perf_counter() - t0
             sim_ref += sim
             dd = abs(mx.max_displacement_m[j] - yref) / yref
             da = abs(mx.max_acceleration_m_s2[j] - aref) / aref
             worst_d, worst_a = max(worst_d, dd), max(worst_a, da)
             print(
-                f"  {tr.name:9s} {vk:5.0f} km/h: y {yref * 1e3:.5f} mm vs {mx.max_displacement_m[j] * 1e3:.5f}"
-                f" (Δ {dd:.1e}); a {aref:.4f} vs {mx.max_acceleration_m_s2[j]:.4f} m/s² (Δ {da:.1e})"
+                f"  {tr.name:9s} {vk:5.0f} km/h: y {yref * 1e3:.5f} mm vs "
+                f"{mx.max_displacement_m[j] * 1e3:.5f} (Δ {dd:.1e}); a {aref:.4f} vs "
+                f"{mx.max_acceleration_m_s2[j]:.4f} m/s² (Δ {da:.1e})"
             )
     sim_all = float(
-        sum(((tr.length_m + 32.0) / (kmh / 3.6)).sum() for tr in trains)
+        sum(((tr.length_m + 32.0) / kmh_to_ms(kmh)).sum() for tr in trains)
         + n_pass * 2.0 / bridge.first_frequency_hz
     )
     scaled = t_ref / sim_ref * sim_all
