@@ -59,20 +59,24 @@ def test_zero_profile_is_the_smooth_track_bit_for_bit(module, kernel_path):
 
 
 @pytest.mark.parametrize("module", [vbi, sprung_mass, moving_mass])
-def test_constant_profile_is_the_smooth_track(module):
+def test_constant_profile_is_the_smooth_track(module, kernel_path):
     """A constant elevation (5 mm) shifts the vehicles rigidly: the static start on it gives
     the smooth-track response. 1e-12 of each peak for displacement and contact force (the
     K·r terms cancel to round-off); deck acceleration 1e-10 of its peak (differences of nearly
     equal numbers, ×1/(ωΔt)²). The body displacement carries the 5 mm shift, so its
     acceleration a₀(u_{n+1} − u_n) − … has an absolute round-off ≈ a₀·ε·|r| = 4e6 · 2.2e-16 ·
-    5e-3 ≈ 4e-12 m/s² per step (measured 1.1e-11): bound 1e-10 m/s²."""
+    5e-3 ≈ 4e-12 m/s² per step (measured 1.1e-11): bound 1e-10 m/s². On the compiled path
+    a profile switches off the kernel's shorter form for units on smooth rigid ground, so the
+    two runs differ in arithmetic as the kernel and the numpy path do: displacement and
+    contact force 5e-12 (the kernel-vs-numpy bound of test_kernel.py)."""
+    tol = 5e-12 if kernel_path == "compiled" else 1e-12
     b, tr = paper_bridge(), crh3(2)
     smooth = module.solve_many(b, tr, SPEEDS, ST)
     const = module.solve_many(b, tr, SPEEDS, replace(ST, irregularity=PolynomialProfile(c0=5e-3)))
     for s, c in zip(smooth, const, strict=True):
-        assert _hist_close(c.displacement_m, s.displacement_m, 1e-12)
+        assert _hist_close(c.displacement_m, s.displacement_m, tol)
         assert _hist_close(c.acceleration_m_s2, s.acceleration_m_s2, 1e-10)
-        assert _hist_close(c.vehicle.contact_force_n, s.vehicle.contact_force_n, 1e-12)
+        assert _hist_close(c.vehicle.contact_force_n, s.vehicle.contact_force_n, tol)
         if module is not moving_mass:
             body_s, body_c = s.vehicle.body_acceleration_m_s2, c.vehicle.body_acceleration_m_s2
             assert np.max(np.abs(body_c - body_s)) <= 1e-10
