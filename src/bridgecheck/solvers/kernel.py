@@ -11,8 +11,9 @@ compiled loops, with the work the numpy path spends on zeros left out:
   reaches the deck (from the start on a rail profile);
 - ``S`` is symmetric positive definite without convective terms: Cholesky (LU otherwise);
 - with no unit coupled the bridge step is the diagonal one;
-- the speeds are shared between threads (``numba.prange``; one thread when the BLAS threads
-  are pinned to 1, as in the process-pool workers).
+- the speeds are shared between threads (a ``ThreadPoolExecutor``; the compiled loop runs
+  without the GIL; one thread when the BLAS threads are pinned to 1, as in the process-pool
+  workers).
 
 Every basis kind (modal, FE uniform/non-uniform/nodal, segments, rigid), convective terms, the
 rail profile (r, r′, r″ evaluated by the profile in Python for every step and axle — the
@@ -31,6 +32,7 @@ from __future__ import annotations
 import math
 import os
 from collections.abc import Callable
+from concurrent.futures import ThreadPoolExecutor
 from typing import TYPE_CHECKING, Any, Literal, TypeVar, cast
 
 import numpy as np
@@ -82,7 +84,8 @@ def use_compiled(kernel: str) -> bool:
 
 
 def kernel_threads(n_speeds: int) -> int:
-    """Threads for one batch: numba's, or 1 when the environment pins BLAS/OpenMP threads."""
+    """Threads for one batch: one per core (``NUMBA_NUM_THREADS`` caps it), or 1 when the
+    environment pins BLAS/OpenMP threads (process-pool workers already use every core)."""
     if not _HAVE_NUMBA or os.environ.get("OMP_NUM_THREADS", "") == "1":
         return 1
     return max(1, min(int(numba.get_num_threads()), n_speeds))
@@ -92,7 +95,7 @@ _F = TypeVar("_F", bound=Callable[..., Any])
 
 
 def _njit(
-    *, inline: Literal["never", "always"] = "never", parallel: bool = False
+    *, inline: Literal["never", "always"] = "never", nogil: bool = False
 ) -> Callable[[_F], _F]:
     """numba.njit(cache=True, …) when numba is installed, else the plain function."""
     if not _HAVE_NUMBA:  # pragma: no cover
@@ -101,7 +104,7 @@ def _njit(
             return f
 
         return plain
-    return cast(Callable[[_F], _F], numba.njit(cache=True, inline=inline, parallel=parallel))
+    return cast(Callable[[_F], _F], numba.njit(cache=True, inline=inline, nogil=nogil))
 
 
 # --------------------------------------------------------------------------- shape rows
@@ -145,7 +148,7 @@ def _sine_rows(
             out[i] *= -(wave[i] * wave[i])
 
 
-@_njit(inline="always")
+@_njit()
 def _shape_row(
     kind: int,
     x: float,
@@ -1088,8 +1091,9 @@ def _record(  # type: ignore[no-untyped-def]  # numba infers the argument types
                 hud[i, row, k, p] = ud[k, p]
 
 
-@_njit(parallel=True)
+@_njit(nogil=True)
 def _run_speeds(  # type: ignore[no-untyped-def]  # numba infers the argument types
+    worker,
     n_workers,
     speeds,
     n_steps,
@@ -1176,98 +1180,98 @@ def _run_speeds(  # type: ignore[no-untyped-def]  # numba infers the argument ty
     hud,
     fail,
 ):
-    """Every speed of the batch; worker w takes speeds w, w + n_workers, … (speeds are sorted
-    by their number of steps, so the strided split balances the work)."""
+    """The speeds ``worker``, ``worker + n_workers``, … of the batch (speeds are sorted by their
+    number of steps, so the strided split balances the work). Runs without the GIL, so the
+    workers of a thread pool integrate their speeds at the same time."""
     ns = speeds.size
-    for w in numba.prange(n_workers):
-        for i in range(w, ns, n_workers):
-            _run_speed(
-                i,
-                speeds[i],
-                n_steps[i],
-                x_start,
-                dt,
-                a0,
-                a1,
-                a2,
-                kind,
-                span,
-                length,
-                wave,
-                element,
-                nodes,
-                phi_w,
-                phi_t,
-                nodal,
-                edges,
-                seg_ptr,
-                seg_coord,
-                seg_terms,
-                mb,
-                cb,
-                kb,
-                k_hat,
-                phi_out,
-                phi_out_acc,
-                phi_mid,
-                phi_mid_acc,
-                P,
-                mw,
-                nun,
-                nw,
-                nu,
-                E,
-                E1,
-                cww,
-                kww,
-                muu,
-                cuu,
-                kuu,
-                cuw,
-                kuw,
-                Ainv,
-                Bw,
-                AinvBu,
-                AinvCuw,
-                cwu,
-                kwu,
-                minv,
-                follow,
-                Pu,
-                Pud,
-                Pudd,
-                body_dof,
-                pitch_dof,
-                conv,
-                lti,
-                springs,
-                rec_veh,
-                keep_h,
-                keep_s,
-                has_track,
-                track,
-                q0,
-                qd0,
-                maxd,
-                tmaxd,
-                maxa,
-                tmaxa,
-                fmin,
-                fmax,
-                bmax,
-                pmax,
-                hd,
-                hv,
-                ha,
-                hf,
-                hb,
-                hp,
-                hq,
-                hqd,
-                hu,
-                hud,
-                fail,
-            )
+    for i in range(worker, ns, n_workers):
+        _run_speed(
+            i,
+            speeds[i],
+            n_steps[i],
+            x_start,
+            dt,
+            a0,
+            a1,
+            a2,
+            kind,
+            span,
+            length,
+            wave,
+            element,
+            nodes,
+            phi_w,
+            phi_t,
+            nodal,
+            edges,
+            seg_ptr,
+            seg_coord,
+            seg_terms,
+            mb,
+            cb,
+            kb,
+            k_hat,
+            phi_out,
+            phi_out_acc,
+            phi_mid,
+            phi_mid_acc,
+            P,
+            mw,
+            nun,
+            nw,
+            nu,
+            E,
+            E1,
+            cww,
+            kww,
+            muu,
+            cuu,
+            kuu,
+            cuw,
+            kuw,
+            Ainv,
+            Bw,
+            AinvBu,
+            AinvCuw,
+            cwu,
+            kwu,
+            minv,
+            follow,
+            Pu,
+            Pud,
+            Pudd,
+            body_dof,
+            pitch_dof,
+            conv,
+            lti,
+            springs,
+            rec_veh,
+            keep_h,
+            keep_s,
+            has_track,
+            track,
+            q0,
+            qd0,
+            maxd,
+            tmaxd,
+            maxa,
+            tmaxa,
+            fmin,
+            fmax,
+            bmax,
+            pmax,
+            hd,
+            hv,
+            ha,
+            hf,
+            hb,
+            hp,
+            hq,
+            hqd,
+            hu,
+            hud,
+            fail,
+        )
 
 
 # --------------------------------------------------------------------------- driver
@@ -1383,8 +1387,7 @@ def run_batch(s: BatchSetup, q0: object, qd0: object) -> tuple[Extremes, Histori
         "hud": np.zeros(shape_s + (nun, nu)),
         "fail": np.full(ns, -1, dtype=np.int64),
     }
-    _run_speeds(
-        kernel_threads(ns),
+    args = (
         _f(s.speeds, 1),
         np.ascontiguousarray(s.n_steps, dtype=np.int64),
         _f(s.x_start, 1),
@@ -1450,6 +1453,14 @@ def run_batch(s: BatchSetup, q0: object, qd0: object) -> tuple[Extremes, Histori
         qd_init,
         *out.values(),
     )
+    n_workers = kernel_threads(ns)
+    if n_workers == 1:
+        _run_speeds(0, 1, *args)
+    else:
+        with ThreadPoolExecutor(max_workers=n_workers) as pool:
+            jobs = [pool.submit(_run_speeds, w, n_workers, *args) for w in range(n_workers)]
+            for job in jobs:
+                job.result()
     failed = np.flatnonzero(out["fail"] >= 0)
     if failed.size:
         from bridgecheck.errors import SolverError
