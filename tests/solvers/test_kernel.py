@@ -9,8 +9,9 @@ the paper case and set with a margin:
 - velocity 1e-10 (3.4e-11), accelerations 5e-10 (deck 1.2e-10, body 2.0e-10, pitch 1.7e-10):
   Newmark forms ``ẍ_{n+1} = a₀(x_{n+1} − x_n) − a₂ẋ_n − ẍ_n`` (and ẋ alike with a₁), so the
   round-off of x is amplified by ≈ 1/(ωΔt)² (1/(ωΔt) for ẋ) — 1e-12 cannot be met there;
-- maxima: displacement 2e-12 (4e-13), acceleration 1e-10 (7e-12), min contact force 1e-12,
-  max body acceleration 5e-10 (8.5e-11).
+- maxima: displacement 5e-12 (8e-13 here; 2.3e-12 worst over the 451 speeds of
+  benchmarks/bench_vbi.py, whose slowest passage has 17,800 steps), acceleration 1e-10 (7e-12;
+  6.5e-11 over the sweep), min contact force 1e-12, max body acceleration 5e-10 (8.5e-11).
 """
 
 from __future__ import annotations
@@ -48,7 +49,7 @@ HIST = {
     "body_pitch_acceleration_rad_s2": 5e-10,
 }
 MAXIMA = {
-    "max_displacement_m": 2e-12,
+    "max_displacement_m": 5e-12,
     "max_acceleration_m_s2": 1e-10,
     "min_contact_force_n": 1e-12,
     "max_contact_force_n": 1e-12,

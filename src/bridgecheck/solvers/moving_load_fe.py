@@ -3,7 +3,7 @@
 Constant axle forces ``P_a`` at ``x_a = v t − p_a`` (paper eq. (1)); the bridge is the
 discretisation of ``settings.discretisation`` (``"fe"``: Euler–Bernoulli elements, 1 m by
 default as the paper's §3.2; ``"modal"``: sine modes) integrated by the Newmark core
-(:mod:`bridgecheck.solvers.newmark`). This is method (b) of issue #3, to be checked against the
+(:mod:`bridgecheck.solvers.time_stepping`). This is the second method, checked against the
 exact modal solution of :mod:`bridgecheck.solvers.moving_load`. A moving load does not feel
 the rail: ``settings.irregularity`` is ignored with a warning.
 """

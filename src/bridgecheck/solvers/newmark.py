@@ -42,7 +42,7 @@ __all__ = [
 
 GAMMA = 0.5
 BETA = 0.25
-#: Hard ceiling of the automatic time step [s] (issue #3: ≤ 1 ms).
+#: Hard ceiling of the automatic time step [s] (the project requires ≤ 1 ms).
 MAX_TIME_STEP_S = 1.0e-3
 #: Steps per period of the highest frequency that must be resolved.
 STEPS_PER_PERIOD = 20

@@ -3,7 +3,7 @@
 Per axle: an unsprung mass M1 on the deck (never separating), a sprung mass M2 on a spring k1
 and a damper c1. Eq. (8): ``M2 Z̈ + k1 (Z − y) + c1 (Ż − ẏ) = 0``; the beam carries
 ``P − M1 ÿ + k1 (Z − y) + c1 (Ż − ẏ)`` at the axle (eq. (9), written in static-equilibrium
-coordinates so that P is the static axle load). Defaults (issue #3, ``Train.suspension()``):
+coordinates so that P is the static axle load). Defaults (``Train.suspension()``):
 M1 = wheelset, M2 = car mass/4 − wheelset, k1, c1 = the primary suspension of one wheelset
 (both sides). The gravity load P is always the train's axle load (the masses only add inertia),
 so masses → 0 gives the moving-load model with the same loads.
