@@ -130,22 +130,23 @@ def _hermite(xi: float, h: float, d: int) -> tuple[float, float, float, float]:
 
 @_njit(inline="always")
 def _sine_rows(
-    s1: float, c1: float, d: int, out: NDArray[np.float64], wave: NDArray[np.float64]
+    s1: float, c1: float, d: int, out: NDArray[np.float64], r: int, wave: NDArray[np.float64]
 ) -> None:
-    """sin(nθ) rows (or derivatives) from sin θ, cos θ by the Chebyshev recurrence."""
-    nb = out.size
+    """Row r of ``out``: sin(nθ) (or its derivatives) from sin θ, cos θ by the Chebyshev
+    recurrence (no array views in the hot loop: a view costs two atomic reference counts)."""
+    nb = out.shape[1]
     prev = 0.0 if d != 1 else 1.0
     cur = s1 if d != 1 else c1
     two_c = 2.0 * c1
     for i in range(nb):
-        out[i] = cur
+        out[r, i] = cur
         prev, cur = cur, two_c * cur - prev
     if d == 1:
         for i in range(nb):
-            out[i] *= wave[i]
+            out[r, i] *= wave[i]
     elif d == 2:
         for i in range(nb):
-            out[i] *= -(wave[i] * wave[i])
+            out[r, i] *= -(wave[i] * wave[i])
 
 
 @_njit()
@@ -154,6 +155,7 @@ def _shape_row(
     x: float,
     d: int,
     out: NDArray[np.float64],
+    r: int,
     span: float,
     length: float,
     wave: NDArray[np.float64],
@@ -167,14 +169,15 @@ def _shape_row(
     seg_coord: NDArray[np.int64],
     seg_terms: NDArray[np.float64],
 ) -> None:
-    """N(x) (d = 0), N′(x) (1) or N″(x) (2) into ``out``; the caller checks x is on the deck.
+    """N(x) (d = 0), N′(x) (1) or N″(x) (2) into row r of ``out``; the caller checks x is on
+    the deck.
 
     Same arithmetic as :meth:`bridgecheck.solvers.basis.BridgeBasis.shape`.
     """
-    nb = out.size
+    nb = out.shape[1]
     if kind == MODAL:
         th = x * (math.pi / span)
-        _sine_rows(math.sin(th), math.cos(th), d, out, wave)
+        _sine_rows(math.sin(th), math.cos(th), d, out, r, wave)
         return
     if FE_UNIFORM <= kind <= FE_SEARCH:
         n_el = phi_w.shape[0] - 1
@@ -190,17 +193,17 @@ def _shape_row(
             xi = (xc - nodes[e]) / h
         if nodal:
             for i in range(nb):
-                out[i] = (1.0 - xi) * phi_w[e, i] + xi * phi_w[e + 1, i]
+                out[r, i] = (1.0 - xi) * phi_w[e, i] + xi * phi_w[e + 1, i]
             return
         h1, h2, h3, h4 = _hermite(xi, h, d)
         for i in range(nb):
-            out[i] = (
+            out[r, i] = (
                 h1 * phi_w[e, i] + h2 * phi_t[e, i] + h3 * phi_w[e + 1, i] + h4 * phi_t[e + 1, i]
             )
         return
     if kind == SEGMENTS:
         for i in range(nb):
-            out[i] = 0.0
+            out[r, i] = 0.0
         n_seg = edges.size - 1
         seg = min(max(int(np.searchsorted(edges, x, side="right")) - 1, 0), n_seg - 1)
         ell = edges[seg + 1] - edges[seg]
@@ -221,7 +224,7 @@ def _shape_row(
                 val = beta * (a * cs - b * sn - c * el + dd * er)
             else:
                 val = beta * beta * (-a * sn - b * cs + c * el + dd * er)
-            out[seg_coord[k]] = val
+            out[r, seg_coord[k]] = val
         return
 
 
@@ -450,7 +453,8 @@ def _run_speed(  # type: ignore[no-untyped-def]  # numba infers the argument typ
                     kind,
                     x,
                     0,
-                    G[a],
+                    G,
+                    a,
                     span,
                     length,
                     wave,
@@ -469,7 +473,8 @@ def _run_speed(  # type: ignore[no-untyped-def]  # numba infers the argument typ
                         kind,
                         x,
                         1,
-                        G1[a],
+                        G1,
+                        a,
                         span,
                         length,
                         wave,
@@ -487,7 +492,8 @@ def _run_speed(  # type: ignore[no-untyped-def]  # numba infers the argument typ
                         kind,
                         x,
                         2,
-                        G2[a],
+                        G2,
+                        a,
                         span,
                         length,
                         wave,
@@ -631,16 +637,17 @@ def _run_speed(  # type: ignore[no-untyped-def]  # numba infers the argument typ
                     th = x * (math.pi / span)
                     sin_a[a] = math.sin(th)
                     cos_a[a] = math.cos(th)
-                _sine_rows(sin_a[a], cos_a[a], 0, G[a], wave)
+                _sine_rows(sin_a[a], cos_a[a], 0, G, a, wave)
                 if conv and not lti:
-                    _sine_rows(sin_a[a], cos_a[a], 1, G1[a], wave)
-                    _sine_rows(sin_a[a], cos_a[a], 2, G2[a], wave)
+                    _sine_rows(sin_a[a], cos_a[a], 1, G1, a, wave)
+                    _sine_rows(sin_a[a], cos_a[a], 2, G2, a, wave)
             elif on[a]:
                 _shape_row(
                     kind,
                     x,
                     0,
-                    G[a],
+                    G,
+                    a,
                     span,
                     length,
                     wave,
@@ -659,7 +666,8 @@ def _run_speed(  # type: ignore[no-untyped-def]  # numba infers the argument typ
                         kind,
                         x,
                         1,
-                        G1[a],
+                        G1,
+                        a,
                         span,
                         length,
                         wave,
@@ -677,7 +685,8 @@ def _run_speed(  # type: ignore[no-untyped-def]  # numba infers the argument typ
                         kind,
                         x,
                         2,
-                        G2[a],
+                        G2,
+                        a,
                         span,
                         length,
                         wave,
