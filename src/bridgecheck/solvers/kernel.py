@@ -431,6 +431,7 @@ def _run_speed(  # type: ignore[no-untyped-def]  # numba infers the argument typ
     wqh = np.zeros(nw)
     rw = np.zeros(nw)
     hrow = np.zeros((nw, nb))
+    idx = np.zeros(nw, dtype=np.int64)
     z = np.zeros(nw)
     z1 = np.zeros(nw)
     ut = np.zeros(nu)
@@ -562,6 +563,7 @@ def _run_speed(  # type: ignore[no-untyped-def]  # numba infers the argument typ
                 G2,
                 on,
                 moving,
+                coupled,
                 P,
                 mw,
                 nun,
@@ -780,7 +782,13 @@ def _run_speed(  # type: ignore[no-untyped-def]  # numba infers the argument typ
                         y[k, p] = s
                 if not coupled[k]:
                     continue
+                n_on = 0  # the unit's wheels on the deck (only their rows of G are non-zero)
                 for j in range(nw):
+                    if on[k * nw + j]:
+                        idx[n_on] = j
+                        n_on += 1
+                for jj in range(n_on):
+                    j = idx[jj]
                     a = k * nw + j
                     r = P[a] + mw[a] * wqt[j]
                     if springs:
@@ -804,24 +812,21 @@ def _run_speed(  # type: ignore[no-untyped-def]  # numba infers the argument typ
                             s2 += Bw[k, j, m] * y[k, m]
                         r += s - s2
                     rw[j] = r
-                for j in range(nw):
+                for jj in range(n_on):
+                    j = idx[jj]
                     a = k * nw + j
-                    if not on[a]:
-                        continue
                     for m in range(nb):
                         Rq[m] += rw[j] * G[a, m]
                     for m in range(nb):
                         s = 0.0
-                        for jl in range(nw):
-                            if on[k * nw + jl]:
-                                s += E[k, j, jl] * G[k * nw + jl, m]
-                        hrow[j, m] = s
+                        for ll in range(n_on):
+                            b_ = k * nw + idx[ll]
+                            s += E[k, j, idx[ll]] * G[b_, m]
+                        hrow[jj, m] = s
                     for p in range(nb):
                         g = G[a, p]
-                        if g == 0.0:
-                            continue
                         for m in range(nb if conv else p + 1):  # Cholesky reads the lower half
-                            S[p, m] += g * hrow[j, m]
+                            S[p, m] += g * hrow[jj, m]
                 if conv:
                     for j in range(nw):
                         a = k * nw + j
@@ -910,6 +915,7 @@ def _run_speed(  # type: ignore[no-untyped-def]  # numba infers the argument typ
                 G2,
                 on,
                 moving,
+                coupled,
                 P,
                 mw,
                 nun,
@@ -988,6 +994,7 @@ def _contact(  # type: ignore[no-untyped-def]  # numba infers the argument types
     G2,
     on,
     moving,
+    coupled,
     P,
     mw,
     nun,
@@ -1005,6 +1012,19 @@ def _contact(  # type: ignore[no-untyped-def]  # numba infers the argument types
     """Eq. (2) for the moving units (F = P for the others, set by the caller)."""
     for k in range(nun):
         if not moving[k]:
+            continue
+        if not coupled[k] and not has_track:  # on smooth rigid ground: z = ż = z̈ = 0 exactly
+            for j in range(nw):
+                fw = 0.0
+                if nu > 0:
+                    s3 = 0.0
+                    for m in range(nu):
+                        s3 += kwu[k, j, m] * u[k, m]
+                    s4 = 0.0
+                    for m in range(nu):
+                        s4 += cwu[k, j, m] * ud[k, m]
+                    fw = s3 + s4
+                F[k * nw + j] = P[k * nw + j] - fw
             continue
         for j in range(nw):
             a = k * nw + j
