@@ -209,3 +209,9 @@ def test_kernel_setting_and_environment(monkeypatch):
     assert use_compiled("auto")
     with pytest.raises(InputError, match=r"settings\.kernel"):
         use_compiled("fortran")
+
+
+def test_warm_up_compiles_or_loads_the_kernel():
+    from bridgecheck.solvers.kernel import warm_up
+
+    assert warm_up() >= 0.0

@@ -43,7 +43,14 @@ from bridgecheck.errors import InputError
 if TYPE_CHECKING:
     from bridgecheck.solvers.time_stepping import BatchSetup, Extremes, Histories
 
-__all__ = ["KERNEL_ENV", "compiled_available", "kernel_threads", "run_batch", "use_compiled"]
+__all__ = [
+    "KERNEL_ENV",
+    "compiled_available",
+    "kernel_threads",
+    "run_batch",
+    "use_compiled",
+    "warm_up",
+]
 
 #: Environment variable that selects the numpy path for ``SolverSettings.kernel = "auto"``.
 KERNEL_ENV = "BRIDGECHECK_KERNEL"
@@ -1516,3 +1523,46 @@ def run_batch(s: BatchSetup, q0: object, qd0: object) -> tuple[Extremes, Histori
     if keep_s:
         h.q, h.qd, h.u, h.ud = st(out["hq"]), st(out["hqd"]), st(out["hu"]), st(out["hud"])
     return ex, h
+
+
+def warm_up() -> float:
+    """Compile (or load from the cache) the kernel on a tiny case; returns the seconds taken.
+
+    An install or CI step can call it once (``python -c "from bridgecheck.solvers.kernel
+    import warm_up; warm_up()"``) so that the first real passage does not pay the JIT.
+    """
+    import time
+
+    from bridgecheck.solvers.basis import BridgeBasis
+    from bridgecheck.solvers.time_stepping import integrate
+    from bridgecheck.solvers.vehicle_system import VehicleSystem
+
+    t0 = time.perf_counter()
+    one = np.ones(1)
+    basis = BridgeBasis(
+        kind="modal",
+        span_m=10.0,
+        mass=one,
+        damping=0.1 * one,
+        stiffness=100.0 * one,
+        frequencies_hz=np.sqrt(100.0) / (2 * math.pi) * one,
+        accel_mask=np.ones(1, dtype=bool),
+        cutoff_hz=30.0,
+        mode_numbers=one.copy(),
+    )
+    unit = np.ones((1, 1, 1))
+    system = VehicleSystem(
+        axle_positions_m=np.zeros(1),
+        static_loads_n=np.ones(1),
+        wheel_mass_kg=np.ones(1),
+        m_uu=unit,
+        c_uu=unit,
+        k_uu=unit,
+        c_uw=-unit,
+        k_uw=-unit,
+        c_ww=unit,
+        k_ww=unit,
+        body_dof=0,
+    )
+    integrate(basis, system, [1.0], 1e-3, 5, x_out_m=[5.0], compiled=True)
+    return time.perf_counter() - t0
