@@ -11,6 +11,11 @@ compiled loops, with the work the numpy path spends on zeros left out:
   reaches the deck (from the start on a rail profile);
 - ``S`` is symmetric positive definite without convective terms: Cholesky (LU otherwise);
 - with no unit coupled the bridge step is the diagonal one;
+- units on smooth rigid ground step by ``u_{n+1} = Pu u + Pud u̇ + Pudd ü`` (the same
+  ``A⁻¹(M ũ + C û)`` with the products formed once) and their contact force is
+  ``P − (K_wu u + C_wu u̇)``;
+- modal rows: sin θ, cos θ of each axle are advanced by the constant step rotation and
+  re-evaluated when the axle enters the deck and every :data:`RESEED` steps (drift ≤ 2·16·ε);
 - the speeds are shared between threads (a ``ThreadPoolExecutor``; the compiled loop runs
   without the GIL; one thread when the BLAS threads are pinned to 1, as in the process-pool
   workers).
@@ -18,13 +23,15 @@ compiled loops, with the work the numpy path spends on zeros left out:
 Every basis kind (modal, FE uniform/non-uniform/nodal, segments, rigid), convective terms, the
 rail profile (r, r′, r″ evaluated by the profile in Python for every step and axle — the
 same values the numpy path uses, so no interpolation error), histories and states are
-supported. Agreement with the numpy path is tested (paper case and hypothesis cases): 1e-12
-relative on displacements, velocities and contact forces; accelerations are formed as
-``a₀(x_{n+1} − x_n) − a₂ẋ_n − ẍ_n`` and carry the round-off of x amplified by ≈ 1/(ωΔt)²
-(see docs/validation.md for the measured bounds).
+supported. Agreement with the numpy path is tested (paper case, every feature, hypothesis
+cases; ``tests/solvers/test_kernel.py``): displacements 5e-12 and contact forces 1e-12 of their
+peak (round-off that walks with the number of steps); velocities and accelerations are formed
+as ``a₁(x_{n+1} − x_n) − ẋ_n`` and ``a₀(x_{n+1} − x_n) − a₂ẋ_n − ẍ_n`` and carry the round-off
+of x amplified by ≈ 1/(ωΔt) and 1/(ωΔt)²: 1e-10 and 5e-10 (docs/validation.md, section 7).
 
 ``cache=True``: the compiled code is written next to this file (or numba's user cache) on the
-first call and loaded by later processes.
+first call (≈ 20–25 s of JIT on the 2-core machine) and loaded by later processes (≈ 0.3 s);
+:func:`warm_up` does that once.
 """
 
 from __future__ import annotations
