@@ -48,6 +48,7 @@ from numpy.typing import NDArray
 from bridgecheck.errors import InputError
 
 if TYPE_CHECKING:
+    from bridgecheck.solvers.basis import BridgeBasis
     from bridgecheck.solvers.time_stepping import BatchSetup, Extremes, Histories
 
 __all__ = [
@@ -1345,6 +1346,37 @@ def _track_values(s: BatchSetup, n_rows: int) -> NDArray[np.float64]:
     return out
 
 
+def _i(a: object) -> NDArray[np.int64]:
+    return np.ascontiguousarray(np.asarray(a, dtype=np.int64))
+
+
+def _geometry(b: BridgeBasis) -> tuple[object, ...]:
+    """The basis arguments of the kernel: kind code, span, length, sine wavenumbers, FE mesh
+    and nodal mode rows, load model, segment arrays."""
+    if b.kind == "modal":
+        kind, wave = MODAL, np.asarray(b.mode_numbers, dtype=float) * (math.pi / b.span_m)
+    elif b.kind == "fe":
+        kind, wave = (FE_UNIFORM if b.element_m > 0 else FE_SEARCH), np.zeros(0)
+    else:
+        kind, wave = (SEGMENTS if b.kind == "segments" else RIGID), np.zeros(0)
+    empty2 = np.zeros((0, 0))
+    return (
+        kind,
+        float(b.span_m),
+        float(b.length_m),
+        _f(wave, 1),
+        float(b.element_m),
+        _f(b.node_x_m, 1),
+        _f(b.phi_w, 2) if b.phi_w is not None else empty2,
+        _f(b.phi_t, 2) if b.phi_t is not None else empty2,
+        b.load_model == "nodal",
+        _f(b.edges_m, 1),
+        _i(b.seg_ptr),
+        _i(b.seg_coord),
+        _f(b.seg_terms, 2),
+    )
+
+
 def _ground_step(
     muu: NDArray[np.float64], cuu: NDArray[np.float64], Ainv: NDArray[np.float64], coef: object
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
@@ -1352,37 +1384,26 @@ def _ground_step(
     u_{n+1} = A⁻¹(M(a₀u + a₂u̇ + ü) + C(a₁u + u̇)) = Pu u + Pud u̇ + Pudd ü."""
     a0, a1, a2 = coef.a0, coef.a1, coef.a2  # type: ignore[attr-defined]
     AM, AC = Ainv @ muu, Ainv @ cuu
-    return tuple(np.ascontiguousarray(m) for m in (a0 * AM + a1 * AC, a2 * AM + AC, AM))  # type: ignore[return-value]
+    return (
+        np.ascontiguousarray(a0 * AM + a1 * AC),
+        np.ascontiguousarray(a2 * AM + AC),
+        np.ascontiguousarray(AM),
+    )
 
 
-def run_batch(s: BatchSetup, q0: object, qd0: object) -> tuple[Extremes, Histories]:
-    """Integrate one sorted batch with the compiled kernel; the same records as the numpy path."""
-    from bridgecheck.solvers.time_stepping import Extremes, Histories
-
-    b, sysm, cu = s.basis, s.system, s.units
-    if s.convective and not s.lti and b.kind == "fe" and b.load_model == "nodal":
-        b.shape(np.zeros(1), 1)  # raises the numpy path's SolverError (no shape derivatives)
-    ns, nb, n_ax = s.speeds.size, b.n, sysm.n_axles
+def _matrices(s: BatchSetup) -> tuple[NDArray[np.float64], ...]:
+    """Per-unit matrices for the kernel, the condensed blocks undone from their …T form."""
+    sysm, cu = s.system, s.units
     nun, nw, nu = sysm.n_units, sysm.n_w, sysm.n_u
-    n_rows = (int(s.n_steps.max()) if ns else 0) + 1
-    nx = s.phi_out.shape[0]
-    if b.kind == "modal":
-        kind, wave = MODAL, np.asarray(b.mode_numbers, dtype=float) * (math.pi / b.span_m)
-    elif b.kind == "fe":
-        kind, wave = (FE_UNIFORM if b.element_m > 0 else FE_SEARCH), np.zeros(0)
-    elif b.kind == "segments":
-        kind, wave = SEGMENTS, np.zeros(0)
-    else:
-        kind, wave = RIGID, np.zeros(0)
-    empty2 = np.zeros((0, 0))
-    sw = lambda a: None if a is None else np.swapaxes(a, 1, 2)  # noqa: E731  # undo …T
-    units3 = (nun, nu, nu)
-    zeros_u = np.zeros(units3)
+
+    def sw(a: NDArray[np.float64] | None) -> NDArray[np.float64] | None:
+        return None if a is None else np.swapaxes(a, 1, 2)
+
     cww = sysm.c_ww if sysm.c_ww is not None else np.zeros((nun, nw, nw))
     kww = sysm.k_ww if sysm.k_ww is not None else np.zeros((nun, nw, nw))
     if nu:
         assert sysm.m_uu is not None
-        mats = [
+        unit = [
             sysm.m_uu,
             sysm.c_uu,
             sysm.k_uu,
@@ -1397,73 +1418,11 @@ def run_batch(s: BatchSetup, q0: object, qd0: object) -> tuple[Extremes, Histori
             np.linalg.inv(sysm.m_uu),
         ]
     else:
-        uw, wu = np.zeros((nun, 0, nw)), np.zeros((nun, nw, 0))
-        mats = [zeros_u, zeros_u, zeros_u, uw, uw, zeros_u, wu, uw, uw, wu, wu, zeros_u]
-    muu, cuu, kuu, cuw, kuw, Ainv, Bw, AinvBu, AinvCuw, cwu, kwu, minv = (_f(m, 3) for m in mats)
+        uu, uw, wu = np.zeros((nun, 0, 0)), np.zeros((nun, 0, nw)), np.zeros((nun, nw, 0))
+        unit = [uu, uu, uu, uw, uw, uu, wu, uw, uw, wu, wu, uu]
+    muu, cuu, kuu, cuw, kuw, Ainv, Bw, AinvBu, AinvCuw, cwu, kwu, minv = (_f(m, 3) for m in unit)
     follow = _f(s.static_follow, 3) if s.static_follow is not None else np.zeros((nun, nu, nw))
-    has_track = s.profile is not None and (nu > 0 or s.has_mass)
-    track = _track_values(s, n_rows) if has_track else np.zeros((1, 1, 1, 3))
-    q_init = np.zeros(nb) if q0 is None else _f(np.broadcast_to(np.asarray(q0, float), (nb,)), 1)
-    qd_init = np.zeros(nb) if qd0 is None else _f(np.broadcast_to(np.asarray(qd0, float), (nb,)), 1)
-    rec = s.records_vehicle
-    keep_h, keep_s = s.keep_histories, s.keep_states
-    shape_h = (ns, n_rows) if keep_h else (1, 1)
-    shape_s = (ns, n_rows) if keep_s else (1, 1)
-    out = {
-        "maxd": np.zeros(ns),
-        "tmaxd": np.zeros(ns),
-        "maxa": np.zeros(ns),
-        "tmaxa": np.zeros(ns),
-        "fmin": np.zeros((ns, n_ax)),
-        "fmax": np.zeros((ns, n_ax)),
-        "bmax": np.zeros((ns, nun)),
-        "pmax": np.zeros((ns, nun)),
-        "hd": np.zeros(shape_h + (nx,)),
-        "hv": np.zeros(shape_h + (nx,)),
-        "ha": np.zeros(shape_h + (nx,)),
-        "hf": np.zeros(shape_h + (n_ax,) if rec else (1, 1, 1)),
-        "hb": np.zeros(shape_h + (nun,) if s.records_body else (1, 1, 1)),
-        "hp": np.zeros(shape_h + (nun,) if s.records_pitch else (1, 1, 1)),
-        "hq": np.zeros(shape_s + (nb,)),
-        "hqd": np.zeros(shape_s + (nb,)),
-        "hu": np.zeros(shape_s + (nun, nu)),
-        "hud": np.zeros(shape_s + (nun, nu)),
-        "fail": np.full(ns, -1, dtype=np.int64),
-    }
-    args = (
-        _f(s.speeds, 1),
-        np.ascontiguousarray(s.n_steps, dtype=np.int64),
-        _f(s.x_start, 1),
-        s.coef.dt,
-        s.coef.a0,
-        s.coef.a1,
-        s.coef.a2,
-        kind,
-        float(b.span_m),
-        float(b.length_m),
-        _f(wave, 1),
-        float(b.element_m),
-        _f(b.node_x_m, 1),
-        _f(b.phi_w, 2) if b.phi_w is not None else empty2,
-        _f(b.phi_t, 2) if b.phi_t is not None else empty2,
-        b.load_model == "nodal",
-        _f(b.edges_m, 1),
-        np.ascontiguousarray(b.seg_ptr, dtype=np.int64),
-        np.ascontiguousarray(b.seg_coord, dtype=np.int64),
-        _f(b.seg_terms, 2),
-        _f(b.mass, 1),
-        _f(b.damping, 1),
-        _f(b.stiffness, 1),
-        _f(s.k_hat, 1),
-        _f(s.phi_out, 2),
-        _f(s.phi_out_acc, 2),
-        _f(s.phi_mid, 1),
-        _f(s.phi_mid_acc, 1),
-        _f(sysm.static_loads_n, 1),
-        _f(sysm.wheel_mass_kg, 1),
-        nun,
-        nw,
-        nu,
+    return (
         _f(cu.E, 3),
         _f(cu.E1, 3),
         _f(cww, 3),
@@ -1482,34 +1441,44 @@ def run_batch(s: BatchSetup, q0: object, qd0: object) -> tuple[Extremes, Histori
         minv,
         follow,
         *_ground_step(muu, cuu, Ainv, s.coef),
-        sysm.body_dof if s.records_body and sysm.body_dof is not None else -1,
-        sysm.pitch_dof if s.records_pitch and sysm.pitch_dof is not None else -1,
-        s.convective,
-        s.lti,
-        s.has_wheel_springs,
-        rec,
-        keep_h,
-        keep_s,
-        has_track,
-        track,
-        q_init,
-        qd_init,
-        *out.values(),
     )
-    n_workers = kernel_threads(ns)
-    if n_workers == 1:
-        _run_speeds(0, 1, *args)
-    else:
-        with ThreadPoolExecutor(max_workers=n_workers) as pool:
-            jobs = [pool.submit(_run_speeds, w, n_workers, *args) for w in range(n_workers)]
-            for job in jobs:
-                job.result()
-    failed = np.flatnonzero(out["fail"] >= 0)
-    if failed.size:
-        from bridgecheck.errors import SolverError
 
-        t_fail = (int(out["fail"][failed[0]]) + 1) * s.coef.dt
-        raise SolverError(f"integration diverged at t = {t_fail:.4g} s (non-finite response)")
+
+def _outputs(s: BatchSetup, n_rows: int) -> dict[str, NDArray[np.float64]]:
+    """The kernel's output arrays (histories only where kept; 1-sized placeholders elsewhere)."""
+    ns, nb, nx = s.speeds.size, s.basis.n, s.phi_out.shape[0]
+    n_ax, nun, nu = s.system.n_axles, s.system.n_units, s.system.n_u
+    shape_h = (ns, n_rows) if s.keep_histories else (1, 1)
+    shape_s = (ns, n_rows) if s.keep_states else (1, 1)
+    one = (1, 1, 1)
+    return {
+        "maxd": np.zeros(ns),
+        "tmaxd": np.zeros(ns),
+        "maxa": np.zeros(ns),
+        "tmaxa": np.zeros(ns),
+        "fmin": np.zeros((ns, n_ax)),
+        "fmax": np.zeros((ns, n_ax)),
+        "bmax": np.zeros((ns, nun)),
+        "pmax": np.zeros((ns, nun)),
+        "hd": np.zeros(shape_h + (nx,)),
+        "hv": np.zeros(shape_h + (nx,)),
+        "ha": np.zeros(shape_h + (nx,)),
+        "hf": np.zeros(shape_h + (n_ax,) if s.records_vehicle else one),
+        "hb": np.zeros(shape_h + (nun,) if s.records_body else one),
+        "hp": np.zeros(shape_h + (nun,) if s.records_pitch else one),
+        "hq": np.zeros(shape_s + (nb,)),
+        "hqd": np.zeros(shape_s + (nb,)),
+        "hu": np.zeros(shape_s + (nun, nu)),
+        "hud": np.zeros(shape_s + (nun, nu)),
+        "fail": np.full(ns, -1, dtype=np.int64),  # the step of a failure (−1: none)
+    }
+
+
+def _records(s: BatchSetup, out: dict[str, NDArray[np.float64]]) -> tuple[Extremes, Histories]:
+    """The kernel's outputs as the numpy path's Extremes and Histories ((step, speed) views)."""
+    from bridgecheck.solvers.time_stepping import Extremes, Histories
+
+    rec = s.records_vehicle
     ex = Extremes(
         max_d=out["maxd"],
         t_max_d=out["tmaxd"],
@@ -1520,16 +1489,94 @@ def run_batch(s: BatchSetup, q0: object, qd0: object) -> tuple[Extremes, Histori
         f_max=out["fmax"] if rec else None,
         pitch_max=out["pmax"] if s.records_pitch else None,
     )
-    st = lambda a: np.swapaxes(a, 0, 1)  # noqa: E731  # (speed, step) → (step, speed) views
+
+    def st(a: NDArray[np.float64]) -> NDArray[np.float64]:
+        return np.swapaxes(a, 0, 1)
+
     h = Histories()
-    if keep_h:
+    if s.keep_histories:
         h.d, h.v, h.a = st(out["hd"]), st(out["hv"]), st(out["ha"])
         h.force = st(out["hf"]) if rec else None
         h.body = st(out["hb"]) if s.records_body else None
         h.pitch = st(out["hp"]) if s.records_pitch else None
-    if keep_s:
+    if s.keep_states:
         h.q, h.qd, h.u, h.ud = st(out["hq"]), st(out["hqd"]), st(out["hu"]), st(out["hud"])
     return ex, h
+
+
+def run_batch(s: BatchSetup, q0: object, qd0: object) -> tuple[Extremes, Histories]:
+    """Integrate one sorted batch with the compiled kernel; the same records as the numpy path.
+
+    The kernel's arguments, in order: the speeds and the step, the basis (:func:`_geometry`),
+    the bridge coordinates, the vehicle (sizes, :func:`_matrices`, reported DOFs), the flags,
+    the rail values and start state, and the outputs (:func:`_outputs`).
+    """
+    from bridgecheck.errors import SolverError
+
+    b, sysm = s.basis, s.system
+    if s.convective and not s.lti and b.kind == "fe" and b.load_model == "nodal":
+        b.shape(np.zeros(1), 1)  # raises the numpy path's SolverError (no shape derivatives)
+    ns, nb = s.speeds.size, b.n
+    n_rows = (int(s.n_steps.max()) if ns else 0) + 1
+    has_track = s.profile is not None and (sysm.n_u > 0 or s.has_mass)
+    track = _track_values(s, n_rows) if has_track else np.zeros((1, 1, 1, 3))
+    q_init = np.zeros(nb) if q0 is None else _f(np.broadcast_to(np.asarray(q0, float), (nb,)), 1)
+    qd_init = np.zeros(nb) if qd0 is None else _f(np.broadcast_to(np.asarray(qd0, float), (nb,)), 1)
+    body = sysm.body_dof if s.records_body and sysm.body_dof is not None else -1
+    pitch = sysm.pitch_dof if s.records_pitch and sysm.pitch_dof is not None else -1
+    run = (
+        _f(s.speeds, 1),
+        _i(s.n_steps),
+        _f(s.x_start, 1),
+        s.coef.dt,
+        s.coef.a0,
+        s.coef.a1,
+        s.coef.a2,
+    )
+    deck = (
+        _f(b.mass, 1),
+        _f(b.damping, 1),
+        _f(b.stiffness, 1),
+        _f(s.k_hat, 1),
+        _f(s.phi_out, 2),
+        _f(s.phi_out_acc, 2),
+        _f(s.phi_mid, 1),
+        _f(s.phi_mid_acc, 1),
+    )
+    vehicle = (
+        _f(sysm.static_loads_n, 1),
+        _f(sysm.wheel_mass_kg, 1),
+        sysm.n_units,
+        sysm.n_w,
+        sysm.n_u,
+        *_matrices(s),
+        body,
+        pitch,
+    )
+    flags = (
+        s.convective,
+        s.lti,
+        s.has_wheel_springs,
+        s.records_vehicle,
+        s.keep_histories,
+        s.keep_states,
+        has_track,
+    )
+    out = _outputs(s, n_rows)
+    args = (*run, *_geometry(b), *deck, *vehicle, *flags, track, q_init, qd_init, *out.values())
+    n_workers = kernel_threads(ns)
+    if n_workers == 1:
+        _run_speeds(0, 1, *args)
+    else:
+        with ThreadPoolExecutor(max_workers=n_workers) as pool:
+            jobs = [pool.submit(_run_speeds, w, n_workers, *args) for w in range(n_workers)]
+            for job in jobs:
+                job.result()
+    failed = np.flatnonzero(out["fail"] >= 0)
+    if failed.size:
+        t_fail = (int(out["fail"][failed[0]]) + 1) * s.coef.dt
+        raise SolverError(f"integration diverged at t = {t_fail:.4g} s (non-finite response)")
+    return _records(s, out)
 
 
 def warm_up() -> float:
