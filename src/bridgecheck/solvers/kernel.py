@@ -165,30 +165,16 @@ def _sine_rows(
 
 
 @_njit()
-def _shape_row(
-    kind: int,
-    x: float,
-    d: int,
-    out: NDArray[np.float64],
-    r: int,
-    span: float,
-    length: float,
-    wave: NDArray[np.float64],
-    element: float,
-    nodes: NDArray[np.float64],
-    phi_w: NDArray[np.float64],
-    phi_t: NDArray[np.float64],
-    nodal: bool,
-    edges: NDArray[np.float64],
-    seg_ptr: NDArray[np.int64],
-    seg_coord: NDArray[np.int64],
-    seg_terms: NDArray[np.float64],
-) -> None:
+def _shape_row(geom: tuple[Any, ...], x: float, d: int, out: NDArray[np.float64], r: int) -> None:
     """N(x) (d = 0), N′(x) (1) or N″(x) (2) into row r of ``out``; the caller checks x is on
     the deck.
 
-    Same arithmetic as :meth:`bridgecheck.solvers.basis.BridgeBasis.shape`.
+    Same arithmetic as :meth:`bridgecheck.solvers.basis.BridgeBasis.shape`. ``geom``: kind
+    code, span, length, sine wavenumbers, element length, nodes, nodal rows (w, θ), nodal load
+    model, segment edges, pointers, coordinates and terms.
     """
+    kind, span, length, wave, element, nodes, phi_w, phi_t, nodal = geom[:9]
+    edges, seg_ptr, seg_coord, seg_terms = geom[9:]
     nb = out.shape[1]
     if kind == MODAL:
         th = x * (math.pi / span)
@@ -418,6 +404,21 @@ def _run_speed(  # type: ignore[no-untyped-def]  # numba infers the argument typ
 ):
     nb = mb.size
     n_ax = P.size
+    geom = (
+        kind,
+        span,
+        length,
+        wave,
+        element,
+        nodes,
+        phi_w,
+        phi_t,
+        nodal,
+        edges,
+        seg_ptr,
+        seg_coord,
+        seg_terms,
+    )
     q = q0.copy()
     qd = qd0.copy()
     sin_a = np.zeros(P.size)
@@ -465,64 +466,10 @@ def _run_speed(  # type: ignore[no-untyped-def]  # numba infers the argument typ
             x = x_start[a]
             on[a] = (x >= 0.0) and (x <= length)
             if on[a]:
-                _shape_row(
-                    kind,
-                    x,
-                    0,
-                    G,
-                    a,
-                    span,
-                    length,
-                    wave,
-                    element,
-                    nodes,
-                    phi_w,
-                    phi_t,
-                    nodal,
-                    edges,
-                    seg_ptr,
-                    seg_coord,
-                    seg_terms,
-                )
+                _shape_row(geom, x, 0, G, a)
                 if conv:
-                    _shape_row(
-                        kind,
-                        x,
-                        1,
-                        G1,
-                        a,
-                        span,
-                        length,
-                        wave,
-                        element,
-                        nodes,
-                        phi_w,
-                        phi_t,
-                        nodal,
-                        edges,
-                        seg_ptr,
-                        seg_coord,
-                        seg_terms,
-                    )
-                    _shape_row(
-                        kind,
-                        x,
-                        2,
-                        G2,
-                        a,
-                        span,
-                        length,
-                        wave,
-                        element,
-                        nodes,
-                        phi_w,
-                        phi_t,
-                        nodal,
-                        edges,
-                        seg_ptr,
-                        seg_coord,
-                        seg_terms,
-                    )
+                    _shape_row(geom, x, 1, G1, a)
+                    _shape_row(geom, x, 2, G2, a)
         for k in range(nun):
             moving[k] = True
             if nu == 0:
@@ -659,64 +606,10 @@ def _run_speed(  # type: ignore[no-untyped-def]  # numba infers the argument typ
                     _sine_rows(sin_a[a], cos_a[a], 1, G1, a, wave)
                     _sine_rows(sin_a[a], cos_a[a], 2, G2, a, wave)
             elif on[a]:
-                _shape_row(
-                    kind,
-                    x,
-                    0,
-                    G,
-                    a,
-                    span,
-                    length,
-                    wave,
-                    element,
-                    nodes,
-                    phi_w,
-                    phi_t,
-                    nodal,
-                    edges,
-                    seg_ptr,
-                    seg_coord,
-                    seg_terms,
-                )
+                _shape_row(geom, x, 0, G, a)
                 if conv and not lti:
-                    _shape_row(
-                        kind,
-                        x,
-                        1,
-                        G1,
-                        a,
-                        span,
-                        length,
-                        wave,
-                        element,
-                        nodes,
-                        phi_w,
-                        phi_t,
-                        nodal,
-                        edges,
-                        seg_ptr,
-                        seg_coord,
-                        seg_terms,
-                    )
-                    _shape_row(
-                        kind,
-                        x,
-                        2,
-                        G2,
-                        a,
-                        span,
-                        length,
-                        wave,
-                        element,
-                        nodes,
-                        phi_w,
-                        phi_t,
-                        nodal,
-                        edges,
-                        seg_ptr,
-                        seg_coord,
-                        seg_terms,
-                    )
+                    _shape_row(geom, x, 1, G1, a)
+                    _shape_row(geom, x, 2, G2, a)
         any_coupled = False
         for k in range(nun):
             c = False
