@@ -583,9 +583,13 @@ def _run_speed(  # type: ignore[no-untyped-def]  # numba infers the argument typ
         hud,
     )
     # ---------------------------------------------------------------- steps
+    # One step mirrors time_stepping._newmark_step (eq. (1)–(5)), block by block; the kernel is
+    # one compiled loop on purpose: helpers fed with tuples of arrays pay two atomic reference
+    # counts per array and call (measured 3.5 instead of 1.9 µs per step).
     for n in range(N):
         t = (n + 1) * dt
         row = n + 1
+        # axle positions and shape rows of the axles on the deck (numpy: basis.shape)
         for a in range(n_ax):
             x = v * t + x_start[a]
             was_on = on[a]
@@ -610,6 +614,7 @@ def _run_speed(  # type: ignore[no-untyped-def]  # numba infers the argument typ
                 if conv and not lti:
                     _shape_row(geom, x, 1, G1, a)
                     _shape_row(geom, x, 2, G2, a)
+        # units with a wheel on the deck (coupled) and units in motion
         any_coupled = False
         for k in range(nun):
             c = False
@@ -622,6 +627,7 @@ def _run_speed(  # type: ignore[no-untyped-def]  # numba infers the argument typ
                 any_coupled = True
             elif nu == 0 and not has_track:
                 moving[k] = False  # a bare wheel off the deck on smooth ground: F = P exactly
+        # predictors q̃ = a₀q + a₂q̇ + q̈, q̂ = a₁q + q̇ and M_b q̃ + C_b q̂ of eq. (5)
         for m in range(nb):
             qt[m] = a0 * q[m] + a2 * qd[m] + qdd[m]
             qh[m] = a1 * q[m] + qd[m]
@@ -652,6 +658,7 @@ def _run_speed(  # type: ignore[no-untyped-def]  # numba infers the argument typ
                             s += Pudd[k, p, m] * udd[k, m]
                         un[k, p] = s
                     continue
+                # known parts z̃, ẑ of the wheel motion and y = A⁻¹R_u (numpy: _wheel_loads)
                 for j in range(nw):
                     a = k * nw + j
                     if on[a]:
@@ -690,6 +697,8 @@ def _run_speed(  # type: ignore[no-untyped-def]  # numba infers the argument typ
                         y[k, p] = s
                 if not coupled[k]:
                     continue
+                # r_w into the right-hand side, Gᵀ E G (+ convective terms) into S
+                # (numpy: _wheel_loads, _condensed_matrix)
                 n_on = 0  # the unit's wheels on the deck (only their rows of G are non-zero)
                 for j in range(nw):
                     if on[k * nw + j]:
@@ -750,6 +759,7 @@ def _run_speed(  # type: ignore[no-untyped-def]  # numba infers the argument typ
                             g = G[a, p]
                             for m in range(nb):
                                 S[p, m] += v * (g * hrow[j, m]) + (v * v) * (g * (mw[a] * G2[a, m]))
+            # solve eq. (5), then u_{n+1} = y − A⁻¹B_u G q_{n+1} (numpy: _recover_units)
             if any_coupled:
                 ok = _lu_solve(S, Rq, qn) if conv else _cholesky_solve(S, Rq, qn)
                 if not ok:
@@ -777,6 +787,7 @@ def _run_speed(  # type: ignore[no-untyped-def]  # numba infers the argument typ
                             s += AinvCuw[k, p, j] * z1[j]
                         val -= v * s
                     un[k, p] = val
+        # Newmark update of the bridge and of the units in motion
         for m in range(nb):
             qddn[m] = a0 * (qn[m] - q[m]) - a2 * qd[m] - qdd[m]
             qdn[m] = qd[m] + (0.5 * dt) * (qdd[m] + qddn[m])
@@ -794,7 +805,8 @@ def _run_speed(  # type: ignore[no-untyped-def]  # numba infers the argument typ
                     u[k, p] = un[k, p]
                     ud[k, p] = udn
                     udd[k, p] = uddn
-        # ---------------------------------------------------------------- records
+        # ------------------------------------ records (numpy: _contact_forces, _update_extremes,
+        # _record_histories)
         dm = abs(_dot(q, phi_mid))
         am = abs(_dot(qdd, phi_mid_acc))
         if dm > maxd[i]:
