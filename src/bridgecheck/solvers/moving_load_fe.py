@@ -3,8 +3,9 @@
 Constant axle forces ``P_a`` at ``x_a = v t − p_a`` (paper eq. (1)); the bridge is the
 discretisation of ``settings.discretisation`` (``"fe"``: Euler–Bernoulli elements, 1 m by
 default as the paper's §3.2; ``"modal"``: sine modes) integrated by the Newmark core
-(:mod:`bridgecheck.solvers.newmark`). This is method (b) of issue #3, to be checked against the
-exact modal solution of :mod:`bridgecheck.solvers.moving_load`.
+(:mod:`bridgecheck.solvers.time_stepping`). This is the second method, checked against the
+exact modal solution of :mod:`bridgecheck.solvers.moving_load`. A moving load does not feel
+the rail: ``settings.irregularity`` is ignored with a warning.
 """
 
 from __future__ import annotations
@@ -16,7 +17,8 @@ import numpy as np
 from bridgecheck.model.bridge import Bridge
 from bridgecheck.model.train import Train
 from bridgecheck.solvers.base import Response, SolverSettings
-from bridgecheck.solvers.newmark import VehicleSystem, run_passages
+from bridgecheck.solvers.passages import ignored_irregularity_notes, run_passages
+from bridgecheck.solvers.vehicle_system import VehicleSystem
 
 __all__ = ["MODEL", "solve", "solve_many"]
 
@@ -49,7 +51,9 @@ def solve_many(
         speeds_m_s,
         st,
         info={"method": f"newmark-{st.discretisation}"},
-    )  # type: ignore[return-value]
+        use_irregularity=False,
+        notes=ignored_irregularity_notes(st),
+    )
 
 
 def solve(

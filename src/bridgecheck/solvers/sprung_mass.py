@@ -3,7 +3,7 @@
 Per axle: an unsprung mass M1 on the deck (never separating), a sprung mass M2 on a spring k1
 and a damper c1. Eq. (8): ``M2 Z̈ + k1 (Z − y) + c1 (Ż − ẏ) = 0``; the beam carries
 ``P − M1 ÿ + k1 (Z − y) + c1 (Ż − ẏ)`` at the axle (eq. (9), written in static-equilibrium
-coordinates so that P is the static axle load). Defaults (issue #3, ``Train.suspension()``):
+coordinates so that P is the static axle load). Defaults (``Train.suspension()``):
 M1 = wheelset, M2 = car mass/4 − wheelset, k1, c1 = the primary suspension of one wheelset
 (both sides). The gravity load P is always the train's axle load (the masses only add inertia),
 so masses → 0 gives the moving-load model with the same loads.
@@ -22,9 +22,10 @@ from bridgecheck.model import validate as v
 from bridgecheck.model.bridge import Bridge
 from bridgecheck.model.train import Train
 from bridgecheck.solvers.base import Response, SolverSettings
-from bridgecheck.solvers.newmark import VehicleSystem, run_passages
+from bridgecheck.solvers.passages import run_on_rigid_track, run_passages
+from bridgecheck.solvers.vehicle_system import VehicleSystem
 
-__all__ = ["MODEL", "SprungMassParameters", "solve", "solve_many", "system"]
+__all__ = ["MODEL", "SprungMassParameters", "run_on_track", "solve", "solve_many", "system"]
 
 MODEL = "sprung_mass"
 
@@ -129,7 +130,29 @@ def solve_many(
         st,
         vehicle_frequencies_hz=sysm.static_frequencies_hz(),
         info={"convective_terms": bool(st.convective_terms)},
-    )  # type: ignore[return-value]
+    )
+
+
+def run_on_track(
+    train: Train,
+    speed_m_s: float,
+    distance_m: float,
+    settings: SolverSettings | None = None,
+    params: SprungMassParameters | None = None,
+) -> Response:
+    """The sprung masses on rigid ground for ``distance_m`` of travel (see
+    :func:`bridgecheck.solvers.vbi.run_on_track`)."""
+    st = SolverSettings() if settings is None else settings
+    sysm = system(train, params)
+    return run_on_rigid_track(
+        MODEL,
+        train,
+        sysm,
+        speed_m_s,
+        distance_m,
+        st,
+        vehicle_frequencies_hz=sysm.static_frequencies_hz(),
+    )
 
 
 def solve(
