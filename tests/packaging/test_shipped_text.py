@@ -37,17 +37,6 @@ CITATION = re.compile(r"(?<![\w\]\[`])\[([A-Z][A-Za-z0-9]*(?:[-.][A-Za-z0-9]+)*)
 #: Square brackets that hold a unit or a code token, not a citation.
 NOT_CITATIONS = frozenset({"Hz", "N", "Pa", "None", "Z", "PREFIX", "A-Za-z"})
 
-#: Files of other owners that still held such text when this test was written (the lead fixes
-#: them at merge and removes them here); not strict, so a fixed file simply passes.
-_B2, _A, _C, _LEAD = "analysis/model/reporting (B2)", "solvers (A)", "cli/runtime/study (C)", "lead"
-KNOWN_OFFENDERS: dict[str, str] = {
-    "src/bridgecheck/solvers/moving_load_fe.py": _A,
-    "src/bridgecheck/solvers/newmark.py": _A,
-    "src/bridgecheck/solvers/sprung_mass.py": _A,
-    "docs/validation.md": f"{_A} / {_LEAD}",
-}
-
-
 def shipped_files() -> list[str]:
     out = [
         p.relative_to(ROOT).as_posix()
@@ -77,19 +66,7 @@ def problems(rel: str, text: str, keys: set[str]) -> list[str]:
     return found
 
 
-def _params() -> list[object]:
-    return [
-        pytest.param(
-            rel,
-            marks=[pytest.mark.xfail(strict=False, reason=KNOWN_OFFENDERS[rel])]
-            if rel in KNOWN_OFFENDERS
-            else [],
-        )
-        for rel in shipped_files()
-    ]
-
-
-@pytest.mark.parametrize("rel", _params())
+@pytest.mark.parametrize("rel", shipped_files())
 def test_shipped_text_points_only_to_what_ships(rel: str) -> None:
     try:
         text = (ROOT / rel).read_text(encoding="utf-8")
