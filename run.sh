@@ -2,7 +2,7 @@
 # bridgecheck: one entry point that does all set-up on a fresh Debian/Ubuntu machine, then runs a job.
 #
 #   bash run.sh report   # set up, then write the design-check report of examples/crh3_32m.toml
-#   bash run.sh test     # set up, then run the whole test suite
+#   bash run.sh test     # set up, then lint (ruff), type-check (mypy) and run the whole test suite
 #   bash run.sh shell    # set up, then open a shell with the environment active
 #
 # Idempotent: the second run reuses the virtual environment and the system packages of the first.
@@ -33,6 +33,10 @@ case "$job" in
     exit "$rc"
     ;;
   test)
+    # lint and types first (configured in pyproject.toml), then the whole suite
+    ruff check src tests benchmarks examples
+    ruff format --check src tests benchmarks examples
+    mypy
     python -m pytest tests "$@"
     ;;
   shell)

@@ -25,9 +25,8 @@ stages: dict[str, float] = {}
 write_report(report, out, timings=stages)
 t2 = time.perf_counter()
 print(f"imports            {t_import - t_start:7.2f} s")
-print(
-    f"check()            {t1 - t0:7.2f} s   {dict((k, round(v, 2)) for k, v in report.timings.items())}"
-)
+stage_s = {k: round(v, 2) for k, v in report.timings.items()}
+print(f"check()            {t1 - t0:7.2f} s   {stage_s}")
 print(f"report html        {stages['html_s']:7.2f} s")
 print(f"report pdf         {stages['pdf_s']:7.2f} s")
 print(f"write_report total {t2 - t1:7.2f} s")

@@ -48,5 +48,9 @@ if [ ! -f "$stamp" ] || [ "$(cat "$stamp")" != "$want" ]; then
   echo "bootstrap: installing bridgecheck and its dependencies into .venv"
   .venv/bin/python -m pip install -q --upgrade pip
   .venv/bin/python -m pip install -q -e ".[test,dask,lint]"
+  # compile the time-stepping kernel once now (numba caches it on disk), so that the first
+  # real run does not pay the one-off compilation
+  echo "bootstrap: compiling the time-stepping kernel (once per install)"
+  .venv/bin/python -c "from bridgecheck.solvers.kernel import warm_up; warm_up()"
   echo "$want" > "$stamp"
 fi

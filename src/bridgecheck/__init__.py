@@ -8,7 +8,8 @@ The everyday API::
     report = check(project)              # CheckReport: every CheckResult, tables as DataFrames
     report.summary()                     # one row per check
 
-    bridge = Bridge.from_parameters(span_m=32.0, E_Pa=3.55e10, I_m4=11.092, first_frequency_hz=4.898)
+    bridge = Bridge.from_parameters(span_m=32.0, E_Pa=3.55e10, I_m4=11.092,
+                                    first_frequency_hz=4.898)
     df = sweep(bridge, get_train("HSLM-A1"), range(150, 421), model="moving_load")
 
 Where things live (``docs/architecture.md`` has the map): ``model`` (bridge, trains, project

@@ -37,7 +37,7 @@ class InputError(BridgecheckError, ValueError):
             msg += f" ({hint})"
         super().__init__(msg)
 
-    def __reduce__(self):  # type: ignore[override]
+    def __reduce__(self) -> tuple[type[InputError], tuple[str, Any, str, str | None]]:
         # picklable with its four fields, so an error raised in a process-pool worker reaches
         # the parent as itself (the default reduce passes only the message to __init__, and
         # the failed unpickling broke the whole pool)
@@ -45,7 +45,8 @@ class InputError(BridgecheckError, ValueError):
 
 
 class StandardDataError(BridgecheckError):
-    """A file under ``standards/`` (or a third-party pack's data) is missing, malformed or inconsistent."""
+    """A file under ``standards/`` (or a third-party pack's data) is missing, malformed or
+    inconsistent."""
 
 
 class RulePackError(BridgecheckError):

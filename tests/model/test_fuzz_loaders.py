@@ -1,5 +1,6 @@
 """Fuzzing: any input either loads or raises a BridgecheckError — never another exception."""
 
+import contextlib
 import copy
 import math
 import tomllib
@@ -97,10 +98,8 @@ def test_project_toml_text_never_crashes(text):
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError:
         return
-    try:
+    with contextlib.suppress(BridgecheckError):
         project_from_mapping(data)
-    except BridgecheckError:
-        pass
 
 
 TRAIN_BASE = {
@@ -141,10 +140,8 @@ def test_train_mapping_never_crashes(data):
 def test_train_files_never_crash(tmp_path, text, suffix):
     f = tmp_path / f"t{suffix}"
     f.write_text(text, encoding="utf-8")
-    try:
+    with contextlib.suppress(BridgecheckError):
         load_train_file(f)
-    except BridgecheckError:
-        pass
 
 
 def test_binary_train_file(tmp_path):

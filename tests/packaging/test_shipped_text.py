@@ -37,6 +37,7 @@ CITATION = re.compile(r"(?<![\w\]\[`])\[([A-Z][A-Za-z0-9]*(?:[-.][A-Za-z0-9]+)*)
 #: Square brackets that hold a unit or a code token, not a citation.
 NOT_CITATIONS = frozenset({"Hz", "N", "Pa", "None", "Z", "PREFIX", "A-Za-z"})
 
+
 def shipped_files() -> list[str]:
     out = [
         p.relative_to(ROOT).as_posix()

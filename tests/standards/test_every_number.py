@@ -409,6 +409,7 @@ CONSUMERS: dict[str, tuple[str, ...]] = {
     "paper/cross_check.*": ("check",),
 }
 
+
 def consumers(label: str, default: str) -> tuple[str, ...]:
     for pattern, probes in CONSUMERS.items():
         if label == pattern or (pattern.endswith("*") and label.startswith(pattern[:-1])):

@@ -1,4 +1,5 @@
-"""Speed sweeps: one passage per speed, as a pandas DataFrame, on any ``concurrent.futures`` executor.
+"""Speed sweeps: one passage per speed, as a pandas DataFrame, on any ``concurrent.futures``
+executor.
 
 The work is split into a *plan* of chunks (train, consecutive speeds) that depends only on the
 inputs, never on the executor; each chunk is a pure, picklable function call; the results are put
@@ -217,7 +218,7 @@ def _solve_task(task: _Task) -> dict[str, Any]:
             if math.isnan(b_val) and "max_body_acceleration_m_s2" in r.info:
                 b_val = float(np.max(np.abs(np.asarray(r.info["max_body_acceleration_m_s2"]))))
             if math.isnan(u_val) and "max_wheel_unloading_ratio" in r.info:
-                u_val = float(r.info["max_wheel_unloading_ratio"])  # type: ignore[arg-type]
+                u_val = float(np.asarray(r.info["max_wheel_unloading_ratio"], dtype=float))
             body.append(b_val)
             unload.append(u_val)
         if task.model == "vbi" or not all(math.isnan(x) for x in unload):
@@ -351,7 +352,7 @@ def sweep_many(
                 if progress is not None:
                     progress(done, total)
     frames = []
-    for task, cols in zip(tasks, results):
+    for task, cols in zip(tasks, results, strict=True):
         assert cols is not None
         df = pd.DataFrame(cols)
         df.insert(0, "model", model)

@@ -19,7 +19,8 @@ try:
     from hypothesis import strategies as st
 except ModuleNotFoundError as exc:  # pragma: no cover - depends on the environment
     raise ModuleNotFoundError(
-        "bridgecheck.testing.strategies needs the 'hypothesis' package (pip install bridgecheck[test])",
+        "bridgecheck.testing.strategies needs the 'hypothesis' package "
+        "(pip install bridgecheck[test])",
         name=exc.name,
     ) from None
 
