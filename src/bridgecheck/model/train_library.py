@@ -214,6 +214,31 @@ def train_from_mapping(
     head = v.table(f"{origin}: [train]", data.get("train", {}))
     v.known_keys("train", head, _TRAIN_KEYS)
     name = v.string("train.name", head.get("name", Path(origin).stem))
+    common = _train_metadata(head, origin)
+    has_axles = "axles" in data
+    has_veh = "vehicles" in data or "formation" in data
+    if has_axles == has_veh:
+        raise InputError(
+            f"{origin}",
+            "(train definition)",
+            "exactly one of an [axles] table or [vehicles] + [formation] tables",
+        )
+    if has_axles:
+        if cars is not None:
+            raise InputError("trains.cars", cars, "no 'cars' for a train given as an axle list")
+        pos, loads_kn = _axle_list(v.table("axles", data["axles"]))
+        return Train.from_axles(name, pos, np.asarray(loads_kn) * kn_to_n(1.0), **common)
+    vehicles = v.table("vehicles", data.get("vehicles", {}))
+    if not vehicles:
+        raise InputError("vehicles", "{}", "at least one [vehicles.NAME] table")
+    types = {k: _vehicle(k, v.table(f"vehicles.{k}", t)) for k, t in vehicles.items()}
+    form = v.table("formation", data.get("formation", {}))
+    return Train.from_vehicles(name, _formation(form, types, head, cars), **common)
+
+
+def _train_metadata(head: Mapping[str, Any], origin: str) -> dict[str, Any]:
+    """The ``[train]`` keys every Train carries: kind, source, confidence, notes and the
+    optional characteristic length and maximum speed."""
     common: dict[str, Any] = {
         "kind": head.get("kind", "user"),
         "source": str(head.get("source", origin)),
@@ -230,46 +255,44 @@ def train_from_mapping(
         )
     if common["confidence"] not in ("H", "M", "L"):
         raise InputError("train.confidence", common["confidence"], "one of H, M, L")
-    has_axles = "axles" in data
-    has_veh = "vehicles" in data or "formation" in data
-    if has_axles == has_veh:
+    return common
+
+
+def _axle_list(ax: Mapping[str, Any]) -> tuple[list[float], list[float]]:
+    """``[axles]``: positions behind the first axle [m], one load per axle (or one for all) [kN]."""
+    v.known_keys("axles", ax, ("positions_m", "loads_kn"))
+    pos = _number_list("axles.positions_m", ax.get("positions_m"))
+    loads_raw = ax.get("loads_kn")
+    if isinstance(loads_raw, (int, float)) and not isinstance(loads_raw, bool):
+        loads = [float(loads_raw)] * len(pos)
+    else:
+        loads = _number_list("axles.loads_kn", loads_raw)
+    if len(loads) != len(pos):
         raise InputError(
-            f"{origin}",
-            "(train definition)",
-            "exactly one of an [axles] table or [vehicles] + [formation] tables",
+            "axles.loads_kn",
+            f"{len(loads)} values",
+            f"one load per axle ({len(pos)} positions) or a single number",
         )
-    if has_axles:
-        if cars is not None:
-            raise InputError("trains.cars", cars, "no 'cars' for a train given as an axle list")
-        ax = v.table("axles", data["axles"])
-        v.known_keys("axles", ax, ("positions_m", "loads_kn"))
-        pos = _number_list("axles.positions_m", ax.get("positions_m"))
-        loads_raw = ax.get("loads_kn")
-        if isinstance(loads_raw, (int, float)) and not isinstance(loads_raw, bool):
-            loads = [float(loads_raw)] * len(pos)
-        else:
-            loads = _number_list("axles.loads_kn", loads_raw)
-        if len(loads) != len(pos):
-            raise InputError(
-                "axles.loads_kn",
-                f"{len(loads)} values",
-                f"one load per axle ({len(pos)} positions) or a single number",
-            )
-        for j, w in enumerate(loads):
-            v.positive(
-                f"axles.loads_kn[{j}]",
-                w,
-                unit="kN",
-                maximum=1000.0,
-                hint_max="is the load in N instead of kN?",
-            )
-        _check_order("axles.positions_m", pos)
-        return Train.from_axles(name, pos, np.asarray(loads) * kn_to_n(1.0), **common)
-    vehicles = v.table("vehicles", data.get("vehicles", {}))
-    if not vehicles:
-        raise InputError("vehicles", "{}", "at least one [vehicles.NAME] table")
-    types = {k: _vehicle(k, v.table(f"vehicles.{k}", t)) for k, t in vehicles.items()}
-    form = v.table("formation", data.get("formation", {}))
+    for j, w in enumerate(loads):
+        v.positive(
+            f"axles.loads_kn[{j}]",
+            w,
+            unit="kN",
+            maximum=1000.0,
+            hint_max="is the load in N instead of kN?",
+        )
+    _check_order("axles.positions_m", pos)
+    return pos, loads
+
+
+def _formation(
+    form: Mapping[str, Any],
+    types: Mapping[str, Vehicle],
+    head: Mapping[str, Any],
+    cars: int | None,
+) -> list[Vehicle]:
+    """``[formation]``: either ``repeat = "TYPE"`` (``cars`` times, or the file's default) or an
+    explicit ``cars = [...]`` list of vehicle type names."""
     v.known_keys("formation", form, ("cars", "repeat"))
     if ("cars" in form) == ("repeat" in form):
         raise InputError("formation", dict(form), 'exactly one of cars = [...] or repeat = "TYPE"')
@@ -277,20 +300,17 @@ def train_from_mapping(
         t = v.string("formation.repeat", form["repeat"], choices=list(types))
         n = cars if cars is not None else head.get("default_cars", 1)
         n = v.integer("trains.cars", n, 1, 40)
-        seq = [types[t]] * n
-    else:
-        if cars is not None:
-            raise InputError(
-                "trains.cars", cars, "no 'cars' for a train whose formation lists its cars"
-            )
-        names = form["cars"]
-        if not isinstance(names, list) or not names:
-            raise InputError("formation.cars", names, "a non-empty list of vehicle type names")
-        seq = [
-            types[v.string(f"formation.cars[{i}]", c, choices=list(types))]
-            for i, c in enumerate(names)
-        ]
-    return Train.from_vehicles(name, seq, **common)
+        return [types[t]] * n
+    if cars is not None:
+        raise InputError(
+            "trains.cars", cars, "no 'cars' for a train whose formation lists its cars"
+        )
+    names = form["cars"]
+    if not isinstance(names, list) or not names:
+        raise InputError("formation.cars", names, "a non-empty list of vehicle type names")
+    return [
+        types[v.string(f"formation.cars[{i}]", c, choices=list(types))] for i, c in enumerate(names)
+    ]
 
 
 def _vehicle(type_name: str, t: Mapping[str, Any]) -> Vehicle:
