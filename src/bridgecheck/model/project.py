@@ -40,6 +40,7 @@ from numpy.typing import NDArray
 
 from bridgecheck.errors import InputError
 from bridgecheck.model import validate as v
+from bridgecheck.model.bounds import BridgeBounds, bounds_from_table, corner_bridges
 from bridgecheck.model.bridge import Bridge
 from bridgecheck.model.train import Train
 from bridgecheck.model.train_library import get_train
@@ -80,6 +81,7 @@ _BRIDGE = (
     "track",
     "n_modes",
     "type",
+    "bounds",
 )
 _TRAIN = ("name", "cars", "n_forces", "spacing_m", "label")
 _ANALYSIS = (
@@ -196,6 +198,7 @@ class Project:
     source_path: str | None = None
     input_hash: str = ""
     bridge_type: str | None = None  # ``[bridge] type`` (one of BRIDGE_TYPES) or None
+    bounds: BridgeBounds | None = None  # ``[bridge.bounds]`` (EN 1991-2 6.4.6.3) or None
 
 
 def load_project(path: str | Path) -> Project:
@@ -246,6 +249,7 @@ def project_from_mapping(
         workers = v.integer("solver.workers", workers, 1, 256)
     solver = _solver(solver_t, bridge)
     _check_time_step(solver, bridge, trains, analysis)
+    bounds = _bounds(data["bridge"], bridge, solver, trains, analysis)
     corrected = _corrected_model(data.get("corrected_model", {}))
     cross = _cross_check(data.get("cross_check", {}))
     report = dict(v.table("report", data.get("report", {})))
@@ -266,6 +270,7 @@ def project_from_mapping(
         serial=serial,
         source_path=source_path,
         bridge_type=btype,
+        bounds=bounds,
         input_hash=input_hash or _hash(repr(sorted(data.items())).encode(), data, Path(base_dir)),
     )
 
@@ -331,6 +336,22 @@ def _bridge(t: Mapping[str, Any]) -> Bridge:
     kw["n_modes"] = v.integer("bridge.n_modes", t.get("n_modes", 10), 1, 200)
     kw["name"] = str(t.get("name", "bridge"))
     return Bridge.from_parameters(**kw)
+
+
+def _bounds(
+    t: Mapping[str, Any],
+    bridge: Bridge,
+    solver: SolverSettings,
+    trains: tuple[Train, ...],
+    analysis: Analysis,
+) -> BridgeBounds | None:
+    """``[bridge.bounds]`` (see :mod:`bridgecheck.model.bounds`), with the time-step rule applied
+    to the stiffest, lightest bound combination (its modes are the fastest)."""
+    if "bounds" not in t:
+        return None
+    bounds = bounds_from_table(t["bounds"], t, bridge)
+    _check_time_step(solver, corner_bridges(bounds, bridge)[1], trains, analysis)
+    return bounds
 
 
 def _trains(raw: Any, base: Path) -> tuple[tuple[Train, ...], tuple[TrainSpec, ...]]:

@@ -68,6 +68,7 @@ UNITS: dict[str, tuple[float, str]] = {
     "kN": (kn_to_n(1.0), "N"),
     "N/m": (1.0, "N/m"),
     "kN/m": (kn_to_n(1.0), "N/m"),
+    "kN/m3": (kn_to_n(1.0), "N/m3"),
     "%": (0.01, "-"),
     "%/m": (0.01, "1/m"),
     "rad": (1.0, "rad"),
