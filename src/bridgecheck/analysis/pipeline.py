@@ -43,6 +43,7 @@ import numpy as np
 import pandas as pd
 from numpy.typing import NDArray
 
+from bridgecheck.analysis import bounds
 from bridgecheck.analysis import corrected_model as corr
 from bridgecheck.analysis import cross_check as xc
 from bridgecheck.analysis.report import CheckReport
@@ -214,8 +215,8 @@ class _Stopwatch:
         t0 = time.perf_counter()
         try:
             yield
-        finally:
-            self.seconds[name] = time.perf_counter() - t0
+        finally:  # summed over calls: a bounded check runs the stages once per case
+            self.seconds[name] = self.seconds.get(name, 0.0) + time.perf_counter() - t0
 
     def total(self) -> float:
         return time.perf_counter() - self.start
@@ -243,19 +244,144 @@ def check(
     clock = _Stopwatch()
     with clock("setup_s"):
         setup = prepare(project, registry)
-    plan = plan_sweeps(project, setup)
+    cases = bounds.plan_cases(project, MAX_RESONANCE_ORDERS)
     with _sweep_executor(project, executor) as ex:
-        swept = run_sweeps(project, setup, plan, ex, progress, clock)
-        model_rows = correct_rows(project, setup, plan, swept)
-        cross = cross_check_table(project, setup, plan, model_rows, swept)
-        design = design_values(plan, model_rows, swept)
-    tables = collect_tables(project, plan, swept, model_rows, cross, design)
+        runs = [run_case(project, setup, c, ex, progress, clock) for c in cases]
+    label = _executor_label(ex)
+    if project.bounds is None:
+        run = runs[0]
+        assert run.rules is not None  # run_case ran the rules
+        with clock("histories_s"):
+            histories = time_histories(project, setup, run.plan, run.tables.governing)
+        return assemble_report(
+            project, setup, run.plan, run.tables, histories, run.rules, label, clock
+        )
+    return _bounded_report(runs, setup, label, clock)
+
+
+# ------------------------------------------------------------------------------ cases
+@dataclass(frozen=True, eq=False)
+class CaseRun:
+    """Stages 2–7 and 9 of one case of the bounds (the nominal bridge when there are none).
+
+    Attributes:
+        case: the case (:mod:`bridgecheck.analysis.bounds`).
+        project: the project with the case's bridge; setup: with the case's cut-off frequency.
+        plan, tables: the case's sweep plan and tables; rules: its rule results (None when the
+            rules were not run).
+    """
+
+    case: bounds.Case
+    project: Project
+    setup: Setup
+    plan: SweepPlan
+    tables: AnalysisTables
+    rules: RuleResults | None
+
+
+def for_case(setup: Setup, project: Project) -> Setup:
+    """``setup`` with the deck-acceleration cut-off of ``project``'s bridge (EN 1990
+    A2.4.4.2.1 depends on f1 and f3), unless the solver settings fix it."""
+    if project.solver.acceleration_cutoff_hz is not None:
+        return setup
+    cutoff = float(AccelerationCutoff.from_data(setup.data).of(project.bridge))
+    if cutoff == setup.acceleration_cutoff_hz:
+        return setup
+    return replace(
+        setup,
+        acceleration_cutoff_hz=cutoff,
+        solver=replace(setup.solver, acceleration_cutoff_hz=cutoff),
+    )
+
+
+def run_case(
+    project: Project,
+    setup: Setup,
+    case: bounds.Case,
+    executor: Executor | str,
+    progress: Callable[[int, int], None] | None,
+    clock: _Stopwatch,
+    *,
+    with_rules: bool = True,
+) -> CaseRun:
+    """Stages 2–7 (and 9 unless ``with_rules`` is False) for one case of the bounds."""
+    p = bounds.case_project(project, case)
+    s = for_case(setup, p)
+    plan = plan_sweeps(p, s)
+    swept = run_sweeps(p, s, plan, executor, progress, clock)
+    model_rows = correct_rows(p, s, plan, swept)
+    cross = cross_check_table(p, s, plan, model_rows, swept)
+    design = design_values(plan, model_rows, swept)
+    tables = collect_tables(p, plan, swept, model_rows, cross, design)
+    rules = None
+    if with_rules:
+        with clock("rules_s"):
+            rules = run_rules(p, s, plan, tables)
+    return CaseRun(case, p, s, plan, tables, rules)
+
+
+def run_cases(
+    project: Project,
+    executor: Executor | str | None = None,
+    progress: Callable[[int, int], None] | None = None,
+    *,
+    with_rules: bool = True,
+    registry: Registry | None = None,
+) -> list[CaseRun]:
+    """Every case of ``project`` (:func:`bridgecheck.analysis.bounds.plan_cases`) through
+    stages 1–7 (and 9), on one executor."""
+    setup = prepare(project, registry)
+    cases = bounds.plan_cases(project, MAX_RESONANCE_ORDERS)
+    clock = _Stopwatch()
+    with _sweep_executor(project, executor) as ex:
+        return [
+            run_case(project, setup, c, ex, progress, clock, with_rules=with_rules) for c in cases
+        ]
+
+
+def _bounded_histories(runs: list[CaseRun], governing: pd.DataFrame) -> dict[str, Response]:
+    """Time histories at the governing DAF of each train, in the case it comes from; labels
+    ``"<train> @ <speed> km/h (<model>; <case>)"``."""
+    out: dict[str, Response] = {}
+    by_name = {r.case.name: r for r in runs}
+    for name, rows in governing.groupby("daf_case", sort=False):
+        r = by_name[str(name)]
+        for label, resp in time_histories(r.project, r.setup, r.plan, rows).items():
+            out[label[:-1] + f"; {name})"] = resp
+    return out
+
+
+def _bounded_report(
+    runs: list[CaseRun], setup: Setup, executor_label: str, clock: _Stopwatch
+) -> CheckReport:
+    """The report of a check with ``[bridge.bounds]``: every check at its governing case."""
+    nominal = runs[0]
+    assert nominal.rules is not None  # run_case ran the rules
+    combined = bounds.combine(runs)
+    used: dict[str, DataValue] = {}
+    for r in runs:
+        assert r.rules is not None
+        used.update({d.key: d for d in r.rules.packs.data_values})
+    seconds: dict[str, float] = {}
+    for r in runs:
+        assert r.rules is not None
+        for k, v in r.rules.packs.seconds.items():
+            seconds[k] = seconds.get(k, 0.0) + v
+    packs = EngineOutput(combined.packs, tuple(used[k] for k in sorted(used)), seconds)
+    rules = RuleResults(method=combined.method, packs=packs)
+    tables = replace(nominal.tables, governing=combined.governing)
     with clock("histories_s"):
-        histories = time_histories(project, setup, plan, tables.governing)
-    with clock("rules_s"):
-        rules = run_rules(project, setup, plan, tables)
+        histories = _bounded_histories(runs, combined.governing)
     return assemble_report(
-        project, setup, plan, tables, histories, rules, _executor_label(ex), clock
+        nominal.project,
+        setup,
+        nominal.plan,
+        tables,
+        histories,
+        rules,
+        executor_label,
+        clock,
+        bounded=combined.outcome,
     )
 
 
@@ -800,10 +926,17 @@ def assemble_report(
     rules: RuleResults,
     executor_label: str,
     clock: _Stopwatch,
+    bounded: bounds.BoundsOutcome | None = None,
 ) -> CheckReport:
-    """Stage 10: the report with the data values used, the settings and the timings."""
+    """Stage 10: the report with the data values used, the settings and the timings (and the
+    bounds' outcome of a check with ``[bridge.bounds]``)."""
     clock.seconds["total_s"] = clock.total()
     software = _packages()
+    data_values = _data_values_used(setup, plan, rules)
+    settings = _settings_record(project, setup, plan, rules, executor_label)
+    if bounded is not None:
+        data_values = _with_bounds_data(data_values, bounded)
+        settings["bounds"] = _bounds_settings(bounded)
     return CheckReport(
         project=project,
         results=rules.all,
@@ -813,12 +946,30 @@ def assemble_report(
         governing=tables.governing,
         histories=dict(histories),
         packs=_pack_infos(setup, rules, software.get("bridgecheck", "")),
-        data_values=_data_values_used(setup, plan, rules),
-        settings=_settings_record(project, setup, plan, rules, executor_label),
+        data_values=data_values,
+        settings=settings,
         software=software,
         created=datetime.now(UTC).isoformat(timespec="seconds"),
         timings={**clock.seconds, **{f"rules_{k}_s": v for k, v in rules.packs.seconds.items()}},
+        bounds=bounded,
     )
+
+
+def _with_bounds_data(
+    values: tuple[DataValue, ...], bounded: bounds.BoundsOutcome
+) -> tuple[DataValue, ...]:
+    """The data values used, with the standards values of the bounds, sorted by key."""
+    used = {d.key: d for d in values} | {d.key: d for d in bounded.data_values}
+    return tuple(used[k] for k in sorted(used))
+
+
+def _bounds_settings(bounded: bounds.BoundsOutcome) -> dict[str, Any]:
+    """``CheckReport.settings["bounds"]``: the bounded inputs and the cases run."""
+    return {
+        "inputs": list(bounded.keys),
+        "cases": [c.name for c in bounded.cases],
+        "windows_overlap": bounded.windows_overlap,
+    }
 
 
 def _pack_infos(setup: Setup, rules: RuleResults, version: str) -> tuple[PackInfo, ...]:

@@ -41,6 +41,14 @@ class CheckReport:
             settings (plain dict).
         software: versions of bridgecheck and key dependencies.
         created: ISO timestamp of the run; timings: seconds per stage.
+        bounds: with ``[bridge.bounds]``, the
+            :class:`~bridgecheck.analysis.bounds.BoundsOutcome` (cases, envelope, the governing
+            case of every result); None without bounds. With bounds, ``results`` hold each
+            check at its governing case (``governing["case"]`` and the note name it),
+            ``governing`` the per-train maxima over every case (with ``daf_case``,
+            ``acceleration_case``, …), ``histories`` the governing case's; ``sweeps``,
+            ``resonance`` and ``cross_check`` are the nominal bridge's (every case's are in
+            ``bounds``).
     """
 
     project: Any
@@ -56,6 +64,7 @@ class CheckReport:
     software: Mapping[str, str] = field(default_factory=dict)
     created: str = ""
     timings: Mapping[str, float] = field(default_factory=dict)
+    bounds: Any | None = None
 
     def summary(self) -> Any:
         """Every result (sub-results indented in ``rule_id``) as a pandas DataFrame."""

@@ -113,7 +113,8 @@ def report_as_dict(report: CheckReport) -> dict[str, Any]:
             "project": getattr(report.project, "name", ""),
             "input_hash": getattr(report.project, "input_hash", ""),
             "status": str(report.status),
-            "results": [r.as_dict() for r in report.results],
+            "cases": _cases(report),
+            "results": _results(report),
             "governing": _records(report.governing),
             "resonance": _records(report.resonance),
             "cross_check": _records(report.cross_check),
@@ -122,8 +123,69 @@ def report_as_dict(report: CheckReport) -> dict[str, Any]:
             "data_values": [{**d.__dict__, "unverified": d.unverified} for d in report.data_values],
             "settings": {k: v for k, v in dict(report.settings).items() if k not in RUN_SETTINGS},
             "software": dict(report.software),
+            **_bounds_tables(report),
         }
     )
+
+
+def _with_case(d: dict[str, Any], levels: dict[str, str]) -> dict[str, Any]:
+    """A result's dict with ``governing_case``, its sub-results' too (they share its case)."""
+    d["governing_case"] = dict(levels)
+    d["sub_results"] = [_with_case(s, levels) for s in d["sub_results"]]
+    return d
+
+
+def _results(report: CheckReport) -> list[dict[str, Any]]:
+    """Every result's dict with ``governing_case``: each bounded input → ``"lower"``,
+    ``"nominal"``, ``"upper"`` or ``"interior"`` in the case that governs it ({} without
+    ``[bridge.bounds]``)."""
+    b = report.bounds
+    return [
+        _with_case(r.as_dict(), b.governing_case(i) if b is not None else {})
+        for i, r in enumerate(report.results)
+    ]
+
+
+def _cases(report: CheckReport) -> list[dict[str, Any]]:
+    """The cases run: only ``nominal`` without ``[bridge.bounds]``."""
+    b = report.bounds
+    if b is None:
+        f1 = float(report.project.bridge.first_frequency_hz)
+        return [
+            {
+                "name": "nominal",
+                "kind": "nominal",
+                "levels": {},
+                "values": {},
+                "first_frequency_hz": f1,
+                "reason": "",
+            }
+        ]
+    freq = dict(zip(b.case_table["case"], b.case_table["first_frequency_hz"], strict=True))
+    return [
+        {
+            "name": c.name,
+            "kind": c.kind,
+            "levels": dict(c.levels),
+            "values": dict(c.values),
+            "first_frequency_hz": float(freq[c.name]),
+            "reason": c.reason,
+        }
+        for c in b.cases
+    ]
+
+
+def _bounds_tables(report: CheckReport) -> dict[str, Any]:
+    """With ``[bridge.bounds]``: the envelope (design values per case, train and speed), its
+    governing case per quantity and the sensitivity table; nothing without bounds."""
+    b = report.bounds
+    if b is None:
+        return {}
+    return {
+        "envelope": _records(b.envelope),
+        "envelope_governing": dict(b.governing),
+        "sensitivity": _records(b.sensitivity),
+    }
 
 
 def exit_code(report: CheckReport) -> int:

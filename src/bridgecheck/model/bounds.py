@@ -328,20 +328,42 @@ def ballast_mass_bounds(
 
 
 # ---------------------------------------------------------------------------------- checks
+def bridge_with(
+    bridge: Bridge, mass_kg_per_m: float, ei_nm2: float, damping_ratio: float
+) -> Bridge:
+    """``bridge`` with another mass, stiffness and damping (validated by :class:`Bridge`); the
+    bridge itself when all three are its own (so the nominal case is the nominal bridge)."""
+    if (mass_kg_per_m, ei_nm2, damping_ratio) == (
+        bridge.mass_kg_per_m,
+        bridge.ei_nm2,
+        bridge.damping_ratio,
+    ):
+        return bridge
+    return replace(bridge, mass_kg_per_m=mass_kg_per_m, ei_nm2=ei_nm2, damping_ratio=damping_ratio)
+
+
+def _level_value(b: Bound | None, level: str, nominal: float) -> float:
+    return nominal if b is None else b.bridge_value(getattr(b, level))
+
+
 def corner_bridges(bounds: BridgeBounds, bridge: Bridge) -> tuple[Bridge, Bridge]:
     """(lowest-f1, highest-f1) bound combinations: f1 ∝ √(EI/m̄) is monotone in both, so the
     extremes are (upper mass, lower EI) and (lower mass, upper EI); damping at its lower bound."""
-
-    def at(mass_level: str, ei_level: str) -> Bridge:
-        kw: dict[str, float] = {}
-        for b, level in ((bounds.mass, mass_level), (bounds.stiffness, ei_level)):
-            if b is not None:
-                kw[b.attribute] = b.bridge_value(getattr(b, level))
-        if bounds.damping is not None:
-            kw["damping_ratio"] = bounds.damping.lower
-        return replace(bridge, **kw)
-
-    return at("upper", "lower"), at("lower", "upper")
+    zeta = _level_value(bounds.damping, "lower", bridge.damping_ratio)
+    return (
+        bridge_with(
+            bridge,
+            _level_value(bounds.mass, "upper", bridge.mass_kg_per_m),
+            _level_value(bounds.stiffness, "lower", bridge.ei_nm2),
+            zeta,
+        ),
+        bridge_with(
+            bridge,
+            _level_value(bounds.mass, "lower", bridge.mass_kg_per_m),
+            _level_value(bounds.stiffness, "upper", bridge.ei_nm2),
+            zeta,
+        ),
+    )
 
 
 def check_first_frequency(bounds: BridgeBounds, bridge: Bridge) -> None:
