@@ -86,8 +86,14 @@ if TYPE_CHECKING:
     from bridgecheck.solvers import solve
 
 
+#: public submodules, imported on first use (``bridgecheck.bounds.envelope(project)``)
+_SUBMODULES = ("bounds",)
+
+
 def __getattr__(name: str) -> Any:
     """Import a public name on first use (PEP 562)."""
+    if name in _SUBMODULES:
+        return import_module(f"bridgecheck.{name}")
     module = _PUBLIC.get(name)
     if module is None:
         raise AttributeError(f"module 'bridgecheck' has no attribute {name!r}")
@@ -97,4 +103,4 @@ def __getattr__(name: str) -> Any:
 
 
 def __dir__() -> list[str]:
-    return sorted(set(globals()) | set(_PUBLIC))
+    return sorted(set(globals()) | set(_PUBLIC) | set(_SUBMODULES))
