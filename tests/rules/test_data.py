@@ -7,6 +7,7 @@ import pytest
 from bridgecheck.analysis import corrected_model as corrected
 from bridgecheck.analysis import cross_check as crosscheck
 from bridgecheck.errors import InputError, StandardDataError
+from bridgecheck.model import bounds as mass_bounds
 from bridgecheck.rules.data import apply_overlay, load_document, load_standards
 from bridgecheck.rules.registry import discover
 from bridgecheck.runtime.resources import standards_dir
@@ -28,6 +29,7 @@ def test_every_declared_key_exists_and_every_key_is_used():
     data = load_standards(files)
     declared = {k for lp in packs for r in lp.pack.rules for k in r.data}
     declared |= set(corrected.DATA_KEYS.values()) | set(crosscheck.DATA_KEYS.values())
+    declared |= set(mass_bounds.DATA_KEYS.values())  # read by [bridge.bounds] (ballast form)
     present = set(data.all_keys())
     assert declared - present == set(), "declared by a rule but missing in standards/"
     assert present - declared == set(), "orphan values in standards/ used by no rule"

@@ -48,6 +48,7 @@ import pytest
 
 from bridgecheck.analysis.pipeline import check
 from bridgecheck.errors import BridgecheckError
+from bridgecheck.model.bounds import DATA_KEYS as BOUNDS_DATA_KEYS
 from bridgecheck.model.project import project_from_mapping
 from bridgecheck.model.train_library import get_train, hslm_b, list_trains
 from bridgecheck.packs.en1990_a2 import PACK as EN1990
@@ -393,6 +394,16 @@ def bridge_cutoff_observation() -> str:
     return repr(out)
 
 
+def bounds_observation() -> str:
+    """The mass bounds of the ballast form of ``[bridge.bounds]`` (density and depth from the
+    standards defaults)."""
+    m = copy.deepcopy(SMALL)
+    m["bridge"]["bounds"] = {"ballast_share": 0.3, "ballast_density_kg_m3": [1500.0, 2600.0]}
+    b = project_from_mapping(m).bounds
+    assert b is not None and b.mass is not None
+    return repr((b.mass.lower, b.mass.upper))
+
+
 def train_observation() -> str:
     trains = [get_train(n) for n in list_trains() if n != "HSLM-B"] + [hslm_b(10, 3.0)]
     return repr([(t, sorted(t.meta.items())) for t in trains])
@@ -407,6 +418,7 @@ CONSUMERS: dict[str, tuple[str, ...]] = {
     "en1990-a2/deck_acceleration.cutoff_*": ("rules", "bridge_cutoff"),
     "paper/corrected_model.*": ("check", "report"),
     "paper/cross_check.*": ("check",),
+    "en1991-2/mass_bounds.*": ("bounds",),
 }
 
 
@@ -440,6 +452,7 @@ def _observe(probe: str, doc_id: str) -> Iterator[str]:
         "default_speeds": default_speeds_observation,
         "bridge_cutoff": bridge_cutoff_observation,
         "train": train_observation,
+        "bounds": bounds_observation,
     }[probe]()
 
 
@@ -509,8 +522,10 @@ def test_every_pack_rule_reads_only_declared_and_existing_values() -> None:
 
 
 def test_no_document_value_is_left_undeclared() -> None:
-    """Every document value is declared by some rule, or read by the pipeline (paper)."""
+    """Every document value is declared by some rule, or read by the pipeline (paper) or by the
+    project loader (the ballast defaults of ``[bridge.bounds]``)."""
     declared = {k for pack in PACKS for r in pack.rules for k in r.data}
+    declared |= set(BOUNDS_DATA_KEYS.values())
     for rel, path in document_cases():
         label = re.sub(r"\[\d+\]", "", _label(rel, path))
         assert label in declared or label.startswith("paper/"), label
@@ -536,5 +551,6 @@ def test_observations_are_deterministic(standards_copy: Path) -> None:
         ("default_speeds", "en1991-2"),
         ("bridge_cutoff", "en1990-a2"),
         ("train", "hslm"),
+        ("bounds", "en1991-2"),
     ):
         assert list(_observe(probe, doc_id)) == _baseline(probe, doc_id), probe
