@@ -77,6 +77,7 @@ ENVELOPE_QUANTITIES = ("daf", "max_displacement_mm", "max_acceleration_ms2")
 #: Words for each bounded key in case names, and its unit.
 _WORDS = {MASS: "mass", EI: "EI", "E_Pa": "E", DAMPING: "damping"}
 _UNITS = {MASS: "kg/m", EI: "N·m²", "E_Pa": "Pa", DAMPING: ""}
+_SYMBOLS = {MASS: "m", EI: "EI", "E_Pa": "E", DAMPING: "ζ"}
 #: Severity of a status when choosing the governing case of a check (higher governs).
 _SEVERITY = {
     Status.ERROR: 4,
@@ -135,6 +136,19 @@ class Case:
     def describe(self) -> str:
         """The name, with the reason of an interior case."""
         return f"{self.name} ({self.reason})" if self.reason else self.name
+
+    @property
+    def tag(self) -> str:
+        """A short label for figure legends, e.g. ``m− EI+ ζ−`` (− lower, + upper bound; an
+        interior value written out; nominal inputs left out)."""
+        marks = {LOWER: "−", UPPER: "+"}
+        parts = []
+        for k, level in self.levels.items():
+            if level == INTERIOR:
+                parts.append(f"{_SYMBOLS[k]}={self.values[k]:.4g}")
+            elif level in marks:
+                parts.append(f"{_SYMBOLS[k]}{marks[level]}")
+        return " ".join(parts) or NOMINAL_CASE
 
 
 def _level_word(key: str, level: str, value: float) -> str:

@@ -1007,4 +1007,13 @@ def build_context(report: CheckReport, *, figures: bool = True) -> dict[str, Any
             report, _merged(report, "cross_check", _cross_defaults()), figures
         ),
         "appendix": _appendix(report),
+        "bounds": _bounds(report, figures),
     }
+
+
+def _bounds(report: CheckReport, figures: bool) -> dict[str, Any]:
+    """The chapter on ``[bridge.bounds]`` (:mod:`bridgecheck.reporting.bounds_context`, which
+    imports this module's formatters); ``{"ran": False}`` without bounds."""
+    from bridgecheck.reporting.bounds_context import bounds_section
+
+    return bounds_section(report, figures)
