@@ -28,6 +28,12 @@ model                no        corrected_moving_load (default) | moving_load | m
 cross_check          no        none | vbi
 standards            no        ``;``-separated rule packs, e.g. ``EN1991-2;EN1990-A2``
 track_maintenance    no        careful | standard
+mass_kg_per_m_lo,    no        lower and upper bound of each bounded input
+mass_kg_per_m_hi,              (``[bridge.bounds]``, EN 1991-2 6.4.6.3): give both of a
+EI_Nm2_lo, EI_Nm2_hi,          pair or neither; EI or E, not both
+E_Pa_lo, E_Pa_hi,
+damping_ratio_lo,
+damping_ratio_hi
 ==================== ========= ==========================================================
 
 Row numbers in messages are line numbers of the file (the header is row 1). A bad header or an
@@ -52,6 +58,7 @@ from bridgecheck.model import validate as v
 
 __all__ = [
     "ALL_COLUMNS",
+    "BOUNDS_COLUMNS",
     "REQUIRED_COLUMNS",
     "BridgeRow",
     "Inventory",
@@ -76,12 +83,16 @@ OPTIONAL_COLUMNS = (
     "standards",
     "track_maintenance",
 )
+#: ``[bridge.bounds]`` keys given as a pair of columns ``<key>_lo``, ``<key>_hi``.
+BOUNDED_KEYS = ("mass_kg_per_m", "EI_Nm2", "E_Pa", "damping_ratio")
+BOUNDS_COLUMNS = tuple(f"{k}_{end}" for k in BOUNDED_KEYS for end in ("lo", "hi"))
 ALL_COLUMNS = (
     REQUIRED_COLUMNS[:2]
     + STIFFNESS_COLUMNS
     + MASS_COLUMNS
     + REQUIRED_COLUMNS[2:]
     + OPTIONAL_COLUMNS
+    + BOUNDS_COLUMNS
 )
 #: Numeric columns and the unit named in their error messages.
 _NUMERIC = {
@@ -94,6 +105,14 @@ _NUMERIC = {
     "damping_ratio": "fraction of critical, e.g. 0.02",
     "max_line_speed_kmh": "km/h",
     "speed_step_kmh": "km/h",
+    "mass_kg_per_m_lo": "kg/m",
+    "mass_kg_per_m_hi": "kg/m",
+    "EI_Nm2_lo": "N·m²",
+    "EI_Nm2_hi": "N·m²",
+    "E_Pa_lo": "Pa",
+    "E_Pa_hi": "Pa",
+    "damping_ratio_lo": "fraction of critical, e.g. 0.02",
+    "damping_ratio_hi": "fraction of critical, e.g. 0.02",
 }
 _BRIDGE_NUMBERS = (
     "span_m",
@@ -124,7 +143,7 @@ class BridgeRow:
         data: the project mapping given to :func:`bridgecheck.model.project.project_from_mapping`.
         project: the validated project.
         input_hash: see :mod:`bridgecheck.batch.hashing`.
-        passages: nominal passages of the main sweep (trains × speeds).
+        passages: passages of the main sweep (trains × speeds × cases of the bounds).
     """
 
     id: str
@@ -364,7 +383,27 @@ def _bridge_table(cells: _Cells) -> dict[str, Any]:
         bridge["type"] = cells.text("type")
     if cells.text("n_modes"):
         bridge["n_modes"] = _integer(cells.raw("n_modes"), cells.where("n_modes"), 1, 200)
+    bounds = _bounds_cells(cells)
+    if bounds:
+        bridge["bounds"] = bounds
     return bridge
+
+
+def _bounds_cells(cells: _Cells) -> dict[str, list[float]]:
+    """``[bridge.bounds]`` from the ``<key>_lo`` / ``<key>_hi`` columns (both of a pair or
+    neither; the project checks the rest)."""
+    out: dict[str, list[float]] = {}
+    for key in BOUNDED_KEYS:
+        lo, hi = f"{key}_lo", f"{key}_hi"
+        given = [c for c in (lo, hi) if cells.text(c)]
+        if len(given) == 1:
+            empty = hi if given[0] == lo else lo
+            raise InputError(
+                cells.where(empty), cells.raw(empty), f"a number, with {given[0]} (a bound pair)"
+            )
+        if given:
+            out[key] = [cells.number(lo), cells.number(hi)]
+    return out
 
 
 def _check_stiffness_and_mass(cells: _Cells, bridge: Mapping[str, float]) -> None:
@@ -437,6 +476,9 @@ def _column_of(field_name: str, step_given: bool) -> str | None:
         if field_name.endswith(".step") and step_given:
             return "speed_step_kmh"
         return "speeds_kmh"
+    if field_name.startswith("bridge.bounds."):
+        key = field_name.split(".")[2]
+        return f"{key}_lo" if key in BOUNDED_KEYS else None
     if field_name.startswith("bridge."):
         return field_name.split(".", 1)[1]
     return None
@@ -612,8 +654,18 @@ def _bridge_row(cells: _Cells, n_cells: int, ctx: _RowContext, seen: dict[str, i
         data=hashing.plain_json(merged),
         project=project,
         input_hash=hashing.input_hash(merged, project, ctx.base, ctx.standards_digest, ctx.engine),
-        passages=len(project.trains) * len(project.analysis.speeds),
+        passages=len(project.trains) * len(project.analysis.speeds) * _cases(project),
     )
+
+
+def _cases(project: Any) -> int:
+    """Cases of the project's ``[bridge.bounds]`` (1 without), each a full set of passages."""
+    if getattr(project, "bounds", None) is None:
+        return 1
+    from bridgecheck.analysis.bounds import plan_cases
+    from bridgecheck.analysis.pipeline import MAX_RESONANCE_ORDERS
+
+    return len(plan_cases(project, MAX_RESONANCE_ORDERS))
 
 
 def _row_error(exc: BridgecheckError, cells: _Cells) -> RowError:

@@ -45,6 +45,7 @@ def summarise_report(report: Any) -> dict[str, Any]:
             "governing_clause": str(gov.clause) if gov else None,
             "governing_train": g.get("train"),
             "governing_speed_kmh": g.get("speed_kmh"),
+            "governing_case": g.get("case"),  # with [bridge.bounds]: the case that governs
             "failing_rules": rule_ids("fail"),
             "warning_rules": rule_ids("warn"),
             "error_rules": rule_ids("error"),

@@ -1,5 +1,8 @@
 """The summary of a batch run: ``summary.csv`` (deterministic) and ``summary.pdf``.
 
+With ``[bridge.bounds]`` (inventory columns ``<key>_lo`` / ``<key>_hi``), ``governing_case``
+names the case of the bounds (e.g. ``lower-bound mass``) that governs the governing check.
+
 Bridges are ranked by their governing utilisation (the largest demand/capacity of any rule with
 a utilisation, status pass/fail/warn), highest first; ties by id. Bridges without a utilisation
 (bad rows, errors, runs where every rule is n/a) follow in inventory order. The CSV holds no
@@ -48,6 +51,7 @@ CSV_COLUMNS = (
     "governing_clause",
     "governing_train",
     "governing_speed_kmh",
+    "governing_case",
     "span_m",
     "first_frequency_hz",
     "failing_rules",
@@ -107,6 +111,7 @@ def summary_rows(summary: BatchSummary) -> list[dict[str, str]]:
                 "governing_clause": _fmt(s.get("governing_clause")),
                 "governing_train": _fmt(s.get("governing_train")),
                 "governing_speed_kmh": _fmt(s.get("governing_speed_kmh")),
+                "governing_case": _governing_case(s),
                 "span_m": _fmt(o.span_m),
                 "first_frequency_hz": _fmt(o.first_frequency_hz),
                 "failing_rules": _fmt(s.get("failing_rules", [])),
@@ -159,7 +164,14 @@ def _ranked_row(rank: int | None, o: BridgeOutcome) -> dict[str, Any]:
         "clause": s.get("governing_clause") or "",
         "train": s.get("governing_train") or "",
         "speed": _num(s.get("governing_speed_kmh"), ".1f"),
+        "case": _governing_case(s),
     }
+
+
+def _governing_case(s: Any) -> str:
+    """The case of the bounds that governs the bridge's governing check (``[bridge.bounds]``);
+    "" for a bridge without bounds."""
+    return _fmt(s.get("governing_case"))
 
 
 def _failure(o: BridgeOutcome) -> dict[str, Any]:
