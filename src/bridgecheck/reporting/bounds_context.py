@@ -134,9 +134,12 @@ def _resonance_rows(out: B.BoundsOutcome) -> list[dict[str, str]]:
     return rows
 
 
-def _curves(out: B.BoundsOutcome) -> list[bfigs.CaseCurve]:
-    """Per case: the design values against speed (max over the trains) and its resonances."""
+def _curves(out: B.BoundsOutcome, grid_kmh: np.ndarray) -> list[bfigs.CaseCurve]:
+    """Per case: the design values at the checked speeds (max over the trains; the extra VBI
+    cross-check speeds differ between cases and are left out, so the envelope compares like with
+    like) and its resonance speeds."""
     env = out.envelope
+    env = env[np.isin(np.round(env["speed_kmh"].to_numpy(dtype=float), 6), np.round(grid_kmh, 6))]
     res = out.resonance if out.resonance is not None else pd.DataFrame()
     curves = []
     for case in out.cases:
@@ -196,7 +199,10 @@ def _sensitivity_rows(out: B.BoundsOutcome) -> list[dict[str, str]]:
 def _figures(report: CheckReport, out: B.BoundsOutcome) -> dict[str, str]:
     limits = limits_of(report.results, DECK_ACCELERATION, "m/s²")
     return {
-        "figure": bfigs.cases_figure(_curves(out), [(lim.value, lim.label) for lim in limits]),
+        "figure": bfigs.cases_figure(
+            _curves(out, report.project.analysis.speeds_kmh),
+            [(lim.value, lim.label) for lim in limits],
+        ),
         "tornado": bfigs.tornado_figure(_tornado_panels(out)),
     }
 
