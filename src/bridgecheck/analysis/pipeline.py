@@ -24,7 +24,14 @@ irregularities, continuous girders) adds to one stage without touching the other
    cross-check) and every rule of every selected pack.
 10. :func:`assemble_report`: provenance, settings and timings → :class:`CheckReport`.
 
-Stage durations are recorded in ``CheckReport.timings``.
+Stage durations are recorded in ``CheckReport.timings`` (summed over the cases of the bounds).
+
+With ``[bridge.bounds]`` (EN 1991-2 6.4.6.3), stages 2–7 and 9 run once per case of
+:func:`bridgecheck.analysis.bounds.plan_cases` (:func:`run_case`, each with its own bridge and
+deck-acceleration cut-off, on one executor); :func:`bridgecheck.analysis.bounds.combine` then
+takes each check at its governing case, the time histories are those of the governing case and
+``CheckReport.bounds`` holds every case. Without bounds the one case is the nominal bridge and
+the report is what it always was.
 """
 
 from __future__ import annotations
