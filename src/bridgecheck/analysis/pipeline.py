@@ -60,7 +60,7 @@ from bridgecheck.model.bridge import AccelerationCutoff, Bridge
 from bridgecheck.model.project import Project
 from bridgecheck.model.train import Train
 from bridgecheck.rules.context import CheckContext
-from bridgecheck.rules.data import StandardsData, load_standards
+from bridgecheck.rules.data import StandardsData, builtin_value, load_standards
 from bridgecheck.rules.engine import EngineOutput, run_packs
 from bridgecheck.rules.quantities import DECK_ACCELERATION
 from bridgecheck.rules.registry import LoadedPack, Registry, discover
@@ -251,7 +251,7 @@ def check(
     clock = _Stopwatch()
     with clock("setup_s"):
         setup = prepare(project, registry)
-    cases = bounds.plan_cases(project, MAX_RESONANCE_ORDERS)
+    cases = bounds.plan_cases(project, _interior_case_orders(setup))
     with _sweep_executor(project, executor) as ex:
         runs = [run_case(project, setup, c, ex, progress, clock) for c in cases]
     label = _executor_label(ex)
@@ -338,7 +338,7 @@ def run_cases(
     """Every case of ``project`` (:func:`bridgecheck.analysis.bounds.plan_cases`) through
     stages 1–7 (and 9), on one executor."""
     setup = prepare(project, registry)
-    cases = bounds.plan_cases(project, MAX_RESONANCE_ORDERS)
+    cases = bounds.plan_cases(project, _interior_case_orders(setup))
     clock = _Stopwatch()
     with _sweep_executor(project, executor) as ex:
         return [
@@ -393,6 +393,15 @@ def _bounded_report(
 
 
 # ------------------------------------------------------------------------------ 1. setup
+def _interior_case_orders(setup: Setup) -> int:
+    """Resonance orders whose entry into the speed range makes an interior bounds case: the
+    orders EN 1991-2 6.4.6.2 asks to consider (``en1991-2/speeds.max_resonance_order``, from the
+    loaded data when the pack is selected, else the built-in document)."""
+    key = "en1991-2/speeds.max_resonance_order"
+    value = setup.data.get(key) if key in setup.data else builtin_value(key)
+    return int(value.si)
+
+
 def resolve_packs(project: Project, registry: Registry | None = None) -> list[LoadedPack]:
     """The rule packs named in ``analysis.standards`` (InputError with a hint on typos)."""
     reg = discover() if registry is None else registry
