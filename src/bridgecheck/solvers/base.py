@@ -13,13 +13,16 @@ before the entry support and the histories start at t = −approach/v.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Literal
+from typing import TYPE_CHECKING, Literal
 
 import numpy as np
 from numpy.typing import NDArray
 
 from bridgecheck.solvers.track import RailProfile
 from bridgecheck.units import ms_to_kmh
+
+if TYPE_CHECKING:
+    from bridgecheck.solvers.envelopes import PierMaxima, SpanMaxima
 
 MODELS: tuple[str, ...] = ("moving_load", "moving_mass", "sprung_mass", "vbi")
 DISCRETISATIONS: tuple[str, ...] = ("modal", "fe")
@@ -41,7 +44,9 @@ class SolverSettings:
         time_step_s: integration / sampling step (None → automatic, ≤ 1 ms and resolving the
             highest retained frequency).
         free_vibration_s: time simulated after the last axle leaves (None → 2 periods of f1).
-        output_x_m: points where histories are kept (empty → midspan only).
+        output_x_m: points where histories are kept, anywhere along the whole deck line
+            ``[0, bridge.length_m]`` (empty → midspan of one span; the middle of the first
+            span of several).
         convective_terms: moving-mass model keeps the 2v∂²y/∂x∂t + v²∂²y/∂x² terms of paper
             eq. (4) (default False, as the paper).
         keep_histories: store the time histories in the Response (False → maxima only, faster).
@@ -58,6 +63,12 @@ class SolverSettings:
         kernel: ``"auto"`` (the compiled kernel when numba is installed, unless the environment
             variable ``BRIDGECHECK_KERNEL=numpy``), ``"compiled"`` or ``"numpy"`` (the
             reference path) for the time-stepped models; the numbers agree within 1e-12.
+            Requests the compiled kernel does not produce (``envelopes``, bending moments) run
+            on the numpy path (``Response.info["kernel"]`` says which path ran).
+        envelopes: maxima per span and per pier (``Response.spans``, ``Response.piers``) and
+            bending-moment histories (``Response.bending_moment_nm``); None → on for a bridge
+            of several spans, off for one span (:mod:`bridgecheck.solvers.envelopes`).
+        envelope_points_per_span: interior points per span where the maxima are taken.
     """
 
     n_modes: int | None = None
@@ -73,6 +84,8 @@ class SolverSettings:
     irregularity: RailProfile | None = None
     approach_m: float = 0.0
     kernel: Literal["auto", "compiled", "numpy"] = "auto"
+    envelopes: bool | None = None
+    envelope_points_per_span: int = 9
 
 
 @dataclass(frozen=True)
@@ -100,7 +113,14 @@ class Response:
     """Result of one passage of one train at one speed.
 
     Histories have shape (n_t, n_x) for the output points ``x_m``. ``max_*`` are absolute maxima
-    over the whole passage (including free vibration) at midspan.
+    over the whole passage (including free vibration): at midspan of one span, or — with
+    envelopes (several spans, :mod:`bridgecheck.solvers.envelopes`) — the governing values over
+    every span point (``info`` names the span and point).
+
+    With envelopes: ``bending_moment_nm`` (n_t, n_x) histories of the bending moment at ``x_m``
+    (sagging positive, N·m; mode-acceleration form: exact statics of the instantaneous contact
+    forces plus the dynamic part of the retained modes); ``spans`` the maxima of every span and
+    ``piers`` the hogging moment of every pier, each with the static value of the same train.
     """
 
     model: str
@@ -119,10 +139,14 @@ class Response:
     vehicle: VehicleResponse | None = None
     settings: SolverSettings = field(default_factory=SolverSettings)
     info: dict[str, object] = field(default_factory=dict, compare=False, hash=False)
+    bending_moment_nm: NDArray[np.float64] | None = None
+    spans: tuple[SpanMaxima, ...] = ()
+    piers: tuple[PierMaxima, ...] = ()
 
     @property
     def daf(self) -> float:
-        """Dynamic coefficient: max dynamic / max static midspan displacement."""
+        """Dynamic coefficient: max dynamic / max static displacement (midspan of one span;
+        the governing span of several)."""
         return self.max_displacement_m / self.static_displacement_m
 
     @property

@@ -13,6 +13,12 @@ FE (paper §3.2: Euler–Bernoulli beam elements, 1 m by default; :mod:`.fe_beam
     turns any :class:`~bridgecheck.solvers.fe_beam.FEBeam` (non-uniform nodes, several
     supports) into a basis.
 
+Continuous girder (:func:`continuous_basis`)
+    The exact modes of :mod:`bridgecheck.model.modes` (mass-normalised, ``M = I``,
+    ``K = diag ω²``, ``C = diag 2ζω``) as a ``"segments"`` basis: on every span each mode is
+    ``A sin βξ + B cos βξ + C e^(−βξ) + D e^(−β(ℓ−ξ))``. The FE path of a girder
+    (:func:`fe_basis`) puts nodes at every support (:func:`~.fe_beam.fe_beam_from_nodes`).
+
 Simple spans (:func:`simple_spans_basis`)
     A viaduct of structurally independent simply supported spans on one line, each with its
     own sine modes, as a ``"segments"`` basis (span-major coordinates).
@@ -40,24 +46,29 @@ from bridgecheck.model import validate as v
 from bridgecheck.model.bridge import Bridge
 from bridgecheck.solvers.base import SolverSettings
 from bridgecheck.solvers.basis import BridgeBasis, hermite, segments_basis
-from bridgecheck.solvers.fe_beam import FEBeam, fe_beam
+from bridgecheck.solvers.fe_beam import MAX_ELEMENTS, FEBeam, fe_beam, fe_beam_from_nodes
 
 #: Relative allowance on the acceleration cut-off for FE frequencies (see :func:`fe_basis`).
 FE_CUTOFF_TOLERANCE = 1.01
 #: Most spans of a viaduct of simple spans.
 MAX_SPANS = 30
+#: Fewest FE elements over any one span of a girder.
+MIN_ELEMENTS_PER_SPAN = 4
 
 __all__ = [
     "BridgeBasis",
     "FEBeam",
+    "continuous_basis",
     "fe_basis",
     "fe_basis_from_beam",
     "fe_beam",
+    "fe_girder",
     "hermite",
     "make_basis",
     "modal_basis",
     "rigid_basis",
     "simple_spans_basis",
+    "viaduct_basis",
 ]
 
 
@@ -106,7 +117,11 @@ def fe_basis(
     ``load_model``: ``"consistent"`` (Hermite) or ``"nodal"`` point-load distribution.
     """
     v.string("settings.fe_load_model", load_model, choices=("consistent", "nodal"))
-    beam = fe_beam(bridge, element_size_m)
+    beam = (
+        fe_beam(bridge, element_size_m)
+        if bridge.is_single_span
+        else fe_girder(bridge, element_size_m)
+    )
     basis = fe_basis_from_beam(
         beam,
         damping_ratio=bridge.damping_ratio,
@@ -175,6 +190,96 @@ def fe_basis_from_beam(
         support_x_m=supports,
         node_x_m=nodes,
         first_frequency_hz=first_frequency_hz,
+    )
+
+
+def fe_girder(bridge: Bridge, element_size_m: float = 1.0) -> FEBeam:
+    """The FE beam of a continuous girder: every span on ceil(L_k / h) equal elements, nodes
+    (pinned) at every support, EI and mass of each span (consistent mass, modal ζ)."""
+    if bridge.n_spans > 1 and bridge.continuity == "simple":
+        raise InputError(
+            "settings.discretisation",
+            "fe",
+            "'modal' for a viaduct of simple spans (each deck is its own simple span; check one "
+            "deck with the FE path as a single span)",
+        )
+    h = v.positive("settings.element_size_m", element_size_m, unit="m")
+    shortest = min(bridge.spans)
+    if h > shortest / MIN_ELEMENTS_PER_SPAN * (1 + 1e-9):
+        raise InputError(
+            "settings.element_size_m",
+            element_size_m,
+            f"an element length in (0, shortest span/{MIN_ELEMENTS_PER_SPAN} = "
+            f"{shortest / MIN_ELEMENTS_PER_SPAN:g}] m",
+        )
+    counts = [math.ceil(L / h - 1e-9) for L in bridge.spans]
+    if sum(counts) > MAX_ELEMENTS * 4:
+        raise InputError(
+            "settings.element_size_m",
+            element_size_m,
+            f"at most {MAX_ELEMENTS * 4} elements over the girder (this gives {sum(counts)})",
+        )
+    edges = bridge.support_x_m
+    nodes = [np.array([0.0])]
+    ei, mass, supported = [], [], [0]
+    for k, n_el in enumerate(counts):
+        local = edges[k] + np.arange(1, n_el + 1) * (bridge.spans[k] / n_el)
+        local[-1] = edges[k + 1]
+        nodes.append(local)
+        ei.append(np.full(n_el, bridge.ei_per_span_nm2[k]))
+        mass.append(np.full(n_el, bridge.mass_per_span_kg_per_m[k]))
+        supported.append(supported[-1] + n_el)
+    return fe_beam_from_nodes(
+        np.concatenate(nodes),
+        np.concatenate(ei),
+        np.concatenate(mass),
+        np.array(supported),
+        bridge.damping_ratio,
+    )
+
+
+def continuous_basis(
+    bridge: Bridge, n_modes: int | None = None, cutoff_hz: float | None = None
+) -> BridgeBasis:
+    """The exact modes of a continuous girder as a ``"segments"`` basis (module docstring).
+
+    ``n_modes`` per span (None → ``bridge.n_modes``): the girder keeps the lowest
+    ``n_modes × n_spans`` modes. Deck acceleration uses the modes with f ≤ cutoff (None →
+    ``bridge.acceleration_cutoff_hz()``, EN 1990 A2.4.4.2.1(4)P over the whole structure).
+    """
+    per = bridge.n_modes if n_modes is None else v.integer("settings.n_modes", n_modes, 1, 200)
+    n_sp = bridge.n_spans
+    md = bridge.modes(per * n_sp)
+    fc = _cutoff(bridge, cutoff_hz)
+    omega = md.omega
+    f = omega / (2 * math.pi)
+    mask = f <= fc * (1 + 1e-12)
+    mask[0] = True
+    n = omega.size
+    terms = np.concatenate(
+        [np.column_stack([md.beta[:, s], md.coef[:, s, :]]) for s in range(n_sp)]
+    )
+    return segments_basis(
+        edges_m=bridge.support_x_m,
+        seg_ptr=np.arange(n_sp + 1) * n,
+        seg_coord=np.tile(np.arange(n), n_sp),
+        seg_terms=terms,
+        mass=np.ones(n),
+        damping=2.0 * bridge.damping_ratio * omega,
+        stiffness=omega**2,
+        cutoff_hz=fc,
+        support_x_m=bridge.support_x_m,
+        accel_mask=mask,
+        first_frequency_hz=float(f[0]),
+        info={
+            "n_spans": n_sp,
+            "n_modes": n,
+            "n_modes_per_span": per,
+            "n_acceleration_modes": int(mask.sum()),
+            "acceleration_cutoff_covered": bool(f[-1] >= fc),
+            "continuity": "continuous",
+            "modes": "exact (Wittrick–Williams count, closed forms per span)",
+        },
     )
 
 
@@ -279,9 +384,31 @@ def rigid_basis() -> BridgeBasis:
     )
 
 
+def viaduct_basis(
+    bridge: Bridge, n_modes: int | None = None, cutoff_hz: float | None = None
+) -> BridgeBasis:
+    """The decks of a viaduct of simple spans (:func:`simple_spans_basis`), ``n_modes`` per
+    span (None → ``bridge.n_modes``)."""
+    return simple_spans_basis(
+        bridge.spans,
+        bridge.ei_per_span_nm2,
+        bridge.mass_per_span_kg_per_m,
+        bridge.damping_ratio,
+        bridge.n_modes if n_modes is None else n_modes,
+        cutoff_hz,
+    )
+
+
 def make_basis(bridge: Bridge, settings: SolverSettings) -> BridgeBasis:
-    """The basis asked for by ``settings.discretisation``."""
+    """The basis asked for by ``settings.discretisation``: one span — sine modes or FE; a
+    continuous girder — :func:`continuous_basis` or FE with nodes at every support; a viaduct —
+    :func:`viaduct_basis`."""
     d = v.string("settings.discretisation", settings.discretisation, choices=("modal", "fe"))
+    if not bridge.is_single_span:
+        if d == "modal" and bridge.continuity == "simple":
+            return viaduct_basis(bridge, settings.n_modes, settings.acceleration_cutoff_hz)
+        if d == "modal":
+            return continuous_basis(bridge, settings.n_modes, settings.acceleration_cutoff_hz)
     if d == "modal":
         return modal_basis(bridge, settings.n_modes, settings.acceleration_cutoff_hz)
     return fe_basis(

@@ -38,7 +38,8 @@ from __future__ import annotations
 import functools
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
+from typing import cast
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -48,6 +49,7 @@ from bridgecheck.model import validate as v
 from bridgecheck.model.bridge import Bridge
 from bridgecheck.model.train import Train
 from bridgecheck.solvers.base import Response, SolverSettings
+from bridgecheck.solvers.envelopes import PierMaxima, SpanMaxima, wants_envelopes
 from bridgecheck.solvers.passages import ignored_irregularity_notes
 
 __all__ = ["MAX_SPEED_M_S", "ModalMaxima", "evaluate_history", "maxima_many", "solve", "solve_many"]
@@ -379,6 +381,8 @@ class ModalMaxima:
     n_modes: int
     n_acceleration_modes: int
     time_step_s: float
+    spans: tuple[tuple[SpanMaxima, ...], ...] = ()  # per speed (envelopes: several spans)
+    piers: tuple[tuple[PierMaxima, ...], ...] = ()
 
 
 def _group_best(
@@ -814,6 +818,8 @@ def maxima_many(
     settings = SolverSettings() if settings is None else settings
     _check_settings(settings)
     speeds = _speeds(speeds_m_s)
+    if wants_envelopes(bridge, settings.envelopes):
+        return _girder_maxima(bridge, train, speeds, settings)
     modes = _modes(bridge, settings)
     t_free = _free_time(bridge, settings)
     static = _static(bridge, train)
@@ -846,6 +852,40 @@ def maxima_many(
         n_acceleration_modes=n_acc,
         time_step_s=modes.dt,
         **cat,
+    )
+
+
+def _girder_maxima(
+    bridge: Bridge, train: Train, speeds: NDArray[np.float64], settings: SolverSettings
+) -> ModalMaxima:
+    """:class:`ModalMaxima` of the envelope engine (several spans, or envelopes asked for):
+    the governing values per speed and the per-span / per-pier maxima
+    (:mod:`bridgecheck.solvers.envelopes`)."""
+    from bridgecheck.solvers.moving_load_segments import girder_responses
+
+    res = girder_responses(bridge, train, speeds, replace(settings, keep_histories=False))
+    nan = np.full(speeds.size, np.nan)
+    first = res[0].info
+
+    def col(name: str) -> NDArray[np.float64]:
+        return np.array([float(getattr(r, name)) for r in res])
+
+    return ModalMaxima(
+        speeds_m_s=speeds,
+        max_displacement_m=col("max_displacement_m"),
+        time_of_max_displacement_s=col("time_of_max_displacement_s"),
+        max_acceleration_m_s2=col("max_acceleration_m_s2"),
+        time_of_max_acceleration_s=col("time_of_max_acceleration_s"),
+        displacement_error_bound_m=nan,
+        acceleration_error_bound_m_s2=nan.copy(),
+        static_displacement_m=float(res[0].static_displacement_m),
+        n_windows_displacement=nan.copy(),
+        n_stage1_points=nan.copy(),
+        n_modes=int(cast(int, first["n_modes"])),
+        n_acceleration_modes=int(cast(int, first["n_acceleration_modes"])),
+        time_step_s=float(cast(float, first["coarse_time_step_s"])),
+        spans=tuple(r.spans for r in res),
+        piers=tuple(r.piers for r in res),
     )
 
 
@@ -925,6 +965,11 @@ def solve_many(
     """
     settings = SolverSettings() if settings is None else settings
     notes = ignored_irregularity_notes(settings) if isinstance(settings, SolverSettings) else ()
+    if isinstance(settings, SolverSettings) and wants_envelopes(bridge, settings.envelopes):
+        _check_settings(settings)
+        from bridgecheck.solvers.moving_load_segments import girder_responses
+
+        return girder_responses(bridge, train, _speeds(speeds_m_s), settings, notes)
     mx = maxima_many(bridge, train, speeds_m_s, settings)
     out = []
     for i, sp in enumerate(mx.speeds_m_s):
