@@ -31,8 +31,10 @@ Outputs, at any set of points:
 
 Maxima at the envelope points (:mod:`.envelopes`): a coarse grid (10 samples per period of the
 highest acceleration mode and ≤ 0.5 m of travel per sample), then every local maximum within
-15 % of the best of any point and quantity is re-sampled on [t − Δt, t + Δt] at Δt/20 plus the
-instants when an axle is over a point (the kinks of the static moment).
+15 % of the best (the two highest per point and quantity) is re-sampled on [t − Δt, t + Δt]
+at Δt/5 and lifted to the vertex of the parabola through the best sample and its neighbours;
+the moments are also evaluated at the instants when an axle is over a point (the kinks of the
+static moment).
 """
 
 from __future__ import annotations
@@ -79,11 +81,11 @@ _COARSE_TRAVEL_M = 0.5
 #: Local maxima within this fraction of the best are re-sampled finely.
 _CANDIDATE_MARGIN = 0.15
 #: Windows kept per point and quantity (the highest local maxima).
-_WINDOWS_PER_SERIES = 3
+_WINDOWS_PER_SERIES = 2
 #: Fine samples per half window.
-_FINE_PER_HALF = 20
-#: Evaluation block (pairs of sample × axle) for memory control.
-_BLOCK_PAIRS = 200_000
+_FINE_PER_HALF = 5
+#: Evaluation block (values per array) for memory control.
+_BLOCK_VALUES = 400_000
 
 
 @dataclass(frozen=True, eq=False)
@@ -153,17 +155,79 @@ def segment_model(basis: BridgeBasis, statics: GirderStatics) -> SegmentModel:
 
 # ------------------------------------------------------------------------- one speed
 @dataclass(frozen=True, eq=False)
+class _Terms:
+    """Every (segment, coordinate) term of the basis, flattened, and the event geometry."""
+
+    seg: NDArray[np.int64]  # (T,) segment of each term
+    coord: NDArray[np.int64]  # (T,) coordinate of each term
+    beta: Array  # (T,)
+    abcd: Array  # (T, 4)
+    length: Array  # (T,) length of the term's segment
+    gather: Array  # (T, n) 0/1: term → coordinate
+    piece_edges: Array  # edges plus sub-edges (no segment longer than _MAX_BETA_L / β)
+    piece_is_edge: NDArray[np.bool_]  # which piece edges are segment edges
+    piece_edge_index: NDArray[np.int64]  # the segment edge of each piece edge (−1: sub-edge)
+
+
+#: Event sub-edges keep β·(piece length) ≤ this, so that e^(−βℓ) never underflows.
+_MAX_BETA_L = 300.0
+
+
+def _model_terms(model: SegmentModel) -> _Terms:
+    """The flattened terms of ``model`` (computed once per model)."""
+    cached = model.__dict__.get("_terms")
+    if cached is None:
+        cached = _terms(model)
+        model.__dict__["_terms"] = cached
+    return cached
+
+
+def _terms(model: SegmentModel) -> _Terms:
+    seg, coord, beta, abcd, length = [], [], [], [], []
+    pieces, is_edge, edge_index = [0.0], [True], [0]
+    for s, sg in enumerate(model.segments):
+        seg.append(np.full(sg.coords.size, s))
+        coord.append(sg.coords)
+        beta.append(sg.beta)
+        abcd.append(sg.abcd)
+        length.append(np.full(sg.coords.size, sg.length))
+        n_sub = max(1, math.ceil(float(sg.beta.max(initial=0.0)) * sg.length / _MAX_BETA_L))
+        for i in range(1, n_sub + 1):
+            pieces.append(sg.start + sg.length * i / n_sub)
+            is_edge.append(i == n_sub)
+            edge_index.append(s + 1 if i == n_sub else -1)
+    pieces[-1] = float(model.edges[-1])
+    c = np.concatenate(coord).astype(np.int64)
+    gather = np.zeros((c.size, model.n))
+    gather[np.arange(c.size), c] = 1.0
+    return _Terms(
+        seg=np.concatenate(seg).astype(np.int64),
+        coord=c,
+        beta=np.concatenate(beta),
+        abcd=np.concatenate(abcd),
+        length=np.concatenate(length),
+        gather=gather,
+        piece_edges=np.array(pieces),
+        piece_is_edge=np.array(is_edge),
+        piece_edge_index=np.array(edge_index, dtype=np.int64),
+    )
+
+
+@dataclass(frozen=True, eq=False)
 class _SpeedTables:
-    """The particular-shape coefficients and the event tables of one speed."""
+    """Per term the transfer factors, per event the axle sums and the homogeneous state."""
 
     v: float
     lam: CArray  # (n,) λ per coordinate
-    z_sin: tuple[CArray, ...]  # per segment: (A + iB) H(iβv) / m
-    c_exp: tuple[Array, ...]  # per segment: C H(−βv) / m
-    d_exp: tuple[Array, ...]  # per segment: D H(βv) / m
-    qs: tuple[Array, ...]  # per segment: 1 / (m ω²) of each term's coordinate
-    bounds: Array  # (n_axles, n_seg + 1): front-axle travel s at which axle j reaches edge k
-    s_e: Array  # (E,) sorted event positions
+    h_sin: CArray  # (T,) H(iβv) / m
+    h_minus: Array  # (T,) H(−βv) / m
+    h_plus: Array  # (T,) H(βv) / m
+    qs: Array  # (T,) 1 / (m ω²)
+    seg_bounds: Array  # (n_axles, n_seg + 1): travel s at which axle j reaches edge k
+    s_e: Array  # (E,) sorted event positions (front-axle travel)
+    z_amp: CArray  # (E, T) Σ_j P_j (A + iB) e^(iβξ_j) over the axles on the term's segment
+    x_amp: Array  # (E, T) Σ_j P_j C e^(−βξ_j)
+    w_amp: Array  # (E, T) Σ_j P_j D e^(−β(ℓ−ξ_j))
     Y: CArray  # (E, n) homogeneous amplitude just after each event
     t_end: float
 
@@ -172,115 +236,123 @@ def _h(sigma: CArray | Array, omega: Array, zeta: Array) -> CArray:
     return 1.0 / (sigma * sigma + 2.0 * zeta * omega * sigma + omega * omega)
 
 
-def _speed_tables(model: SegmentModel, train: Train, v: float, t_free: float) -> _SpeedTables:
-    omega, zeta = model.omega, model.zeta
-    z_sin, c_exp, d_exp, qs = [], [], [], []
-    for seg in model.segments:
-        w, z, m = omega[seg.coords], zeta[seg.coords], model.mass[seg.coords]
-        bv = seg.beta * v
-        den = w * w - bv * bv + 2j * z * w * bv
-        degenerate = np.abs(den) < 1e-9 * w * w
-        zz = np.where(degenerate, np.maximum(z, _ZETA_FLOOR), z)
-        h_sin = _h(1j * bv, w, zz)
-        a, b, c, d = seg.abcd.T
-        z_sin.append((a + 1j * b) * h_sin / m)
-        c_exp.append(c * np.real(_h(-bv + 0j, w, z)) / m)
-        d_exp.append(d * np.real(_h(bv + 0j, w, z)) / m)
-        qs.append(1.0 / (m * w * w))
-    zeta_eff = np.maximum(zeta, 0.0)
-    lam = omega * (-zeta_eff + 1j * np.sqrt(1.0 - zeta_eff**2))
-    bounds = train.positions_m[:, None] + model.edges[None, :]
-    tabs = _SpeedTables(
-        v=v,
-        lam=lam,
-        z_sin=tuple(z_sin),
-        c_exp=tuple(c_exp),
-        d_exp=tuple(d_exp),
-        qs=tuple(qs),
-        bounds=bounds,
-        s_e=np.zeros(0),
-        Y=np.zeros((0, model.n), dtype=complex),
-        t_end=0.0,
+def _term_values(tm: _Terms, g: NDArray[np.int64], xi: Array) -> tuple[CArray, Array, Array]:
+    """``(A + iB) e^(iβξ)``, ``C e^(−βξ)``, ``D e^(−β(ℓ−ξ))`` of terms ``g`` at local ``xi``
+    (arrays of the same shape)."""
+    b = tm.beta[g]
+    bz = b * xi
+    a, bb, c, d = (tm.abcd[g, i] for i in range(4))
+    return (
+        (a + 1j * bb) * (np.cos(bz) + 1j * np.sin(bz)),
+        c * np.exp(-bz),
+        d * np.exp(bz - b * tm.length[g]),
     )
-    s_e, Y = _events(model, train, tabs)
-    return _SpeedTables(
+
+
+def _speed_tables(model: SegmentModel, train: Train, v: float, t_free: float) -> _SpeedTables:
+    tm = _model_terms(model)
+    w = model.omega[tm.coord]
+    z = model.zeta[tm.coord]
+    m = model.mass[tm.coord]
+    bv = tm.beta * v
+    den = w * w - bv * bv + 2j * z * w * bv
+    zz = np.where(np.abs(den) < 1e-9 * w * w, np.maximum(z, _ZETA_FLOOR), z)
+    zeta = np.maximum(model.zeta, 0.0)
+    lam = model.omega * (-zeta + 1j * np.sqrt(1.0 - zeta**2))
+    seg_bounds = train.positions_m[:, None] + model.edges[None, :]
+    piece_bounds = train.positions_m[:, None] + tm.piece_edges[None, :]
+    order = np.argsort(piece_bounds.ravel(), kind="stable")
+    s_e = piece_bounds.ravel()[order]
+    z_amp, x_amp, w_amp = _amplitudes(tm, train, seg_bounds, s_e)
+    tab = _SpeedTables(
         v=v,
         lam=lam,
-        z_sin=tabs.z_sin,
-        c_exp=tabs.c_exp,
-        d_exp=tabs.d_exp,
-        qs=tabs.qs,
-        bounds=bounds,
+        h_sin=_h(1j * bv, w, zz) / m,
+        h_minus=np.real(_h(-bv + 0j, w, z)) / m,
+        h_plus=np.real(_h(bv + 0j, w, z)) / m,
+        qs=1.0 / (m * w * w),
+        seg_bounds=seg_bounds,
         s_e=s_e,
-        Y=Y,
+        z_amp=z_amp,
+        x_amp=x_amp,
+        w_amp=w_amp,
+        Y=np.zeros((0, model.n), dtype=complex),
         t_end=float(s_e[-1] / v + t_free),
     )
+    axle, piece = np.divmod(order, tm.piece_edges.size)
+    Y = _homogeneous(model, tm, train, tab, axle, tm.piece_edge_index[piece])
+    return replace(tab, Y=Y)
 
 
-def _edge_jumps(model: SegmentModel, tab: _SpeedTables) -> tuple[Array, Array]:
-    """Per edge k: jump of ψ and of dψ/dξ (per coordinate) when an axle crosses it, (N+1, n)."""
+def _amplitudes(
+    tm: _Terms, train: Train, seg_bounds: Array, s_e: Array
+) -> tuple[CArray, Array, Array]:
+    """The axle sums of every term just after every event (the axles then on its segment)."""
+    n_e, n_t = s_e.size, tm.coord.size
+    z_amp = np.zeros((n_e, n_t), dtype=complex)
+    x_amp = np.zeros((n_e, n_t))
+    w_amp = np.zeros((n_e, n_t))
+    P = train.loads_n
+    for s in range(seg_bounds.shape[1] - 1):
+        g = np.flatnonzero(tm.seg == s)
+        if g.size == 0:
+            continue
+        on = (seg_bounds[None, :, s] <= s_e[:, None]) & (s_e[:, None] < seg_bounds[None, :, s + 1])
+        ei, j = np.nonzero(on)
+        if ei.size == 0:
+            continue
+        xi = (s_e[ei] - seg_bounds[j, s])[:, None]
+        zt, xt, wt = _term_values(tm, g[None, :], xi)
+        starts = np.flatnonzero(np.r_[True, ei[1:] != ei[:-1]])
+        rows = ei[starts]
+        pw = P[j][:, None]
+        z_amp[rows[:, None], g[None, :]] = np.add.reduceat(zt * pw, starts, axis=0)
+        x_amp[rows[:, None], g[None, :]] = np.add.reduceat(xt * pw, starts, axis=0)
+        w_amp[rows[:, None], g[None, :]] = np.add.reduceat(wt * pw, starts, axis=0)
+    return z_amp, x_amp, w_amp
+
+
+def _psi_at(tm: _Terms, tab: _SpeedTables, xi: Array, derivative: int) -> Array:
+    """dψ^d/dξ^d of every term at local ξ (broadcast (…, T)), ψ per unit load."""
+    g = np.arange(tm.coord.size)
+    zt, xt, wt = _term_values(tm, g, xi)
+    b = tm.beta
+    if derivative == 0:
+        return (tab.h_sin * zt).imag + tab.h_minus * xt + tab.h_plus * wt
+    return b * ((1j * tab.h_sin * zt).imag - tab.h_minus * xt + tab.h_plus * wt)
+
+
+def _homogeneous(
+    model: SegmentModel,
+    tm: _Terms,
+    train: Train,
+    tab: _SpeedTables,
+    axle: NDArray[np.int64],
+    edge: NDArray[np.int64],
+) -> CArray:
+    """Y after every event: the decayed previous state plus the free vibration that keeps q and
+    q' continuous where ψ jumps (an axle crossing a segment edge; sub-edges: no jump)."""
     n_seg = len(model.segments)
     jump = np.zeros((n_seg + 1, model.n))
     jump_d = np.zeros((n_seg + 1, model.n))
-    for s, seg in enumerate(model.segments):
-        for xi, edge, sign in ((0.0, s, 1.0), (seg.length, s + 1, -1.0)):
-            val, der = _psi_terms(model, tab, s, np.array([xi]), (0, 1))
-            jump[edge, seg.coords] += sign * val[0]
-            jump_d[edge, seg.coords] += sign * der[0]
-    return jump, jump_d
-
-
-def _events(model: SegmentModel, train: Train, tab: _SpeedTables) -> tuple[Array, CArray]:
-    """Event positions (front-axle travel) and the homogeneous amplitudes after each."""
-    flat = tab.bounds.ravel()
-    order = np.argsort(flat, kind="stable")
-    s_e = flat[order]
-    n_edges = tab.bounds.shape[1]
-    axle, edge = np.divmod(order, n_edges)
-    jump, jump_d = _edge_jumps(model, tab)
-    P = train.loads_n[axle][:, None]
-    d0 = P * jump[edge]
-    d1 = tab.v * P * jump_d[edge]
+    for d, out in ((0, jump), (1, jump_d)):
+        start = _psi_at(tm, tab, np.zeros(tm.coord.size), d)  # entering the term's segment
+        end = _psi_at(tm, tab, tm.length, d)  # leaving it
+        np.add.at(out, (tm.seg, tm.coord), start)
+        np.add.at(out, (tm.seg + 1, tm.coord), -end)
+    real = edge >= 0
+    P = np.where(real, train.loads_n[axle], 0.0)[:, None]
+    e_idx = np.maximum(edge, 0)
+    d0 = P * jump[e_idx]
+    d1 = tab.v * P * jump_d[e_idx]
     lam = tab.lam
     Z = -d0 + 1j * (d1 - lam.real * d0) / lam.imag
     Y = np.empty_like(Z)
     Y[0] = Z[0]
-    decay = np.exp(lam[None, :] * (np.diff(s_e) / tab.v)[:, None])
-    for e in range(1, s_e.size):
+    decay = np.exp(lam[None, :] * (np.diff(tab.s_e) / tab.v)[:, None])
+    for e in range(1, tab.s_e.size):
         Y[e] = Y[e - 1] * decay[e - 1] + Z[e]
-    return s_e, Y
-
-
-def _psi_terms(
-    model: SegmentModel,
-    tab: _SpeedTables,
-    s: int,
-    xi: Array,
-    derivs: tuple[int, ...],
-    with_qs: bool = False,
-) -> list[Array]:
-    """ψ (d = 0), dψ/dξ (1), d²ψ/dξ² (2) of segment s's terms at local ``xi``, each (n_xi,
-    n_terms); with ``with_qs`` also φ/(m ω²) last."""
-    seg = model.segments[s]
-    b = seg.beta[None, :]
-    z = xi[:, None]
-    e_sin = np.exp(1j * b * z)
-    e_l = np.exp(-b * z)
-    e_r = np.exp(-b * (seg.length - z))
-    zs, cs, ds = tab.z_sin[s][None, :], tab.c_exp[s][None, :], tab.d_exp[s][None, :]
-    out = []
-    for d in derivs:
-        if d == 0:
-            out.append((zs * e_sin).imag + cs * e_l + ds * e_r)
-        elif d == 1:
-            out.append(b * ((1j * zs * e_sin).imag - cs * e_l + ds * e_r))
-        else:
-            out.append(b * b * (-(zs * e_sin).imag + cs * e_l + ds * e_r))
-    if with_qs:
-        a, bb, c, d4 = (seg.abcd[None, :, i] for i in range(4))
-        phi = a * e_sin.imag + bb * e_sin.real + c * e_l + d4 * e_r
-        out.append(phi * tab.qs[s][None, :])
-    return out
+    return Y
 
 
 @dataclass
@@ -303,51 +375,78 @@ def _state(
     moment_x: Array | None = None,
 ) -> _State:
     """Exact q, q', q'' (as in ``want``), q − q^qs and the static moment at ``moment_x``."""
-    n_t, n = t.size, model.n
+    tm = _model_terms(model)
+    n_t = t.size
+    parts: dict[int, Array] = {d: np.zeros((n_t, model.n)) for d in want}
+    dyn = np.zeros((n_t, model.n)) if moment_x is not None else None
+    block = max(1, _BLOCK_VALUES // max(1, tm.coord.size))
+    for t0 in range(0, n_t, block):
+        blk = slice(t0, min(n_t, t0 + block))
+        _state_block(model, tm, tab, t[blk], blk, want, parts, dyn)
+    mom = _static_moment(model, train, tab, t, moment_x) if moment_x is not None else None
+    return _State(q=parts.get(0), qd=parts.get(1), qdd=parts.get(2), dyn=dyn, static_moment=mom)
+
+
+def _state_block(
+    model: SegmentModel,
+    tm: _Terms,
+    tab: _SpeedTables,
+    t: Array,
+    blk: slice,
+    want: tuple[int, ...],
+    parts: dict[int, Array],
+    dyn: Array | None,
+) -> None:
+    """One block of times: particular part from the event amplitudes, homogeneous part."""
     vt = tab.v * t
-    # homogeneous part
     g = np.searchsorted(tab.s_e, vt, side="right") - 1
     before = g < 0
     gg = np.maximum(g, 0)
-    tau = t - tab.s_e[gg] / tab.v
-    h = tab.Y[gg] * np.exp(tab.lam[None, :] * tau[:, None])
-    h[before] = 0.0
-    parts = {d: np.zeros((n_t, n)) for d in want}
-    dyn = np.zeros((n_t, n)) if moment_x is not None else None
+    tau = (t - tab.s_e[gg] / tab.v)[:, None]
+    bv = tm.beta[None, :] * tab.v
+    ph = bv * tau
+    zr = tab.z_amp[gg] * (np.cos(ph) + 1j * np.sin(ph))  # Σ P (A+iB) e^{iβξ(t)}
+    xr = tab.x_amp[gg] * np.exp(-bv * tau)
+    wr = tab.w_amp[gg] * np.exp(bv * tau)
+    hz, hx, hw = (tab.h_sin * zr).imag, tab.h_minus * xr, tab.h_plus * wr
+    lt = tab.lam[None, :] * tau
+    h = tab.Y[gg] * (np.exp(lt.real) * (np.cos(lt.imag) + 1j * np.sin(lt.imag)))
     for d in want:
-        parts[d] += (tab.lam[None, :] ** d * h).real
+        if d == 0:
+            per_term = hz + hx + hw
+        elif d == 1:
+            per_term = bv * ((1j * tab.h_sin * zr).imag - hx + hw)
+        else:
+            per_term = bv * bv * (-hz + hx + hw)
+        val = per_term @ tm.gather + (tab.lam[None, :] ** d * h).real
+        val[before] = 0.0
+        parts[d][blk] = val
     if dyn is not None:
-        dyn += h.real
-    mom = np.zeros((n_t, moment_x.size)) if moment_x is not None else None
-    P = train.loads_n
-    block = max(1, _BLOCK_PAIRS // max(1, P.size))
-    for s, seg in enumerate(model.segments):
-        lo, hi = tab.bounds[:, s], tab.bounds[:, s + 1]
-        for t0 in range(0, n_t, block):
-            blk = slice(t0, min(n_t, t0 + block))
-            on = (lo[None, :] <= vt[blk, None]) & (vt[blk, None] < hi[None, :])
-            ti, j = np.nonzero(on)
-            if ti.size == 0:
-                continue
-            xi = vt[blk][ti] - lo[j]
-            terms = _psi_terms(model, tab, s, xi, want, with_qs=dyn is not None)
-            w = P[j][:, None]
-            starts = np.flatnonzero(np.r_[True, ti[1:] != ti[:-1]])
-            rows = ti[starts] + t0
-            for k, d in enumerate(want):
-                fac = tab.v**d
-                parts[d][rows[:, None], seg.coords[None, :]] += fac * np.add.reduceat(
-                    terms[k] * w, starts, axis=0
-                )
-            if dyn is not None:
-                psi0 = terms[want.index(0)] if 0 in want else _psi_terms(model, tab, s, xi, (0,))[0]
-                dyn[rows[:, None], seg.coords[None, :]] += np.add.reduceat(
-                    (psi0 - terms[-1]) * w, starts, axis=0
-                )
-            if mom is not None and moment_x is not None:
-                il = model.statics.influence_moment(moment_x, seg.start + xi)
-                mom[rows] += np.add.reduceat(il * w, starts, axis=0)
-    return _State(q=parts.get(0), qd=parts.get(1), qdd=parts.get(2), dyn=dyn, static_moment=mom)
+        qs = tab.qs * (zr.imag + xr + wr)
+        val = (hz + hx + hw - qs) @ tm.gather + h.real
+        val[before] = 0.0
+        dyn[blk] = val
+
+
+def _static_moment(
+    model: SegmentModel, train: Train, tab: _SpeedTables, t: Array, x: Array
+) -> Array:
+    """``Σ_j P_j IL_M(x, x_j(t))`` at every time and point (exact influence lines)."""
+    vt = tab.v * t
+    out = np.zeros((t.size, x.size))
+    a = vt[:, None] - train.positions_m[None, :]
+    length = float(model.edges[-1])
+    block = max(1, _BLOCK_VALUES // max(1, train.n_axles * x.size))
+    for t0 in range(0, t.size, block):
+        blk = slice(t0, min(t.size, t0 + block))
+        ab = a[blk]
+        ti, j = np.nonzero((ab >= 0.0) & (ab <= length))
+        if ti.size == 0:
+            continue
+        il = model.statics.influence_moment(x, ab[ti, j])
+        starts = np.flatnonzero(np.r_[True, ti[1:] != ti[:-1]])
+        out[ti[starts] + t0] = np.add.reduceat(il * train.loads_n[j][:, None], starts, axis=0)
+    return out
 
 
 # ------------------------------------------------------------------------- outputs
