@@ -606,7 +606,7 @@ def _static_envelope(bridge: Bridge, train: Train, xs: tuple[float, ...]) -> Sta
         vals = np.zeros(x.size)
         for j, xj in enumerate(x):
             val, _ = max_over_positions(
-                lambda a, f=infl, s=sign, xx=xj: s * f(np.array([xx]), a),
+                _signed(infl, sign, float(xj)),
                 st.breakpoints(float(xj)),
                 p,
                 loads,
@@ -614,6 +614,20 @@ def _static_envelope(bridge: Bridge, train: Train, xs: tuple[float, ...]) -> Sta
             vals[j] = max(float(val[0]), 0.0)
         out[key] = vals
     return StaticEnvelope(x_m=x, **out)
+
+
+def _signed(
+    influence: Callable[[NDArray[np.float64], NDArray[np.float64]], NDArray[np.float64]],
+    sign: float,
+    x: float,
+) -> Callable[[NDArray[np.float64]], NDArray[np.float64]]:
+    """``a ↦ sign · IL(x, a)`` (one point)."""
+    xs = np.array([x])
+
+    def f(a: NDArray[np.float64]) -> NDArray[np.float64]:
+        return sign * influence(xs, a)
+
+    return f
 
 
 @functools.lru_cache(maxsize=32)

@@ -235,7 +235,7 @@ def count_modes_below(
 def _frequencies(spans: Array, ei: Array, mass: Array, n_modes: int) -> Array:
     """The lowest ``n_modes`` circular frequencies, bisected on the Wittrick–Williams count."""
 
-    def count(w: Array) -> Array:
+    def count(w: Array) -> NDArray[np.int64]:
         return count_modes_below(spans, ei, mass, w)
 
     # upper bracket: at least n_modes frequencies below it

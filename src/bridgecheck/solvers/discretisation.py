@@ -391,8 +391,8 @@ def viaduct_basis(
     span (None → ``bridge.n_modes``)."""
     return simple_spans_basis(
         bridge.spans,
-        bridge.ei_per_span_nm2,
-        bridge.mass_per_span_kg_per_m,
+        [float(x) for x in bridge.ei_per_span_nm2],
+        [float(x) for x in bridge.mass_per_span_kg_per_m],
         bridge.damping_ratio,
         bridge.n_modes if n_modes is None else n_modes,
         cutoff_hz,

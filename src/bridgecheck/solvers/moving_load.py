@@ -851,7 +851,14 @@ def maxima_many(
         n_modes=n_all,
         n_acceleration_modes=n_acc,
         time_step_s=modes.dt,
-        **cat,
+        max_displacement_m=cat["max_displacement_m"],
+        time_of_max_displacement_s=cat["time_of_max_displacement_s"],
+        max_acceleration_m_s2=cat["max_acceleration_m_s2"],
+        time_of_max_acceleration_s=cat["time_of_max_acceleration_s"],
+        displacement_error_bound_m=cat["displacement_error_bound_m"],
+        acceleration_error_bound_m_s2=cat["acceleration_error_bound_m_s2"],
+        n_windows_displacement=cat["n_windows_displacement"],
+        n_stage1_points=cat["n_stage1_points"],
     )
 
 

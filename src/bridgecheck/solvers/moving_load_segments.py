@@ -232,8 +232,11 @@ class _SpeedTables:
     t_end: float
 
 
-def _h(sigma: CArray | Array, omega: Array, zeta: Array) -> CArray:
-    return 1.0 / (sigma * sigma + 2.0 * zeta * omega * sigma + omega * omega)
+def _h(sigma: NDArray[np.complexfloating], omega: Array, zeta: Array) -> CArray:
+    """H(σ) = 1/(σ² + 2ζωσ + ω²)."""
+    return np.asarray(
+        1.0 / (sigma * sigma + 2.0 * zeta * omega * sigma + omega * omega), dtype=complex
+    )
 
 
 def _term_values(tm: _Terms, g: NDArray[np.int64], xi: Array) -> tuple[CArray, Array, Array]:
@@ -486,12 +489,12 @@ def _coarse_step(model: SegmentModel, v: float) -> float:
     return min(1.0 / (_COARSE_PER_PERIOD * f_top), _COARSE_TRAVEL_M / v)
 
 
-def _candidates(values: Array, best: Array) -> Array:
+def _candidates(values: Array, best: Array) -> NDArray[np.int64]:
     """Indices of the coarse samples to refine: per column (values ≥ 0) the highest local
     maxima within the margin of its best."""
     n_t = values.shape[0]
     if n_t < 3:
-        return np.arange(n_t)
+        return np.arange(n_t, dtype=np.int64)
     ones = np.ones((1, values.shape[1]), dtype=bool)
     up = np.vstack([ones, values[1:] >= values[:-1]])
     down = np.vstack([values[:-1] >= values[1:], ones])
@@ -503,7 +506,7 @@ def _candidates(values: Array, best: Array) -> Array:
         if idx.size > _WINDOWS_PER_SERIES:
             idx = idx[np.argsort(values[idx, col])[-_WINDOWS_PER_SERIES:]]
         picks.append(idx)
-    return np.unique(np.concatenate(picks))
+    return np.unique(np.concatenate(picks)).astype(np.int64)
 
 
 def _parabola_peak(win: Array, h: float, t_win: Array) -> tuple[Array, Array]:
@@ -533,7 +536,7 @@ def _envelope(model: SegmentModel, train: Train, tab: _SpeedTables, x: Array) ->
     """Maxima of |w|, |a|, M and −M at points ``x`` over the passage (module docstring)."""
     rows = _rows(model, x)
     dt = _coarse_step(model, tab.v)
-    t = np.arange(math.floor(tab.t_end / dt) + 1) * dt
+    t = np.arange(math.floor(tab.t_end / dt) + 1, dtype=float) * dt
     if t[-1] < tab.t_end:
         t = np.append(t, tab.t_end)
     w, a, m = _series(model, train, tab, t, x, rows)
@@ -600,7 +603,7 @@ def history_step(model: SegmentModel) -> float:
 def _histories(
     model: SegmentModel, train: Train, tab: _SpeedTables, x_out: Array, dt: float
 ) -> tuple[Array, Array, Array, Array, Array]:
-    t = np.arange(math.floor(tab.t_end / dt + 1e-9) + 1) * dt
+    t = np.arange(math.floor(tab.t_end / dt + 1e-9) + 1, dtype=float) * dt
     if t[-1] < tab.t_end - 1e-12:
         t = np.append(t, tab.t_end)
     rows = _rows(model, x_out)

@@ -10,6 +10,12 @@ with wheel inertia or suspension); its range must cover the wheels' whole path, 
 axle at the start to the first axle at the end (:func:`bridgecheck.solvers.track.check_coverage`).
 :func:`run_on_rigid_track` runs the same vehicles on rigid ground (the plain-track baseline).
 
+Envelopes (several spans, or ``settings.envelopes``; :mod:`bridgecheck.solvers.envelopes`):
+the core measures the maxima at every span point and pier and the bending moments
+(:class:`~bridgecheck.solvers.time_stepping.EnvelopeRequest`, numpy path — the compiled kernel
+does not form them, ``Response.info["kernel"]`` says so); the Response carries the per-span and
+per-pier maxima with the exact static values of the same train and the governing scalars.
+
 Time step (:func:`choose_time_step`): automatic ``min(1 ms, 1/(20 f_max))``
 (:func:`bridgecheck.solvers.newmark.auto_time_step`), or the user's, refused below Nyquist for
 the bridge and the loading and noted in ``Response.info["warnings"]`` below
@@ -32,6 +38,13 @@ from bridgecheck.model.train import Train
 from bridgecheck.solvers.base import Response, SolverSettings, VehicleResponse
 from bridgecheck.solvers.basis import BridgeBasis
 from bridgecheck.solvers.discretisation import make_basis, rigid_basis
+from bridgecheck.solvers.envelopes import (
+    EnvelopePoints,
+    envelope_points,
+    governing,
+    span_and_pier_maxima,
+    wants_envelopes,
+)
 from bridgecheck.solvers.kernel import use_compiled
 from bridgecheck.solvers.newmark import (
     MAX_STEPS,
@@ -40,7 +53,7 @@ from bridgecheck.solvers.newmark import (
     auto_time_step,
     fastest_frequency_hz,
 )
-from bridgecheck.solvers.time_stepping import Passage, integrate
+from bridgecheck.solvers.time_stepping import EnvelopeRequest, Passage, integrate
 from bridgecheck.solvers.track import (
     RailProfile,
     check_coverage,
@@ -161,8 +174,11 @@ def passage_steps(
     return n_steps
 
 
-def output_points(basis: BridgeBasis, settings: SolverSettings) -> NDArray[np.float64]:
-    """Points of the histories: ``settings.output_x_m`` on the deck, or the reference point."""
+def output_points(
+    basis: BridgeBasis, settings: SolverSettings, default_x_m: float | None = None
+) -> NDArray[np.float64]:
+    """Points of the histories: ``settings.output_x_m`` on the deck, or ``default_x_m`` (None →
+    the basis' reference point, the middle of its first span)."""
     if settings.output_x_m:
         return np.array(
             [
@@ -170,7 +186,23 @@ def output_points(basis: BridgeBasis, settings: SolverSettings) -> NDArray[np.fl
                 for i, x in enumerate(settings.output_x_m)
             ]
         )
-    return np.array([basis.reference_x_m])
+    return np.array([basis.reference_x_m if default_x_m is None else default_x_m])
+
+
+def envelope_request(bridge: Bridge, points: EnvelopePoints) -> EnvelopeRequest:
+    """The core's envelope request for ``bridge``: its exact moment influence lines and EI."""
+    if bridge.is_single_span:
+        from bridgecheck.model.statics import GirderStatics
+
+        statics = GirderStatics(np.array([bridge.span_m]), np.array([bridge.ei_nm2]))
+    else:
+        statics = bridge.statics
+    ei = bridge.ei_per_span_nm2
+
+    def ei_at(x: NDArray[np.float64]) -> NDArray[np.float64]:
+        return ei[bridge.span_index(x)]
+
+    return EnvelopeRequest(x_m=points.x_m, influence_moment=statics.influence_moment, ei_at=ei_at)
 
 
 def _check_finite(model: str, passages: list[Passage]) -> None:
@@ -217,12 +249,18 @@ def _responses(
     x_out: NDArray[np.float64],
     static_m: float,
     base_info: dict[str, object],
+    envelope: tuple[Bridge, EnvelopePoints] | None = None,
 ) -> list[Response]:
     out = []
     for ps in passages:
         info = dict(base_info)
         info["n_steps"] = ps.n_steps
         vehicle = _vehicle_outputs(ps, system, info)
+        if envelope is not None and ps.envelope is not None:
+            out.append(
+                _envelope_response(model, train, settings, ps, x_out, info, vehicle, envelope)
+            )
+            continue
         out.append(
             Response(
                 model=model,
@@ -244,6 +282,45 @@ def _responses(
             )
         )
     return out
+
+
+def _envelope_response(
+    model: str,
+    train: Train,
+    settings: SolverSettings,
+    ps: Passage,
+    x_out: NDArray[np.float64],
+    info: dict[str, object],
+    vehicle: VehicleResponse | None,
+    envelope: tuple[Bridge, EnvelopePoints],
+) -> Response:
+    """A Response whose maxima are the governing values of the per-span envelopes."""
+    bridge, points = envelope
+    assert ps.envelope is not None
+    spans, piers = span_and_pier_maxima(bridge, train, points, ps.envelope)
+    gov = governing(spans)
+    info.update(gov.info)
+    return Response(
+        model=model,
+        train=train.name,
+        speed_m_s=ps.speed_m_s,
+        x_m=x_out,
+        time_s=ps.time_s,
+        displacement_m=ps.displacement_m,
+        velocity_m_s=ps.velocity_m_s,
+        acceleration_m_s2=ps.acceleration_m_s2,
+        max_displacement_m=gov.max_displacement_m,
+        time_of_max_displacement_s=gov.time_of_max_displacement_s,
+        max_acceleration_m_s2=gov.max_acceleration_m_s2,
+        time_of_max_acceleration_s=gov.time_of_max_acceleration_s,
+        static_displacement_m=gov.static_displacement_m,
+        vehicle=vehicle,
+        settings=settings,
+        info=info,
+        bending_moment_nm=ps.bending_moment_nm,
+        spans=spans,
+        piers=piers,
+    )
 
 
 IGNORED_IRREGULARITY = (
@@ -319,6 +396,7 @@ def run_passages(
     ``info["warnings"]``.
     """
     speeds = check_speeds(speeds_m_s)
+    own_basis = basis is None
     basis = make_basis(bridge, settings) if basis is None else basis
     x0 = front_x0_m - approach_length(settings)
     profile, freqs = _rail(settings, use_irregularity, speeds, vehicle_frequencies_hz)
@@ -327,9 +405,15 @@ def run_passages(
     n_steps = passage_steps(basis.length_m + train.length_m - x0, speeds, free, step.dt)
     if profile is not None:
         check_coverage(profile, *_path_range(train, x0, speeds, n_steps, step.dt))
-    x_out = output_points(basis, settings)
+    x_mid = bridge.reference_x_m if (own_basis and not bridge.is_single_span) else None
+    x_out = output_points(basis, settings, x_mid)
     static = bridge.max_static_deflection(train)[0]
-    passages = _integrate(basis, system, speeds, step.dt, n_steps, x_out, x0, settings, profile)
+    env_on = wants_envelopes(bridge, settings.envelopes)
+    points = envelope_points(bridge, settings.envelope_points_per_span) if env_on else None
+    request = envelope_request(bridge, points) if points is not None else None
+    passages = _integrate(
+        basis, system, speeds, step.dt, n_steps, x_out, x0, settings, profile, x_mid, request
+    )
     _check_finite(model, passages)
     base_info: dict[str, object] = {
         "time_step_s": step.dt,
@@ -347,7 +431,16 @@ def run_passages(
         base_info["irregularity"] = type(profile).__name__
     if step.warnings or notes:
         base_info["warnings"] = tuple(notes) + step.warnings
-    return _responses(model, train, system, settings, passages, x_out, static, base_info)
+    base_info["kernel"] = _kernel_note(settings, request is not None)
+    env = (bridge, points) if points is not None else None
+    return _responses(model, train, system, settings, passages, x_out, static, base_info, env)
+
+
+def _kernel_note(settings: SolverSettings, envelopes: bool) -> str:
+    """Which path integrated the passage (envelopes and moments: numpy only)."""
+    if envelopes:
+        return "numpy (envelopes and bending moments are formed on the numpy path only)"
+    return "compiled" if use_compiled(settings.kernel) else "numpy"
 
 
 def _integrate(
@@ -360,6 +453,8 @@ def _integrate(
     front_x0_m: float,
     settings: SolverSettings,
     profile: RailProfile | None,
+    x_mid_m: float | None = None,
+    envelope: EnvelopeRequest | None = None,
 ) -> list[Passage]:
     return integrate(
         basis,
@@ -368,11 +463,13 @@ def _integrate(
         dt,
         n_steps,
         x_out_m=x_out,
+        x_mid_m=x_mid_m,
+        envelope=envelope,
         convective=bool(settings.convective_terms),
         keep_histories=settings.keep_histories,
         front_x0_m=front_x0_m,
         profile=profile,
-        compiled=use_compiled(settings.kernel),
+        compiled=use_compiled(settings.kernel) and envelope is None,
     )
 
 

@@ -44,11 +44,22 @@ profile gives the smooth-track response, a grade gives no start transient).
 Many speeds are integrated at once (arrays shaped (n_speeds, …), a common Δt); speeds are sorted
 by their number of steps so the active ones are always a prefix, and a speed leaves the batch
 when its passage has ended.
+
+Envelopes and bending moments (:class:`EnvelopeRequest`, numpy path only — the compiled kernel
+does not form them): running maxima of |w|, |a| and of M, −M at the envelope points, and
+bending-moment histories at the output points, in the mode-acceleration form
+
+    M(x) = Σ_a F_a IL_M(x, x_a) − EI(x) Σ_n N_n''(x) (q_n − q_n^qs),   q^qs = K_b⁻¹ Gᵀ F
+
+with the contact forces F of the step (the axle loads for moving loads), the exact static
+influence line IL_M of the structure and the basis' second derivatives N'': the static part is
+exact and the dynamic remainder converges fast in the number of coordinates.
 """
 
 from __future__ import annotations
 
 import functools
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -56,13 +67,32 @@ from numpy.typing import ArrayLike, NDArray
 
 from bridgecheck.errors import InputError, SolverError
 from bridgecheck.solvers.basis import BridgeBasis
+from bridgecheck.solvers.envelopes import RawEnvelope
 from bridgecheck.solvers.newmark import HISTORY_BUDGET_BYTES, NewmarkCoefficients
 from bridgecheck.solvers.track import RailProfile
 from bridgecheck.solvers.vehicle_system import VehicleSystem
 
-__all__ = ["Passage", "integrate"]
+__all__ = ["EnvelopeRequest", "Passage", "integrate"]
 
 Array = NDArray[np.float64]
+
+
+@dataclass(frozen=True, eq=False)
+class EnvelopeRequest:
+    """What the numpy path measures besides today's outputs (module docstring).
+
+    Attributes:
+        x_m: (n_e,) points of the running maxima (:func:`~.envelopes.envelope_points`).
+        influence_moment: ``(x (n_x,), load positions (n_a,)) ↦ IL_M (n_a, n_x)`` [N·m/N],
+            sagging positive, zero for loads off the deck.
+        ei_at: ``x ↦ EI(x)`` [N·m²] (at a support: the span on its right).
+        moments_at_outputs: also keep bending-moment histories at the output points.
+    """
+
+    x_m: Array
+    influence_moment: Callable[[Array, Array], Array]
+    ei_at: Callable[[Array], Array]
+    moments_at_outputs: bool = True
 
 
 @dataclass(frozen=True, eq=False)
@@ -87,6 +117,8 @@ class Passage:
     states: dict[str, Array] = field(default_factory=dict)
     body_pitch_acceleration_rad_s2: Array | None = None
     max_body_pitch_acceleration_rad_s2: Array | None = None
+    bending_moment_nm: Array | None = None
+    envelope: RawEnvelope | None = None
 
 
 # ------------------------------------------------------------------------- array helpers
@@ -199,6 +231,11 @@ class BatchSetup:
     has_wheel_springs: bool
     profile: RailProfile | None = None
     static_follow: Array | None = None  # (n_units, n_u, n_w) −K_uu⁻¹K_uw (profile only)
+    envelope: EnvelopeRequest | None = None
+    moment_x: Array | None = None  # envelope points, then output points (moments)
+    moment_rows: Array | None = None  # (n_e + n_x, n) −EI(x) N''(x)
+    phi_env: Array | None = None  # (n_e, n)
+    phi_env_acc: Array | None = None
 
     @property
     def lti(self) -> bool:
@@ -231,12 +268,23 @@ def _setup(
     keep_histories: bool,
     keep_states: bool,
     profile: RailProfile | None,
+    envelope: EnvelopeRequest | None = None,
 ) -> BatchSetup:
     coef = NewmarkCoefficients.for_step(dt)
     order = np.argsort(-n_steps, kind="stable")
     phi_out = basis.shape(x_out)
     xm = basis.reference_x_m if x_mid is None else float(x_mid)
     phi_mid = basis.shape(np.array(xm))
+    env_rows: dict[str, Array | None] = {}
+    if envelope is not None:
+        mx = np.concatenate([envelope.x_m, x_out]) if envelope.moments_at_outputs else envelope.x_m
+        phi_env = basis.shape(envelope.x_m)
+        env_rows = {
+            "moment_x": mx,
+            "moment_rows": -envelope.ei_at(mx)[:, None] * basis.shape(mx, 2),
+            "phi_env": phi_env,
+            "phi_env_acc": phi_env * basis.accel_mask,
+        }
     return BatchSetup(
         basis=basis,
         system=system,
@@ -259,6 +307,8 @@ def _setup(
         has_wheel_springs=system.has_wheel_springs,
         profile=profile,
         static_follow=system.static_follow_matrix() if profile is not None else None,
+        envelope=envelope,
+        **env_rows,
     )
 
 
@@ -408,9 +458,81 @@ class Extremes:
     f_min: Array | None
     f_max: Array | None
     pitch_max: Array | None = None
+    env_w: Array | None = None  # (ns, n_e) running max |w| at the envelope points
+    env_t_w: Array | None = None
+    env_a: Array | None = None
+    env_t_a: Array | None = None
+    env_m_max: Array | None = None
+    env_m_min: Array | None = None
 
 
-def _initial_extremes(s: BatchSetup, st: BatchState, v0: VehicleSample) -> Extremes:
+def _moments(s: BatchSetup, na: int, t: float, q: Array, G: Array, force: Array) -> Array:
+    """Bending moments (na, n_e [+ n_x]) at ``s.moment_x`` (module docstring: mode-acceleration
+    form with the contact forces ``force`` (na, n_ax) of the step)."""
+    assert s.envelope is not None and s.moment_x is not None and s.moment_rows is not None
+    x = s.speeds[:na, None] * t + s.x_start
+    static = np.zeros((na, s.moment_x.size))
+    si, ai = np.nonzero((x >= 0.0) & (x <= s.basis.length_m))
+    if si.size:
+        il = s.envelope.influence_moment(s.moment_x, x[si, ai])
+        starts = np.flatnonzero(np.r_[True, si[1:] != si[:-1]])
+        static[si[starts]] = np.add.reduceat(il * force[si, ai][:, None], starts, axis=0)
+    q_qs = np.einsum("sa,san->sn", force, G) / s.basis.stiffness
+    return static + (q - q_qs) @ s.moment_rows.T
+
+
+def _step_forces(s: BatchSetup, na: int, vs: VehicleSample) -> Array:
+    """Contact forces of the step: the vehicles' (eq. (2)) or the axle loads."""
+    if vs.force is not None:
+        return vs.force
+    return np.broadcast_to(s.system.static_loads_n, (na, s.system.n_axles))
+
+
+def _initial_moments(s: BatchSetup, st: BatchState, v0: VehicleSample) -> Array | None:
+    if s.envelope is None:
+        return None
+    ns = s.speeds.size
+    G0 = s.basis.shape(np.broadcast_to(s.x_start, (ns, s.x_start.size)))
+    return _moments(s, ns, 0.0, st.q, G0, _step_forces(s, ns, v0))
+
+
+def _initial_envelope(s: BatchSetup, st: BatchState, m0: Array | None) -> dict[str, Array]:
+    if s.envelope is None or s.phi_env is None or s.phi_env_acc is None or m0 is None:
+        return {}
+    ns, n_e = s.speeds.size, s.envelope.x_m.size
+    return {
+        "env_w": np.abs(st.q @ s.phi_env.T),
+        "env_t_w": np.zeros((ns, n_e)),
+        "env_a": np.abs(st.qdd @ s.phi_env_acc.T),
+        "env_t_a": np.zeros((ns, n_e)),
+        "env_m_max": m0[:, :n_e].copy(),
+        "env_m_min": m0[:, :n_e].copy(),
+    }
+
+
+def _update_envelope(
+    s: BatchSetup, ex: Extremes, na: int, t: float, r: StepResult, m: Array | None
+) -> None:
+    """Running maxima at the envelope points."""
+    if m is None or s.phi_env is None or s.phi_env_acc is None or s.envelope is None:
+        return
+    assert ex.env_w is not None and ex.env_t_w is not None and ex.env_a is not None
+    assert ex.env_t_a is not None and ex.env_m_max is not None and ex.env_m_min is not None
+    n_e = s.envelope.x_m.size
+    for val, best, when in (
+        (np.abs(r.q @ s.phi_env.T), ex.env_w, ex.env_t_w),
+        (np.abs(r.qdd @ s.phi_env_acc.T), ex.env_a, ex.env_t_a),
+    ):
+        up = val > best[:na]
+        best[:na] = np.where(up, val, best[:na])
+        when[:na] = np.where(up, t, when[:na])
+    np.maximum(ex.env_m_max[:na], m[:, :n_e], out=ex.env_m_max[:na])
+    np.minimum(ex.env_m_min[:na], m[:, :n_e], out=ex.env_m_min[:na])
+
+
+def _initial_extremes(
+    s: BatchSetup, st: BatchState, v0: VehicleSample, m0: Array | None = None
+) -> Extremes:
     ns = s.speeds.size
     return Extremes(
         max_d=np.abs(st.q @ s.phi_mid),
@@ -421,6 +543,7 @@ def _initial_extremes(s: BatchSetup, st: BatchState, v0: VehicleSample) -> Extre
         f_min=v0.force.copy() if v0.force is not None else None,
         f_max=v0.force.copy() if v0.force is not None else None,
         pitch_max=np.abs(v0.pitch) if v0.pitch is not None else None,
+        **_initial_envelope(s, st, m0),
     )
 
 
@@ -438,9 +561,12 @@ class Histories:
     qd: Array | None = None
     u: Array | None = None
     ud: Array | None = None
+    m: Array | None = None  # bending moments at the output points
 
 
-def _initial_histories(s: BatchSetup, st: BatchState, v0: VehicleSample) -> Histories:
+def _initial_histories(
+    s: BatchSetup, st: BatchState, v0: VehicleSample, m0: Array | None = None
+) -> Histories:
     ns, nb, nx = s.speeds.size, s.basis.n, s.phi_out.shape[0]
     nun, nu, n_ax = s.system.n_units, s.system.n_u, s.system.n_axles
     n_rows = (int(s.n_steps.max()) if ns else 0) + 1
@@ -450,6 +576,9 @@ def _initial_histories(s: BatchSetup, st: BatchState, v0: VehicleSample) -> Hist
         h.d[0] = st.q @ s.phi_out.T
         h.v[0] = st.qd @ s.phi_out.T
         h.a[0] = st.qdd @ s.phi_out_acc.T
+        if m0 is not None and s.envelope is not None and s.envelope.moments_at_outputs:
+            h.m = np.zeros((n_rows, ns, nx))
+            h.m[0] = m0[:, s.envelope.x_m.size :]
         if s.records_vehicle:
             h.body = np.zeros((n_rows, ns, nun)) if s.records_body else None
             h.pitch = np.zeros((n_rows, ns, nun)) if s.records_pitch else None
@@ -663,7 +792,13 @@ def _update_extremes(
 
 
 def _record_histories(
-    s: BatchSetup, h: Histories, n: int, na: int, r: StepResult, vs: VehicleSample
+    s: BatchSetup,
+    h: Histories,
+    n: int,
+    na: int,
+    r: StepResult,
+    vs: VehicleSample,
+    m: Array | None = None,
 ) -> None:
     """Row n+1 of the histories of the active speeds."""
     if s.keep_histories:
@@ -671,6 +806,8 @@ def _record_histories(
         h.d[n + 1, :na] = r.q @ s.phi_out.T
         h.v[n + 1, :na] = r.qd @ s.phi_out.T
         h.a[n + 1, :na] = r.qdd @ s.phi_out_acc.T
+        if h.m is not None and m is not None and s.envelope is not None:
+            h.m[n + 1, :na] = m[:, s.envelope.x_m.size :]
         if h.force is not None:
             h.force[n + 1, :na] = vs.force
         if h.body is not None:
@@ -686,6 +823,22 @@ def _record_histories(
 
 
 # ------------------------------------------------------------------------- packing
+def _raw_envelope(ex: Extremes, i: int, t_off: float) -> RawEnvelope | None:
+    """Speed i's envelope maxima (None when no envelope was asked for)."""
+    if ex.env_w is None:
+        return None
+    assert ex.env_t_w is not None and ex.env_a is not None and ex.env_t_a is not None
+    assert ex.env_m_max is not None and ex.env_m_min is not None
+    return RawEnvelope(
+        max_abs_displacement_m=ex.env_w[i].copy(),
+        max_abs_acceleration_m_s2=ex.env_a[i].copy(),
+        max_moment_nm=ex.env_m_max[i].copy(),
+        min_moment_nm=ex.env_m_min[i].copy(),
+        time_of_max_displacement_s=ex.env_t_w[i] - t_off,
+        time_of_max_acceleration_s=ex.env_t_a[i] - t_off,
+    )
+
+
 def _column(a: Array | None, rows: int, speed: int) -> Array | None:
     """The first ``rows`` rows of one speed's history (a copy), or None."""
     return a[:rows, speed].copy() if a is not None else None
@@ -733,6 +886,8 @@ def _pack(s: BatchSetup, ex: Extremes, h: Histories) -> list[Passage]:
                 max_body_pitch_acceleration_rad_s2=(
                     ex.pitch_max[i].copy() if ex.pitch_max is not None else None
                 ),
+                bending_moment_nm=hist(h.m),
+                envelope=_raw_envelope(ex, i, t_off),
             )
         )
     back = np.empty(s.speeds.size, dtype=np.int64)
@@ -757,9 +912,11 @@ def _integrate_batch(
     qd0: ArrayLike | None,
     profile: RailProfile | None = None,
     compiled: bool = False,
+    envelope: EnvelopeRequest | None = None,
 ) -> list[Passage]:
     """Integrate one batch of speeds step by step (the steps are the functions above), or
-    with the compiled kernel (:mod:`bridgecheck.solvers.kernel`, the same equations)."""
+    with the compiled kernel (:mod:`bridgecheck.solvers.kernel`, the same equations; never
+    with an ``envelope``, which only the numpy path forms)."""
     s = _setup(
         basis,
         system,
@@ -773,8 +930,9 @@ def _integrate_batch(
         keep_histories,
         keep_states,
         profile,
+        envelope,
     )
-    if compiled:
+    if compiled and envelope is None:
         from bridgecheck.solvers import kernel
 
         if q0 is not None:
@@ -782,8 +940,9 @@ def _integrate_batch(
         return _pack(s, *kernel.run_batch(s, q0, qd0))
     st = _initial_state(s, q0, qd0)
     v0 = _initial_vehicle(s, st)
-    ex = _initial_extremes(s, st, v0)
-    h = _initial_histories(s, st, v0)
+    m0 = _initial_moments(s, st, v0)
+    ex = _initial_extremes(s, st, v0, m0)
+    h = _initial_histories(s, st, v0, m0)
     n_max = int(s.n_steps.max()) if s.speeds.size else 0
     steps = np.arange(1, n_max + 1)
     n_active = np.searchsorted(-s.n_steps, -steps, side="right")  # active prefix per step
@@ -793,8 +952,10 @@ def _integrate_batch(
         r = _newmark_step(s, st, na, t)
         _store_state(st, r, na)
         vs = _vehicle_sample(s, na, r)
+        m = _moments(s, na, t, r.q, r.G, _step_forces(s, na, vs)) if s.envelope else None
         _update_extremes(s, ex, na, t, r, vs)
-        _record_histories(s, h, n, na, r, vs)
+        _update_envelope(s, ex, na, t, r, m)
+        _record_histories(s, h, n, na, r, vs, m)
         if not np.all(np.isfinite(r.q)):
             raise SolverError(f"integration diverged at t = {t:.4g} s (non-finite response)")
     return _pack(s, ex, h)
@@ -836,6 +997,7 @@ def integrate(
     qd0: ArrayLike | None = None,
     profile: RailProfile | None = None,
     compiled: bool | None = None,
+    envelope: EnvelopeRequest | None = None,
 ) -> list[Passage]:
     """Integrate the coupled system for many speeds at once (see the module docstring).
 
@@ -859,6 +1021,9 @@ def integrate(
         compiled: use the compiled kernel (:mod:`bridgecheck.solvers.kernel`) instead of the
             numpy steps (same equations; agreement within the bounds of docs/validation.md);
             None → as ``SolverSettings.kernel = "auto"``.
+        envelope: running maxima at envelope points and bending moments
+            (:class:`EnvelopeRequest`); integrated on the numpy path whatever ``compiled``
+            says (the compiled kernel does not form them).
 
     Returns one :class:`Passage` per speed, in the order given.
     """
@@ -873,11 +1038,15 @@ def integrate(
         raise InputError("settings.time_step_s", dt, "a finite number > 0 (seconds)")
     x_out = np.atleast_1d(np.asarray(x_out_m, dtype=float))
     n_unit_series = 1 + (system.pitch_dof is not None)  # body (and pitch) per unit
-    n_series = x_out.size * 3 + (n_unit_series * system.n_units + system.n_axles)
+    n_series = x_out.size * (3 + (envelope is not None)) + (
+        n_unit_series * system.n_units + system.n_axles
+    )
     if keep_states:
         n_series += 2 * basis.n + 2 * system.n_units * system.n_u
     budgeted = keep_histories
-    if compiled and profile is not None:  # the kernel takes r, r′, r″ of every step and axle
+    if (
+        compiled and envelope is None and profile is not None
+    ):  # the kernel takes r, r′, r″ of every step and axle
         n_series = (n_series if budgeted else 0) + 3 * system.n_axles
         budgeted = True
     out: list[Passage | None] = [None] * speeds.size
@@ -897,7 +1066,8 @@ def integrate(
             q0,
             qd0,
             profile,
-            compiled,
+            compiled and envelope is None,
+            envelope,
         )
         for i, r in zip(batch, res, strict=True):
             out[int(i)] = r
