@@ -22,6 +22,7 @@ from bridgecheck.errors import BridgecheckError
 COMMAND_MODULES: tuple[str, ...] = (
     "bridgecheck.cli.trains",
     "bridgecheck.cli.resonance",
+    "bridgecheck.cli.modes",
     "bridgecheck.cli.sweep",
     "bridgecheck.cli.check",
     "bridgecheck.cli.rules",

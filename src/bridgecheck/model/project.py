@@ -71,6 +71,8 @@ _PROJECT = ("name", "reference", "engineer", "checker", "description")
 _BRIDGE = (
     "name",
     "span_m",
+    "spans_m",
+    "continuity",
     "E_Pa",
     "I_m4",
     "EI_Nm2",
@@ -314,14 +316,38 @@ def _cross_check(raw: Any) -> dict[str, Any]:
 
 
 def _bridge(t: Mapping[str, Any]) -> Bridge:
+    """``[bridge]``: one span (``span_m``) or several (``spans_m = [40, 56, 40]``, with
+    ``continuity = "continuous"`` or ``"simple"``); ``EI_Nm2``, ``E_Pa``, ``I_m4`` and
+    ``mass_kg_per_m`` one value or a list of one per span."""
     v.known_keys("bridge", t, _BRIDGE)
-    if "span_m" not in t:
-        raise InputError("bridge.span_m", None, "a number > 0 (metres)")
+    if "span_m" not in t and "spans_m" not in t:
+        raise InputError(
+            "bridge.span_m", None, "a number > 0 (metres), or spans_m = [...] for several spans"
+        )
+    if "spans_m" in t and not isinstance(t["spans_m"], list):
+        raise InputError("bridge.spans_m", t["spans_m"], "a list of span lengths in metres")
+    for key in ("E_Pa", "I_m4", "EI_Nm2", "mass_kg_per_m"):
+        if isinstance(t.get(key), list) and "spans_m" not in t:
+            raise InputError(
+                f"bridge.{key}", t[key], "one number for one span (a list needs spans_m)"
+            )
     kw: dict[str, Any] = {
         k: t[k]
-        for k in ("span_m", "E_Pa", "I_m4", "EI_Nm2", "mass_kg_per_m", "first_frequency_hz")
+        for k in (
+            "span_m",
+            "spans_m",
+            "E_Pa",
+            "I_m4",
+            "EI_Nm2",
+            "mass_kg_per_m",
+            "first_frequency_hz",
+        )
         if k in t
     }
+    if "continuity" in t:
+        kw["continuity"] = v.string(
+            "bridge.continuity", t["continuity"], choices=("continuous", "simple")
+        )
     kw["damping_ratio"] = t.get("damping_ratio", 0.02)
     if "damping_ratio" in t:
         v.number("bridge.damping_ratio", t["damping_ratio"])
@@ -490,8 +516,8 @@ def _solver(t: Mapping[str, Any], bridge: Bridge) -> SolverSettings:
             "solver.element_size_m",
             t["element_size_m"],
             unit="m",
-            maximum=bridge.span_m / 4,
-            hint_max="at least 4 elements over the span; the paper uses 1 m",
+            maximum=min(bridge.spans) / 4,
+            hint_max="at least 4 elements over the (shortest) span; the paper uses 1 m",
         )
         kw["element_size_m"] = es
     if "time_step_s" in t:
@@ -505,9 +531,9 @@ def _solver(t: Mapping[str, Any], bridge: Bridge) -> SolverSettings:
     if "output_x_m" in t:
         xs = t["output_x_m"]
         if not isinstance(xs, list):
-            raise InputError("solver.output_x_m", xs, "a list of positions along the span (m)")
+            raise InputError("solver.output_x_m", xs, "a list of positions along the deck (m)")
         kw["output_x_m"] = tuple(
-            v.in_range(f"solver.output_x_m[{i}]", x, 0.0, bridge.span_m, unit="m")
+            v.in_range(f"solver.output_x_m[{i}]", x, 0.0, bridge.length_m, unit="m")
             for i, x in enumerate(xs)
         )
     if "fe_load_model" in t:
@@ -532,7 +558,7 @@ def _check_time_step(
         return
     from bridgecheck.solvers.newmark import MIN_STEPS_PER_PERIOD, fastest_frequency_hz
 
-    n_used = bridge.n_modes if st.n_modes is None else st.n_modes
+    n_used = (bridge.n_modes if st.n_modes is None else st.n_modes) * bridge.n_spans
     cutoff = (
         bridge.acceleration_cutoff_hz()
         if st.acceleration_cutoff_hz is None
