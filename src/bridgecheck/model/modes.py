@@ -201,11 +201,13 @@ def _negative_pivots(diag: Array, off: Array) -> Array:
     count = np.zeros(diag.shape[0])
     d = diag[:, 0].copy()
     tiny = 1e-300
-    for i in range(diag.shape[1]):
-        if i > 0:
-            d = diag[:, i] - off[:, i - 1] ** 2 / d
-        d = np.where(d == 0.0, -tiny, d)
-        count += d < 0.0
+    with np.errstate(over="ignore", divide="ignore", invalid="ignore"):
+        for i in range(diag.shape[1]):
+            if i > 0:
+                # a pivot perturbed to −tiny makes the next one +∞: the Sturm count is unchanged
+                d = diag[:, i] - off[:, i - 1] ** 2 / d
+            d = np.where((d == 0.0) | np.isnan(d), -tiny, d)
+            count += d < 0.0
     return count
 
 
