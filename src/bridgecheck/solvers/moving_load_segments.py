@@ -30,8 +30,8 @@ Outputs, at any set of points:
   truncated modal sum of the moment converges like 1/N, this form like 1/N³.
 
 Maxima at the envelope points (:mod:`.envelopes`): a coarse grid (10 samples per period of the
-highest acceleration mode and ≤ 0.5 m of travel per sample), then every local maximum within
-15 % of the best (the two highest per point and quantity) is re-sampled on [t − Δt, t + Δt]
+highest acceleration mode and ≤ 0.5 m of travel per sample), then the local maxima near the
+best (:data:`_CANDIDATE_MARGINS`, up to 8 per point and quantity) are re-sampled on [t − Δt, t + Δt]
 at Δt/5 and lifted to the vertex of the parabola through the best sample and its neighbours;
 the moments are also evaluated at the instants when an axle is over a point (the kinks of the
 static moment).
@@ -78,10 +78,14 @@ _ZETA_FLOOR = 1e-7
 _COARSE_PER_PERIOD = 10.0
 #: Longest travel of the train between two coarse samples [m].
 _COARSE_TRAVEL_M = 0.5
-#: Local maxima within this fraction of the best are re-sampled finely.
-_CANDIDATE_MARGIN = 0.15
-#: Windows kept per point and quantity (the highest local maxima).
-_WINDOWS_PER_SERIES = 2
+#: Local maxima within this fraction of the best are re-sampled finely, per quantity (|w|,
+#: |a|, M, −M): at 10 samples per period of the highest acceleration mode a sampled peak of
+#: that mode is at most 1 − cos(π/10) = 4.9 % low (×3 kept); displacements and moments are
+#: dominated by lower modes and the quasi-static part (≤ 2e-4 low at the coarse step), the
+#: moments' kinks under an axle are caught by the kink instants.
+_CANDIDATE_MARGINS = (1e-2, 0.15, 2e-2, 2e-2)
+#: Windows kept per point and quantity (the highest local maxima within the margin).
+_WINDOWS_PER_SERIES = 8
 #: Fine samples per half window.
 _FINE_PER_HALF = 5
 #: Evaluation block (values per array) for memory control.
@@ -489,17 +493,17 @@ def _coarse_step(model: SegmentModel, v: float) -> float:
     return min(1.0 / (_COARSE_PER_PERIOD * f_top), _COARSE_TRAVEL_M / v)
 
 
-def _candidates(values: Array, best: Array) -> NDArray[np.int64]:
-    """Indices of the coarse samples to refine: per column (values ≥ 0) the highest local
-    maxima within the margin of its best."""
+def _candidates(values: Array, best: Array, margin: float) -> NDArray[np.int64]:
+    """Indices of the coarse samples to refine: per column the highest local maxima within
+    ``margin`` (relative) of its best."""
     n_t = values.shape[0]
     if n_t < 3:
         return np.arange(n_t, dtype=np.int64)
     ones = np.ones((1, values.shape[1]), dtype=bool)
     up = np.vstack([ones, values[1:] >= values[:-1]])
     down = np.vstack([values[:-1] >= values[1:], ones])
-    near = values >= (1.0 - _CANDIDATE_MARGIN) * best[None, :]
-    peak = up & down & near & (best[None, :] > 0)
+    near = values >= best[None, :] - margin * np.abs(best[None, :])
+    peak = up & down & near
     picks = []
     for col in range(values.shape[1]):
         idx = np.flatnonzero(peak[:, col])
@@ -514,7 +518,12 @@ def _parabola_peak(win: Array, h: float, t_win: Array) -> tuple[Array, Array]:
     of the parabola through the best sample and its two neighbours (when it is inside a window
     and the three are concave)."""
     n_win, n_u, n_x = win.shape
-    flat = win.reshape(n_win * n_u, n_x)
+    inner_only = win.copy()
+    # the window edges are coarse samples (already counted) or inner samples of the
+    # neighbouring window: leave them out so that the best sample always has two neighbours
+    inner_only[:, 0, :] = -np.inf
+    inner_only[:, -1, :] = -np.inf
+    flat = inner_only.reshape(n_win * n_u, n_x)
     k = np.argmax(flat, axis=0)
     cols = np.arange(n_x)
     best = flat[k, cols]
@@ -541,7 +550,14 @@ def _envelope(model: SegmentModel, train: Train, tab: _SpeedTables, x: Array) ->
         t = np.append(t, tab.t_end)
     w, a, m = _series(model, train, tab, t, x, rows)
     coarse = [np.abs(w), np.abs(a), m, -m]
-    picks = np.unique(np.concatenate([_candidates(c, c.max(axis=0)) for c in coarse]))
+    picks = np.unique(
+        np.concatenate(
+            [
+                _candidates(c, c.max(axis=0), margin)
+                for c, margin in zip(coarse, _CANDIDATE_MARGINS, strict=True)
+            ]
+        )
+    )
     t_win = t[picks]
     u = np.linspace(-1.0, 1.0, 2 * _FINE_PER_HALF + 1)
     h = dt / _FINE_PER_HALF
