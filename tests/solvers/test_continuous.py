@@ -180,7 +180,9 @@ def test_quasi_static_passage_has_unit_daf_everywhere():
 def test_envelope_maxima_bound_dense_sampling():
     """The reported per-point maxima are ≥ a dense 0.5 ms sampling of the exact solution (less
     1e-8: the parabolic vertex through samples Δt/5 apart is good to O(h⁴), ~1e-9 measured) and
-    exceed it by at most 1e-5 / 1e-4 (the dense sampling's own miss of the peak)."""
+    exceed it by at most the dense sampling's own miss of the peak: 1e-5 for displacements
+    (low modes), 2e-3 for accelerations (a 30 Hz mode sampled every 0.5 ms peaks up to
+    (π·30·5e-4)²/2 = 1.1e-3 between samples)."""
     b = girder()
     t = short_train()
     v = 230 / 3.6
@@ -188,13 +190,13 @@ def test_envelope_maxima_bound_dense_sampling():
     model = mls.girder_model(b, SolverSettings())
     xs = np.array(r.spans[0].x_m + r.spans[1].x_m)
     tt = np.arange(0.0, (b.length_m + t.length_m) / v + 2 / b.first_frequency_hz, 5e-4)
-    w, a, m, _ = (np.abs(q) for q in mls.evaluate(model, t, v, 2 / b.first_frequency_hz, tt, xs))
+    w, _, a, _ = (np.abs(q) for q in mls.evaluate(model, t, v, 2 / b.first_frequency_hz, tt, xs))
     rep_w = np.array(r.spans[0].point_max_displacement_m + r.spans[1].point_max_displacement_m)
     rep_a = np.array(
         r.spans[0].point_max_acceleration_m_s2 + r.spans[1].point_max_acceleration_m_s2
     )
     assert np.all(rep_w >= w.max(0) * (1 - 1e-8)) and np.all(rep_w <= w.max(0) * (1 + 1e-5))
-    assert np.all(rep_a >= a.max(0) * (1 - 1e-8)) and np.all(rep_a <= a.max(0) * (1 + 1e-4))
+    assert np.all(rep_a >= a.max(0) * (1 - 1e-8)) and np.all(rep_a <= a.max(0) * (1 + 2e-3))
 
 
 def test_histories_along_the_whole_girder():
