@@ -52,7 +52,7 @@ def test_mass_from_first_frequency_round_trips():
     )
     assert c.mass_kg_per_m == pytest.approx(M, rel=1e-12)
     assert c.first_frequency_hz == pytest.approx(b.first_frequency_hz, rel=1e-12)
-    with pytest.raises(InputError, match="bridge.mass_kg_per_m"):
+    with pytest.raises(InputError, match=r"bridge\.mass_kg_per_m"):
         Bridge.from_parameters(
             spans_m=[40, 56, 40], EI_Nm2=EI, mass_kg_per_m=M, first_frequency_hz=9.0
         )
@@ -69,7 +69,7 @@ def test_per_span_values_and_scaling():
     np.testing.assert_allclose(s.mass_per_span_kg_per_m, 0.5 * b.mass_per_span_kg_per_m)
     # ω ∝ √(EI/m): ×2
     assert s.first_frequency_hz == pytest.approx(2.0 * b.first_frequency_hz, rel=1e-10)
-    with pytest.raises(InputError, match="bridge.mass_kg_per_m"):
+    with pytest.raises(InputError, match=r"bridge\.mass_kg_per_m"):
         replace(b, mass_kg_per_m=1.0e4)  # inconsistent with the per-span values
 
 
