@@ -25,6 +25,7 @@ def test_the_parser_lists_the_command_modules_in_order() -> None:
     assert _commands(build_parser()) == [
         "trains",
         "resonance",
+        "modes",
         "sweep",
         "check",
         "rules",

@@ -7,11 +7,13 @@ local coordinate ``ξ ∈ [0, L_i]``, every mode is exactly
     φ(ξ) = A sin βξ + B cos βξ + C e^(−βξ) + D e^(−β(L_i − ξ))
 
 (the exponential pair instead of sinh/cosh keeps long spans well conditioned: both are ≤ 1 on
-the span). Frequencies are found by **Wittrick–Williams counting** [WittrickWilliams1971: the
-number of natural frequencies of a structure below ω equals Σ J0_i(ω) + s{K(ω)}]: J0_i is the
+the span). Frequencies are found by **Wittrick–Williams counting** (W. H. Wittrick
+and F. W. Williams, a general algorithm for the natural frequencies of elastic structures,
+Q. J. Mech. Appl. Math. 24, 1971: the number of natural frequencies of a structure below ω equals
+Σ J0_i(ω) + s{K(ω)}): J0_i is the
 number of clamped–clamped frequencies of span i below ω (cos λ cosh λ = 1, λ = β_i L_i) and
 s{K} the number of negative pivots of the (N+1)×(N+1) tridiagonal dynamic stiffness matrix
-of the support rotations (Clough & Penzien [CloughPenzien] ch. 19 for the member matrix):
+of the support rotations (the Euler–Bernoulli member's dynamic stiffness, e.g. [Clough1993]):
 
     k_near = EI β (sin λ cosh λ − cos λ sinh λ) / (1 − cos λ cosh λ)
     k_far  = EI β (sinh λ − sin λ) / (1 − cos λ cosh λ)

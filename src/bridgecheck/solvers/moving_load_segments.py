@@ -188,7 +188,10 @@ def _model_terms(model: SegmentModel) -> _Terms:
 
 def _terms(model: SegmentModel) -> _Terms:
     seg, coord, beta, abcd, length = [], [], [], [], []
-    pieces, is_edge, edge_index = [0.0], [True], [0]
+    # piece edges after the entry support (which is segment edge 0)
+    pieces: list[float] = []
+    is_edge: list[bool] = []
+    edge_index: list[int] = []
     for s, sg in enumerate(model.segments):
         seg.append(np.full(sg.coords.size, s))
         coord.append(sg.coords)
@@ -201,6 +204,9 @@ def _terms(model: SegmentModel) -> _Terms:
             is_edge.append(i == n_sub)
             edge_index.append(s + 1 if i == n_sub else -1)
     pieces[-1] = float(model.edges[-1])
+    pieces.insert(0, 0.0)
+    is_edge.insert(0, True)
+    edge_index.insert(0, 0)
     c = np.concatenate(coord).astype(np.int64)
     gather = np.zeros((c.size, model.n))
     gather[np.arange(c.size), c] = 1.0

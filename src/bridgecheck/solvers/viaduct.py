@@ -2,8 +2,9 @@
 
 The decks of a viaduct of simple spans are structurally independent, so each deck's response is
 the single-span response (a moving-force analysis of one span is exact for the deck checks). The
-vehicle is different: repeated span deflections excite its suspension (at v = f_v·L/i, Xia et
-al., J. Sound Vib. 297, 2006 [Xia2006]), so the car-body acceleration builds up over the spans
+vehicle is different: repeated span deflections excite its suspension (at v = f_v·L/i:
+H. Xia, N. Zhang and W. W. Guo on the resonance conditions of train–bridge systems, J. Sound
+Vib. 297, 2006), so the car-body acceleration builds up over the spans
 and comfort checks need the train run over enough of them. :func:`body_acceleration_against_spans`
 runs the train over 1, 2, … spans in a row (the vehicle state carried from deck to deck by the
 time-stepping core) and reports the car-body maximum for each count, so that its convergence is
