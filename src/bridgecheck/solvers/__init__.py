@@ -6,7 +6,8 @@ imported lazily by name so that a missing optional model does not break the othe
 
 Dispatch (model, settings.discretisation) → module:
 
-- ``moving_load`` + ``modal`` → :mod:`.moving_load` (exact modal solution, event propagation)
+- ``moving_load`` + ``modal`` → :mod:`.moving_load` (exact modal solution, event propagation;
+  several spans: :mod:`.moving_load_segments` on the girder's exact modes)
 - ``moving_load`` + ``fe``    → :mod:`.moving_load_fe` (Newmark time stepping on the FE beam)
 - ``moving_mass`` / ``sprung_mass`` / ``vbi`` → the module of that name (it handles both
   discretisations itself).

@@ -28,6 +28,11 @@ in ``Response.info`` (``max_displacement_error_bound_m``, ``max_acceleration_err
 
 Static reference: ``bridge.max_static_deflection(train)`` (exact statics, not modal-truncated).
 
+Several spans (continuous girders, viaducts) or ``settings.envelopes``: :func:`solve_many` and
+:func:`maxima_many` hand over to the same exact solution on the girder's exact modes
+(:mod:`bridgecheck.solvers.moving_load_segments`), which also gives the per-span and per-pier
+maxima and the bending moments (:mod:`bridgecheck.solvers.envelopes`).
+
 A moving load does not feel the rail: ``settings.irregularity`` is ignored with a warning, and
 ``settings.approach_m`` changes nothing (the bridge is at rest until the first axle arrives;
 histories start at t = 0).
