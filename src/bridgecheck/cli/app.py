@@ -27,6 +27,7 @@ COMMAND_MODULES: tuple[str, ...] = (
     "bridgecheck.cli.rules",
     "bridgecheck.cli.study",
     "bridgecheck.cli.batch",
+    "bridgecheck.cli.irregularity",
 )
 
 

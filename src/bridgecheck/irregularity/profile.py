@@ -26,7 +26,7 @@ from __future__ import annotations
 import csv
 import io
 import math
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from types import MappingProxyType
@@ -314,14 +314,16 @@ class Profile:
         """``r(x)`` [m] at ``x_m``."""
         return self.evaluate(x_m)[0]
 
-    def to_csv(self, x_m: ArrayLike | None = None) -> str:
-        """CSV text ``x_m,elevation_mm`` at ``x_m`` (default: the profile's points)."""
+    def to_csv(self, x_m: ArrayLike | None = None, comments: Sequence[str] | None = None) -> str:
+        """CSV text ``x_m,elevation_mm`` at ``x_m`` (default: the profile's points), after
+        ``# `` comment lines (default: the label)."""
         x = self.x_m if x_m is None else np.asarray(x_m, dtype=float)
         r = self.elevation_m(x)
         out = io.StringIO()
+        notes = ([self.label] if self.label else []) if comments is None else list(comments)
+        for line in notes:
+            out.write(f"# {line}\n")
         w = csv.writer(out, lineterminator="\n")
-        if self.label:
-            out.write(f"# {self.label}\n")
         w.writerow(("x_m", "elevation_mm"))
         w.writerows((f"{a:.6f}", f"{b * 1e3:.9f}") for a, b in zip(x, r, strict=True))
         return out.getvalue()

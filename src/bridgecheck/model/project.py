@@ -33,7 +33,7 @@ import tomllib
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -46,6 +46,9 @@ from bridgecheck.model.train_library import get_train
 from bridgecheck.rules.data import builtin_value
 from bridgecheck.solvers.base import DISCRETISATIONS, SolverSettings
 from bridgecheck.units import kmh_to_ms, ms_to_kmh
+
+if TYPE_CHECKING:
+    from bridgecheck.irregularity.spec import IrregularitySpec
 
 ANALYSIS_MODELS = ("corrected_moving_load", "moving_load", "moving_mass", "sprung_mass", "vbi")
 CROSS_CHECKS = ("none", "vbi")
@@ -66,6 +69,7 @@ _TOP = (
     "corrected_model",
     "cross_check",
     "report",
+    "irregularity",
 )
 _PROJECT = ("name", "reference", "engineer", "checker", "description")
 _BRIDGE = (
@@ -107,6 +111,7 @@ _SOLVER = (
 _CORRECTED = ("factor_in_band", "factor_elsewhere", "band_low", "band_high", "source")
 _CROSS = ("band_low", "band_high", "step_kmh", "on_miss", "orders")
 _REPORT = ("template", "title", "language", "figures")
+_IRREGULARITY = ("profile", "spectrum", "wavelengths_m", "samples", "seed", "approach_m")
 
 #: Standards keys of the default speed range (EN 1991-2 6.4.6.2: from ``min_speed`` up to
 #: ``design_speed_factor`` × the maximum line speed).
@@ -196,6 +201,10 @@ class Project:
     source_path: str | None = None
     input_hash: str = ""
     bridge_type: str | None = None  # ``[bridge] type`` (one of BRIDGE_TYPES) or None
+    #: ``[irregularity]``: the rail of the irregular-track VBI (None: not asked for). The
+    #: solver settings do not carry it; the pipeline adds a profile where it runs on one
+    #: (:func:`bridgecheck.irregularity.run_samples`).
+    irregularity: IrregularitySpec | None = None
 
 
 def load_project(path: str | Path) -> Project:
@@ -250,6 +259,9 @@ def project_from_mapping(
     cross = _cross_check(data.get("cross_check", {}))
     report = dict(v.table("report", data.get("report", {})))
     v.known_keys("report", report, _REPORT)
+    irregularity = _irregularity(
+        data.get("irregularity"), Path(base_dir), bridge, trains, analysis, solver
+    )
     name = str(meta.get("name", bridge.name))
     return Project(
         name=name,
@@ -267,7 +279,94 @@ def project_from_mapping(
         source_path=source_path,
         bridge_type=btype,
         input_hash=input_hash or _hash(repr(sorted(data.items())).encode(), data, Path(base_dir)),
+        irregularity=irregularity,
     )
+
+
+def _irregularity(
+    raw: Any,
+    base: Path,
+    bridge: Bridge,
+    trains: tuple[Train, ...],
+    analysis: Analysis,
+    solver: SolverSettings,
+) -> IrregularitySpec | None:
+    """The ``[irregularity]`` table: ``profile = "file.csv"`` (relative to the project file) or
+    ``spectrum = "<preset>"`` with ``wavelengths_m``, ``samples``, ``seed``; ``approach_m``.
+    A profile must cover the wheels' path at the highest checked speed."""
+    if raw is None:
+        return None
+    from bridgecheck.irregularity.profile import Profile
+    from bridgecheck.irregularity.sampling import MAX_SEED
+    from bridgecheck.irregularity.spec import MAX_APPROACH_M, MAX_SAMPLES, IrregularitySpec
+
+    t = dict(v.table("irregularity", raw))
+    v.known_keys("irregularity", t, _IRREGULARITY)
+    if ("profile" in t) == ("spectrum" in t):
+        raise InputError(
+            "irregularity",
+            "both profile and spectrum" if "profile" in t else "neither profile nor spectrum",
+            'either profile = "file.csv" (x_m,elevation_mm) or spectrum = "german-low"',
+        )
+    kw: dict[str, Any] = {}
+    if "wavelengths_m" in t:
+        wl = t["wavelengths_m"]
+        if not isinstance(wl, list) or len(wl) != 2:
+            raise InputError("irregularity.wavelengths_m", wl, "[min, max] wavelengths in m")
+        kw["wavelengths_m"] = tuple(
+            v.positive(f"irregularity.wavelengths_m[{i}]", x, unit="m") for i, x in enumerate(wl)
+        )
+    if "approach_m" in t:
+        kw["approach_m"] = v.in_range(
+            "irregularity.approach_m", t["approach_m"], 0.0, MAX_APPROACH_M, unit="m"
+        )
+    if "spectrum" in t:
+        kw["spectrum"] = v.string("irregularity.spectrum", t["spectrum"])
+        if "samples" in t:
+            kw["samples"] = v.integer("irregularity.samples", t["samples"], 1, MAX_SAMPLES)
+        if "seed" in t:
+            kw["seed"] = v.integer("irregularity.seed", t["seed"], 0, MAX_SEED)
+        return IrregularitySpec(**kw)
+    for key in ("samples", "seed"):
+        if key in t:
+            raise InputError(
+                f"irregularity.{key}",
+                t[key],
+                'only with spectrum = "..." (a measured profile is one sample)',
+            )
+    name = v.string("irregularity.profile", t["profile"])
+    path = Path(name) if Path(name).is_absolute() else base / name
+    profile = Profile.from_csv(path, field_name="irregularity.profile")
+    if "wavelengths_m" in kw:
+        profile = Profile(
+            profile.x_m,
+            profile.elevations_m,
+            shortest_wavelength_m=kw["wavelengths_m"][0],
+            label=profile.label,
+            field_name="irregularity.profile",
+            info=profile.info,
+        )
+    spec = IrregularitySpec(profile=profile, origin=name, **kw)
+    _check_profile_cover(spec, bridge, trains, analysis, solver)
+    return spec
+
+
+def _check_profile_cover(
+    spec: IrregularitySpec,
+    bridge: Bridge,
+    trains: tuple[Train, ...],
+    analysis: Analysis,
+    solver: SolverSettings,
+) -> None:
+    """InputError naming ``irregularity.profile`` unless the profile covers the path of every
+    train of 10-DOF cars at the highest checked speed."""
+    from bridgecheck.irregularity.statistics import path_range
+
+    v_max = float(np.max(analysis.speeds_m_s))
+    for train in trains:
+        if train.has_vehicle_data:
+            x_from, x_to = path_range(bridge, train, [v_max], spec, solver)
+            spec.profile_for(0, x_from, x_to)
 
 
 def _ordered_band(section: str, table: Mapping[str, Any], defaults: Mapping[str, str]) -> None:
@@ -557,8 +656,14 @@ def _check_time_step(
 
 
 def _hash(raw: bytes, data: Mapping[str, Any], base: Path) -> str:
-    """SHA-256 of the project file and of every train file it references (shown on the cover)."""
+    """SHA-256 of the project file and of every train and profile file it references (shown on
+    the cover)."""
     h = hashlib.sha256(raw)
+    irr = data.get("irregularity")
+    if isinstance(irr, Mapping) and isinstance(irr.get("profile"), str):
+        fp = base / irr["profile"]
+        if fp.is_file():
+            h.update(fp.read_bytes())
     for t in data.get("trains", []) or []:
         if isinstance(t, Mapping):
             name = str(t.get("name", ""))
