@@ -52,7 +52,7 @@ def welch_psd(
     length = x[-1] - x[0]
     seg = min(length / 4, 1024.0) if segment_m is None else float(segment_m)
     nper = max(8, min(r.size, round(seg / dx)))
-    n_cyc, g = welch(r, fs=1.0 / dx, window="hann", nperseg=nper, detrend="linear")
+    n_cyc, g = welch(r, fs=1.0 / dx, window="hann", nperseg=nper, detrend="constant")
     keep = n_cyc > 0
     return 2 * math.pi * n_cyc[keep], g[keep] / (2 * math.pi)
 
