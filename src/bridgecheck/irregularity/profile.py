@@ -29,7 +29,6 @@ import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from types import MappingProxyType
 from typing import Any, cast
 
 import numpy as np
@@ -258,7 +257,7 @@ class Profile:
             ("x_max_m", float(x[-1])),
             ("shortest_wavelength_m", lam),
             ("label", str(label)),
-            ("info", MappingProxyType(dict(info or {}))),
+            ("info", dict(info or {})),
             ("table", table),
         ):
             object.__setattr__(self, name, val)
@@ -478,14 +477,6 @@ class HarmonicProfile(Profile):
         n = math.ceil((hi - lo) / h - 1e-9) + 1
         r, r1, r2 = series.on_grid(lo, h, n)
         x = lo + h * np.arange(n, dtype=np.float64)
-        big = np.abs(r) > MAX_ELEVATION_M
-        if big.any():
-            raise InputError(
-                "profile elevation",
-                float(r[int(np.argmax(big))]),
-                f"an irregularity within ±{MAX_ELEVATION_M:g} m",
-                "is the value in mm?",
-            )
         self._set(x, r, lam, label, quintic_table(x, r, r1, r2), info)
         object.__setattr__(self, "series", series)
 
