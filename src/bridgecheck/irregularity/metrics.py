@@ -9,7 +9,8 @@ end of the run. Every car is evaluated at three points of its body: above the fr
 bogie spacing (:mod:`bridgecheck.solvers.vbi`). Figures (see :mod:`.comfort`, :mod:`.safety`):
 
 - ``body_max_m_s2`` — max |a| unfiltered (the b_v check value); ``body_max_lowpass_m_s2`` —
-  the same after the documented low-pass;
+  the same after the documented low-pass (applied to the whole run, then windowed, so the
+  filter's start and end effects stay outside the window);
 - ``sperling`` — Wz over the window, continuous B_v weighting;
 - ``wheel_unloading`` — ΔP/P per axle over the window; ``contact_loss`` — F ≤ 0 anywhere in
   the run (the approach included).
@@ -157,17 +158,18 @@ def vehicle_metrics(
     sel = _window(response, t_from_s, t_to_s)
     t = response.time_s
     dt = float(t[1] - t[0])
-    acc = _body_points(response, train)[sel]
-    n_t = acc.shape[0]
-    flat = acc.reshape(n_t, -1)
-    shape = acc.shape[1:]
+    whole = _body_points(response, train)
+    shape = whole.shape[1:]
+    flat_all = whole.reshape(whole.shape[0], -1)
+    flat = flat_all[sel]
+    smooth = lowpass(flat_all, dt, k)[sel]  # filtered over the whole run, then windowed
     force = np.asarray(response.vehicle.contact_force_n)
     return VehicleMetrics(
         speed_m_s=float(response.speed_m_s),
         window_s=(float(t[sel][0]), float(t[sel][-1])),
         time_step_s=dt,
         body_max_m_s2=np.abs(flat).max(axis=0).reshape(shape),
-        body_max_lowpass_m_s2=np.abs(lowpass(flat, dt, k)).max(axis=0).reshape(shape),
+        body_max_lowpass_m_s2=np.abs(smooth).max(axis=0).reshape(shape),
         sperling=sperling_index(flat, dt, k).reshape(shape),
         wheel_unloading=wheel_unloading(force[sel], train.loads_n),
         min_contact_force_n=force[sel].min(axis=0),

@@ -10,9 +10,11 @@ profiles (:meth:`IrregularitySpec.profile_for`) and into the approach each speed
 whose slowest part is the least damped car-body mode (bounce and pitch, 0.7–1.1 Hz). Its
 amplitude decays as ``e^{−t/τ}`` with ``τ = 1/(ζω)`` of that mode (for the CRH3 car of the paper,
 bounce at 0.91 Hz with ζ = 0.28: τ = 0.63 s). Unless ``approach_m`` is given, the train starts
-``max(30 m, 3 τ v)`` before the entry support at speed v: the transient is down to e⁻³ ≈ 5 % of
+``max(30 m, 4 τ v)`` before the entry support at speed v: the transient is down to e⁻⁴ ≈ 2 % of
 its start when the first axle reaches the bridge, and every car has run the same time
 (:data:`APPROACH_TIME_CONSTANTS`; 30 m is the shortest approach of the open VBI code [TTB-2D]).
+Measured against a 12 τ approach (``tests/irregularity/test_statistics.py``): with 3 τ the
+maxima of the body acceleration were off by up to 7 %, with 4 τ by at most 0.6 %.
 τ comes from the eigenvalues of each car on rigid ground (:func:`settling_time_s`). The
 vehicle figures are taken from t = 0 on (:mod:`bridgecheck.irregularity.metrics`).
 """
@@ -40,8 +42,8 @@ __all__ = [
     "settling_time_s",
 ]
 
-#: Time constants of the slowest car-body mode the approach lasts (e⁻³ ≈ 5 % left).
-APPROACH_TIME_CONSTANTS = 3.0
+#: Time constants of the slowest car-body mode the approach lasts (e⁻⁴ ≈ 2 % left).
+APPROACH_TIME_CONSTANTS = 4.0
 #: Shortest automatic approach [m].
 MIN_APPROACH_M = 30.0
 #: Longest approach accepted [m].
@@ -79,7 +81,7 @@ class IrregularitySpec:
             with a profile, the band it is taken to hold, or None (not stated).
         samples: samples of the spectrum (≥ 1, default 20); 1 with a profile.
         seed: seed of sample 0; sample i uses seed + i.
-        approach_m: track before the entry support [m]; None → ``max(30 m, 3τv)`` per speed.
+        approach_m: track before the entry support [m]; None → ``max(30 m, 4τv)`` per speed.
         origin: where the spec came from (e.g. the profile file), for reports.
     """
 
