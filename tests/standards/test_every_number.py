@@ -44,6 +44,7 @@ from functools import cache
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pytest
 
 from bridgecheck.analysis.pipeline import check
@@ -393,6 +394,36 @@ def bridge_cutoff_observation() -> str:
     return repr(out)
 
 
+def irregularity_observation() -> str:
+    """Every spectrum (S at wavenumbers across its band, σ over its band and a sub-band) and
+    every comfort constant (classical Sperling on both sides of each break, the B_v weighting,
+    the index of a test signal, the low-pass of a test signal)."""
+    from bridgecheck.irregularity import comfort
+    from bridgecheck.irregularity.spectra import Spectrum, preset_names
+
+    out: list[Any] = []
+    for name in preset_names():
+        s = Spectrum.preset(name)
+        lo, hi = s.omega_band_rad_m
+        om = [lo * (hi / lo) ** (k / 40) for k in range(41)]
+        om += [2 * math.pi * n * f for n in s.parameters.get("n_breaks", ()) for f in (0.99, 1.01)]
+        inner = (s.band_m[0] * 1.2, s.band_m[1] / 1.2)
+        out.append((name, s.psd(om).tolist(), s.rms_m(s.band_m), s.rms_m(inner)))
+    for f in (0.51, 1.0, 5.8, 6.0, 19.5, 20.5):
+        try:
+            out.append(("classical", f, float(comfort.sperling_classical(0.5, f))))
+        except BridgecheckError as exc:
+            out.append(("classical", f, str(exc)))
+    t = 1e-3 * np.arange(4000)
+    sig = np.sin(2 * math.pi * 1.3 * t) + 0.3 * np.sin(2 * math.pi * 18.0 * t)
+    out.append(("weighting", comfort.sperling_weighting([0.5, 1.0, 3.0, 8.0, 20.0]).tolist()))
+    out.append(("index", float(comfort.sperling_index(sig, 1e-3))))
+    out.append(
+        ("lowpass", comfort.lowpass(sig + np.sin(2 * math.pi * 30 * t), 1e-3)[::97].tolist())
+    )
+    return repr(out)
+
+
 def train_observation() -> str:
     trains = [get_train(n) for n in list_trains() if n != "HSLM-B"] + [hslm_b(10, 3.0)]
     return repr([(t, sorted(t.meta.items())) for t in trains])
@@ -407,6 +438,7 @@ CONSUMERS: dict[str, tuple[str, ...]] = {
     "en1990-a2/deck_acceleration.cutoff_*": ("rules", "bridge_cutoff"),
     "paper/corrected_model.*": ("check", "report"),
     "paper/cross_check.*": ("check",),
+    "irregularity-*": ("irregularity",),
 }
 
 
@@ -440,6 +472,7 @@ def _observe(probe: str, doc_id: str) -> Iterator[str]:
         "default_speeds": default_speeds_observation,
         "bridge_cutoff": bridge_cutoff_observation,
         "train": train_observation,
+        "irregularity": irregularity_observation,
     }[probe]()
 
 
@@ -509,11 +542,12 @@ def test_every_pack_rule_reads_only_declared_and_existing_values() -> None:
 
 
 def test_no_document_value_is_left_undeclared() -> None:
-    """Every document value is declared by some rule, or read by the pipeline (paper)."""
+    """Every document value is declared by some rule, or read by the pipeline (paper) or the
+    irregularity package (its own probe above)."""
     declared = {k for pack in PACKS for r in pack.rules for k in r.data}
     for rel, path in document_cases():
         label = re.sub(r"\[\d+\]", "", _label(rel, path))
-        assert label in declared or label.startswith("paper/"), label
+        assert label in declared or label.startswith(("paper/", "irregularity-")), label
 
 
 def test_probes_run_without_errors(standards_copy: Path) -> None:
@@ -536,5 +570,6 @@ def test_observations_are_deterministic(standards_copy: Path) -> None:
         ("default_speeds", "en1991-2"),
         ("bridge_cutoff", "en1990-a2"),
         ("train", "hslm"),
+        ("irregularity", "irregularity-german"),
     ):
         assert list(_observe(probe, doc_id)) == _baseline(probe, doc_id), probe
