@@ -172,10 +172,11 @@ def sperling_index(
     n = a.shape[0]
     if n < 2 or not (math.isfinite(dt_s) and dt_s > 0):
         raise InputError("acceleration window", f"{n} samples, dt = {dt_s}", "≥ 2 samples, dt > 0")
-    spec = np.fft.fft(a, axis=0)
-    f = np.fft.fftfreq(n, d=dt_s)
+    spec = np.fft.rfft(a, axis=0)  # the bins 0 … ⌊n/2⌋; the others are their conjugates
+    f = np.fft.rfftfreq(n, d=dt_s)
     w2 = sperling_weighting(f, k) ** 2
-    w2 = w2.reshape((n,) + (1,) * (a.ndim - 1))
+    w2[1 : (n + 1) // 2] *= 2.0  # the mirrored bins (not 0, not the Nyquist bin of even n)
+    w2 = w2.reshape((f.size,) + (1,) * (a.ndim - 1))
     ms = np.sum(w2 * np.abs(spec) ** 2, axis=0) / (n * n)
     return np.asarray(k.rms_factor * np.sqrt(ms) ** k.rms_exponent)
 

@@ -35,6 +35,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from bridgecheck.errors import InputError
+from bridgecheck.irregularity.piecewise import PiecewisePolynomial, quintic_table, spline_table
 from bridgecheck.solvers.track import RailProfile
 
 __all__ = [
@@ -54,91 +55,8 @@ MAX_ELEVATION_M = 0.1
 NODES_PER_WAVELENGTH = 32
 #: Series with at most this many terms are summed directly by ``evaluate`` (no tabulation).
 DIRECT_TERMS = 4
-#: Points of a tabulated evaluation handled at once (bounds the temporaries).
+#: Points of a term-by-term series evaluation handled at once (bounds the temporaries).
 _CHUNK = 1 << 18
-
-
-# ------------------------------------------------------------------ piecewise polynomials
-@dataclass(frozen=True, eq=False)
-class PiecewisePolynomial:
-    """``p(x) = Σ_k c[i, k] t^k`` on ``[x_i, x_{i+1}]`` with ``t = (x − x_i)/h_i``.
-
-    Built from a cubic spline (degree 3) or a quintic Hermite table (degree 5). On uniform
-    nodes the interval is found by division, otherwise by binary search.
-    """
-
-    nodes: Array
-    coefficients: Array  # (n_intervals, degree + 1), powers of t ascending
-    uniform: bool
-
-    def evaluate(self, x: Array) -> Triple:
-        flat = x.ravel()
-        r, r1, r2 = (np.empty(flat.size) for _ in range(3))
-        for lo in range(0, flat.size, _CHUNK):
-            sl = slice(lo, lo + _CHUNK)
-            r[sl], r1[sl], r2[sl] = self._chunk(flat[sl])
-        return r.reshape(x.shape), r1.reshape(x.shape), r2.reshape(x.shape)
-
-    def _chunk(self, x: Array) -> Triple:
-        nodes, c = self.nodes, self.coefficients
-        n_int = c.shape[0]
-        if self.uniform:
-            h0 = (nodes[-1] - nodes[0]) / n_int
-            i = np.clip(((x - nodes[0]) / h0).astype(np.int64), 0, n_int - 1)
-        else:
-            i = np.clip(np.searchsorted(nodes, x, side="right") - 1, 0, n_int - 1)
-        left = nodes[i]
-        h = nodes[i + 1] - left
-        t = (x - left) / h
-        ci = c[i].T  # (degree + 1, n): one gather of each point's row
-        deg = ci.shape[0] - 1
-        p = ci[deg].copy()
-        d1 = deg * ci[deg]
-        d2 = (deg * (deg - 1)) * ci[deg]
-        for k in range(deg - 1, -1, -1):
-            p *= t
-            p += ci[k]
-            if k >= 1:
-                d1 *= t
-                d1 += k * ci[k]
-            if k >= 2:
-                d2 *= t
-                d2 += (k * (k - 1)) * ci[k]
-        return p, d1 / h, d2 / (h * h)
-
-
-def _is_uniform(x: Array) -> bool:
-    d = np.diff(x)
-    return bool(np.max(np.abs(d - d.mean())) <= 1e-9 * d.mean())
-
-
-def spline_table(x: Array, r: Array) -> PiecewisePolynomial:
-    """The not-a-knot cubic spline through ``(x, r)`` as local-t polynomials (C²)."""
-    from scipy.interpolate import CubicSpline
-
-    cs = CubicSpline(x, r, bc_type="not-a-knot")
-    h = np.diff(x)
-    c = cs.c  # (4, n−1): powers of (x − x_i), descending
-    coef = np.stack([c[3], c[2] * h, c[1] * h**2, c[0] * h**3], axis=1)
-    return PiecewisePolynomial(x, coef, _is_uniform(x))
-
-
-def quintic_table(x: Array, r: Array, r1: Array, r2: Array) -> PiecewisePolynomial:
-    """The quintic Hermite interpolant matching r, r′, r″ at every node (C²).
-
-    On ``[x_i, x_i + h]`` with ``t ∈ [0, 1]``: ``c₀ = r_i, c₁ = h r′_i, c₂ = h² r″_i/2`` and,
-    with ``A = r_{i+1} − (c₀+c₁+c₂)``, ``B = h r′_{i+1} − (c₁+2c₂)``, ``C = h² r″_{i+1} − 2c₂``:
-    ``c₃ = 10A − 4B + C/2``, ``c₄ = −15A + 7B − C``, ``c₅ = 6A − 3B + C/2``.
-    """
-    h = np.diff(x)
-    c0, c1, c2 = r[:-1], h * r1[:-1], 0.5 * h * h * r2[:-1]
-    A = r[1:] - (c0 + c1 + c2)
-    B = h * r1[1:] - (c1 + 2 * c2)
-    C = h * h * r2[1:] - 2 * c2
-    coef = np.stack(
-        [c0, c1, c2, 10 * A - 4 * B + C / 2, -15 * A + 7 * B - C, 6 * A - 3 * B + C / 2], axis=1
-    )
-    return PiecewisePolynomial(x, coef, _is_uniform(x))
 
 
 # ------------------------------------------------------------------------- the points

@@ -21,6 +21,7 @@ vehicle figures are taken from t = 0 on (:mod:`bridgecheck.irregularity.metrics`
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -31,7 +32,7 @@ from bridgecheck.errors import InputError
 from bridgecheck.irregularity.profile import Profile
 from bridgecheck.irregularity.sampling import check_seed, sample
 from bridgecheck.irregularity.spectra import Spectrum, check_band
-from bridgecheck.model.train import Train
+from bridgecheck.model.train import Train, Vehicle
 
 __all__ = [
     "APPROACH_TIME_CONSTANTS",
@@ -58,16 +59,18 @@ MAX_SAMPLES = 1000
 def settling_time_s(train: Train) -> float:
     """The longest decay time ``τ = 1/(−Re λ)`` of the cars' modes on rigid ground [s] (the
     6 free DOFs of each distinct car, its damping included)."""
+    return max(_car_settling_time_s(v) for v in set(train.vehicles))
+
+
+@functools.lru_cache(maxsize=64)
+def _car_settling_time_s(veh: Vehicle) -> float:
     from bridgecheck.solvers import vbi
 
-    tau = 0.0
-    for veh in {id(v): v for v in train.vehicles}.values():
-        M, C, K = (m[:6, :6] for m in vbi.car_matrices(veh))
-        Minv = np.linalg.inv(M)
-        A = np.block([[np.zeros((6, 6)), np.eye(6)], [-Minv @ K, -Minv @ C]])
-        decay = -np.linalg.eigvals(A).real
-        tau = max(tau, float(1.0 / decay.min()))
-    return tau
+    M, C, K = (m[:6, :6] for m in vbi.car_matrices(veh))
+    Minv = np.linalg.inv(M)
+    A = np.block([[np.zeros((6, 6)), np.eye(6)], [-Minv @ K, -Minv @ C]])
+    decay = -np.linalg.eigvals(A).real
+    return float(1.0 / decay.min())
 
 
 @dataclass(frozen=True)

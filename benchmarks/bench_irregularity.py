@@ -1,0 +1,120 @@
+"""Irregular-track VBI benchmark, side by side with the smooth-track cross-check.
+
+The bundled example ``examples/crh3_32m.toml`` (8-car CRH3, 32 m span): its VBI cross-check
+speeds (the pipeline's plan), run
+
+  1. on the smooth track, as the cross-check does (one batch, maxima only) — the reference time;
+  2. on N samples (default 20) of the German low-interference spectrum, 1–120 m, each sample at
+     every speed on the bridge and on plain track (``bridgecheck.irregularity.run_samples``),
+     through a process pool (``--workers``, default every core) or serially.
+
+Prints both wall times, the target (4 × the smooth time), the ratio to the target, and what a
+passage costs (steps, time step, approach), so the gap can be read. ``--stride k`` runs every
+k-th speed only and extrapolates by the number of steps (marked as an estimate).
+
+Run:  .venv/bin/python benchmarks/bench_irregularity.py [--samples 20] [--workers 2] [--stride 1]
+Timings on a shared 2-core machine are noisy.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import time
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+
+from bridgecheck.analysis.pipeline import plan_sweeps, prepare
+from bridgecheck.irregularity import IrregularitySpec, run_samples
+from bridgecheck.model.project import load_project
+from bridgecheck.runtime.executors import SerialExecutor, process_pool
+from bridgecheck.solvers import vbi
+from bridgecheck.units import kmh_to_ms
+
+EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "crh3_32m.toml"
+TARGET_FACTOR = 4.0
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--samples", type=int, default=20)
+    ap.add_argument("--workers", type=int, default=os.cpu_count() or 1, help="0: serial")
+    ap.add_argument("--stride", type=int, default=1, help="every k-th speed (extrapolated)")
+    ap.add_argument("--no-plain-track", action="store_true")
+    args = ap.parse_args()
+    project = load_project(EXAMPLE)
+    setup = prepare(project)
+    plan = plan_sweeps(project, setup)
+    train = project.trains[0]
+    speeds_kmh = plan.vbi_speeds_kmh[train.name]
+    speeds = np.asarray(kmh_to_ms(speeds_kmh))
+    st = setup.solver
+    print(
+        f"{train.name} {len(train.vehicles)} cars on {project.bridge.span_m:g} m: "
+        f"{speeds.size} cross-check speeds {speeds_kmh.min():.0f}–{speeds_kmh.max():.0f} km/h "
+        f"({os.cpu_count()} cores; timings on a shared machine are noisy)"
+    )
+    smooth_st = replace(st, keep_histories=False)
+    vbi.solve_many(project.bridge, train, speeds[:2], smooth_st)  # compile / load the kernel
+    t0 = time.perf_counter()
+    smooth = vbi.solve_many(project.bridge, train, speeds, smooth_st)
+    t_smooth = time.perf_counter() - t0
+    smooth_steps = sum(int(r.info["n_steps"]) for r in smooth)
+    print(f"  smooth track (the cross-check): {t_smooth:7.2f} s, {smooth_steps:,} steps")
+
+    sel = speeds[:: args.stride]
+    spec = IrregularitySpec(spectrum="german-low", samples=args.samples, seed=1)
+    executor = SerialExecutor() if args.workers == 0 else process_pool(args.workers)
+    try:
+        t0 = time.perf_counter()
+        res = run_samples(
+            project.bridge, train, sel, spec, st, executor, plain_track=not args.no_plain_track
+        )
+        t_irr = time.perf_counter() - t0
+    finally:
+        executor.shutdown()
+    steps = sum(r.n_steps for rs in res.results for r in rs)
+    per_step = t_irr / steps
+    if args.stride > 1:  # extrapolate by the steps the skipped speeds would take
+        frac = _step_fraction(res, sel, speeds)
+        t_irr_all = t_irr / frac
+        note = f" (every {args.stride}th speed: {t_irr:.1f} s, extrapolated by step count)"
+    else:
+        t_irr_all, note = t_irr, ""
+    target = TARGET_FACTOR * t_smooth
+    mode = "serial" if args.workers == 0 else f"{args.workers} workers"
+    print(
+        f"  irregular track: {args.samples} samples × {speeds.size} speeds, "
+        f"{'bridge only' if args.no_plain_track else 'bridge + plain track'}, {mode}: "
+        f"{t_irr_all:8.1f} s{note}"
+    )
+    print(
+        f"  target ≤ {TARGET_FACTOR:g} × smooth = {target:.2f} s; ratio to the target "
+        f"{t_irr_all / target:.1f}×; irregular / smooth = {t_irr_all / t_smooth:.0f}×"
+    )
+    r0 = res.results[0]
+    dt_ms = [r.time_step_s * 1e3 for r in r0]
+    print(
+        f"  per passage on the bridge: {steps / (len(res.results) * len(r0)):,.0f} steps on "
+        f"average (smooth: {smooth_steps / speeds.size:,.0f}); Δt {min(dt_ms):.3f}"
+        f"–{max(dt_ms):.3f} ms; approach "
+        f"{min(r.approach_m for r in r0):.0f}–{max(r.approach_m for r in r0):.0f} m; "
+        f"{per_step * 1e6:.1f} µs per passage-step (both runs and the figures included)"
+    )
+    table = res.summary()
+    worst = table[(table["where"] == "bridge")].groupby("quantity")["mean"].max()
+    print("  largest mean over the speeds:", ", ".join(f"{k} {v:.3f}" for k, v in worst.items()))
+
+
+def _step_fraction(res, sel: np.ndarray, speeds: np.ndarray) -> float:
+    """Steps of the run speeds over the steps of all speeds, from steps ∝ path/(v Δt)."""
+    r0 = res.results[0]
+    rate = np.array([r.n_steps for r in r0], dtype=float)
+    est = np.interp(speeds, sel, rate)
+    return float(rate.sum() / est.sum())
+
+
+if __name__ == "__main__":
+    main()
