@@ -117,7 +117,8 @@ def test_ramp_on_the_bridge_against_the_ode_solution():
 def test_superposition_of_two_profiles(module):
     """Linear models: R(A + B) = R(A) + R(B) − R(smooth) for a random sample A and a sine B
     (library profiles), histories within 1e-9 of their peak (round-off of four integrations;
-    the body acceleration of cars displaced by the rail carries a₀·ε·|u|, bound 1e-8 m/s²)."""
+    the body acceleration of cars displaced by the rail carries a₀·ε·|u|, bound 1e-9 m/s²;
+    measured 2.7e-11 of the peak and 3.3e-11 m/s²)."""
     b, tr = paper_bridge(), crh3(2)
     a_prof = sample("german-high", -300.0, 400.0, (2.0, 120.0), seed=6)
     b_prof = Profile.sine(1.5e-3, 7.0, -300.0, 400.0)
@@ -141,5 +142,5 @@ def test_superposition_of_two_profiles(module):
         + rb.vehicle.body_acceleration_m_s2
         - r0.vehicle.body_acceleration_m_s2
     )
-    assert np.max(np.abs(body - both.vehicle.body_acceleration_m_s2)) < 1e-8
+    assert np.max(np.abs(body - both.vehicle.body_acceleration_m_s2)) < 1e-9
     assert math.isfinite(both.daf)

@@ -177,3 +177,21 @@ def test_unit_slip_of_the_constructor_and_the_sine():
         Profile.sine(2.0, 10.0, 0.0, 100.0)
     with pytest.raises(InputError, match="profile file"):
         Profile.from_csv("does-not-exist.csv")
+
+
+@pytest.mark.parametrize("kind", ["quintic-uniform", "spline-nonuniform"])
+def test_compiled_and_numpy_evaluation_agree(kind):
+    """The compiled loop does the numpy path's operations in the same order: identical to
+    1e-15 of each output's scale (measured: bit for bit), on uniform and searched nodes."""
+    rng = np.random.default_rng(5)
+    if kind == "quintic-uniform":
+        p = sample("german-low", -200.0, 300.0, seed=5)
+    else:
+        x = np.cumsum(rng.uniform(0.1, 0.3, 3000))
+        p = Profile(x, 1e-3 * rng.standard_normal(3000))
+    xx = rng.uniform(p.x_min_m, p.x_max_m, (5000, 4))
+    fast = p.table.evaluate(xx, compiled=True)
+    ref = p.table.evaluate(xx, compiled=False)
+    for a, b in zip(fast, ref, strict=True):
+        assert a.shape == xx.shape
+        assert np.max(np.abs(a - b)) <= 1e-15 * np.max(np.abs(b))

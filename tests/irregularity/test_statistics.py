@@ -45,10 +45,10 @@ def test_ensemble_sigma_on_plain_track_is_the_frequency_domain_sigma():
     """20 samples of German low (1–120 m) under one CRH3 car at 50 m/s on rigid ground, mean
     squares over 20 s after 5 s: the ensemble mean of σ² of the body-centre acceleration and of
     ΔP/P (first axle) against σ² = ∫|H(vΩ)|² S(Ω) dΩ. Tolerance: three standard errors of the
-    ensemble mean (from the samples' own spread; measured ≈ 4 % for the body — narrow band near
-    1 Hz, few independent cycles — and 0.8 % for the force) plus 1 % for the integration (20
+    ensemble mean (from the samples' own spread: 2.8 % of σ² for the body — narrow band near
+    1 Hz, few independent cycles — and 0.6 % for the force) plus 1 % for the integration (20
     steps per period of the 1 m waves) and the start; both standard errors must also be small
-    (≤ 5 %, ≤ 1.5 %) so that the test can fail."""
+    (≤ 5 %, ≤ 1.5 %) so that the test can fail. Measured: σ² −0.2 % (body), −0.7 % (ΔP/P)."""
     tr, v, band = crh3(1), 50.0, (1.0, 120.0)
     spec = Spectrum.preset("german-low")
     om = np.linspace(2 * math.pi / band[1], 2 * math.pi / band[0], 40001)
