@@ -30,4 +30,5 @@ def test_the_parser_lists_the_command_modules_in_order() -> None:
         "rules",
         "study",
         "batch",
+        "irregularity",
     ]

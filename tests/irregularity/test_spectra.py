@@ -168,3 +168,15 @@ def test_spectra_carry_source_band_and_confidence():
         assert s.source and s.confidence in ("H", "M", "L") and s.data_keys
         assert s.band_m[0] < s.band_m[1] and s.native
     assert "[Guo2012]" in Spectrum.preset("german-low").source
+
+
+def test_every_irregularity_value_has_unit_clause_source_and_tag():
+    """The standards rule of every data file, for the irregularity documents (read by their
+    own loader, which keeps native units)."""
+    from bridgecheck.irregularity.data import DOCUMENTS, load_named
+
+    for doc_id in DOCUMENTS:
+        doc = load_named(doc_id)
+        for group in doc.groups.values():
+            for v in group.values():
+                assert v.unit and v.clause and v.source and v.confidence in ("H", "M", "L"), v.key

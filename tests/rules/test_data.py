@@ -31,14 +31,16 @@ def test_every_declared_key_exists_and_every_key_is_used():
     present = set(data.all_keys())
     assert declared - present == set(), "declared by a rule but missing in standards/"
     assert present - declared == set(), "orphan values in standards/ used by no rule"
-    # every standards file of a built-in document is loaded (no forgotten file)
-    on_disk = {p.parent.name for p in standards_dir().glob("*/*.toml") if p.parent.name != "trains"}
+    # every standards file of a built-in document is loaded (no forgotten file); trains/ and
+    # irregularity/ have their own loaders (and tests: tests/model, tests/irregularity)
+    own = ("trains", "irregularity")
+    on_disk = {p.parent.name for p in standards_dir().glob("*/*.toml") if p.parent.name not in own}
     assert on_disk == set(files)
 
 
 def test_every_value_has_unit_clause_source_and_tag():
     for f in standards_dir().glob("*/*.toml"):
-        if f.parent.name == "trains":
+        if f.parent.name in ("trains", "irregularity"):  # own loaders, own tests
             continue
         d = load_document(f)
         for v in d.values.values():
