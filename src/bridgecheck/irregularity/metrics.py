@@ -19,7 +19,6 @@ bogie spacing (:mod:`bridgecheck.solvers.vbi`). Figures (see :mod:`.comfort`, :m
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
@@ -175,8 +174,3 @@ def vehicle_metrics(
         min_contact_force_n=force[sel].min(axis=0),
         contact=contact_loss(force, t),
     )
-
-
-def metrics_table(metrics: Mapping[str, VehicleMetrics]) -> list[dict[str, Any]]:
-    """Rows (label, speed, the summary figures) for quick tables."""
-    return [{"label": k, "speed_m_s": m.speed_m_s, **m.summary()} for k, m in metrics.items()]
