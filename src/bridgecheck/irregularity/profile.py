@@ -12,7 +12,7 @@ Conventions (those of :mod:`bridgecheck.solvers.track`): elevation ``r(x)`` posi
   ``r = Σ a_k cos(Ω_k x + φ_k)`` with r′ and r″ from the series. For speed the solvers get a
   tabulation: r, r′, r″ of the series, exact, at nodes ``h ≤ λ_min/32`` apart, joined by the
   quintic Hermite polynomial that matches all three at both ends (C², error of r″ below
-  ``(Ω h)⁴/1000`` of its amplitude ≈ 2e-5 at the shortest wave; measured in
+  ``(Ω h)⁴/1000`` of its amplitude ≈ 1.5e-6 at the shortest wave, 3e-7 measured in
   ``tests/irregularity/test_profile.py``). :meth:`HarmonicProfile.evaluate_exact` sums the
   series itself.
 
