@@ -2,19 +2,23 @@
 
 Every command has ``--help``. Bad input prints one line ``bridgecheck: error: <field>: got <value>;
 allowed: <what>`` on stderr and exits with status 2 — never a traceback.
-Exit status: 0 success (all checks pass), 1 a check failed, 2 bad input.
+Exit status: 0 success (all checks pass), 1 a check failed, 2 bad input; 130 / 143 stopped by
+SIGINT (Ctrl-C) / SIGTERM — within a second, without partial outputs or temporary files, with one
+line on stderr (:mod:`bridgecheck.runtime.interrupts`).
 """
 
 from __future__ import annotations
 
 import argparse
 import importlib
+import signal
 import sys
 from collections.abc import Sequence
 from typing import Any, NoReturn
 
 from bridgecheck import __version__
 from bridgecheck.errors import BridgecheckError
+from bridgecheck.runtime import interrupts
 
 #: The command modules, in the order ``--help`` lists them: one module per command, each with
 #: ``register(subparsers)``, which adds its parser and sets ``func`` (the function that runs the
@@ -51,6 +55,27 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    """Run one command and return its exit status.
+
+    Signals are taken over for the whole run, imports and parsing included. ``argv`` None means
+    this is the program itself (the ``bridgecheck`` script, ``python -m bridgecheck.cli``): after a
+    stop it ends the process at once (:func:`bridgecheck.runtime.interrupts.exit_process`)
+    instead of waiting for threads that have nothing left to do.
+    """
+    interrupts.install()
+    try:
+        try:
+            return _run(argv)
+        except KeyboardInterrupt as exc:
+            status = _stopped(exc)
+            if argv is None:
+                interrupts.exit_process(status)
+            return status
+    finally:
+        interrupts.uninstall()
+
+
+def _run(argv: Sequence[str] | None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     func: Any = getattr(args, "func", None)
@@ -62,11 +87,18 @@ def main(argv: Sequence[str] | None = None) -> int:
     except BridgecheckError as exc:
         print(f"bridgecheck: error: {exc}", file=sys.stderr)
         return 2
-    except KeyboardInterrupt:
-        print("bridgecheck: interrupted", file=sys.stderr)
-        return 130
     except BrokenPipeError:
         return 0
+
+
+def _stopped(exc: KeyboardInterrupt) -> int:
+    """A stop reached the top: partial outputs and temporary files go, one line, 130 / 143."""
+    signum = exc.signum if isinstance(exc, interrupts.Interrupted) else None
+    signum = signum or interrupts.requested() or int(signal.SIGINT)
+    interrupts.clean_up()
+    interrupts.print_stop_line(signum)
+    interrupts.finished()
+    return interrupts.EXIT_STATUS.get(signum, 130)
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -7,7 +7,10 @@ floats cross process boundaries exactly through pickle):
 - ``serial``: :class:`SerialExecutor`, runs each task in the calling process at ``submit``;
 - ``process`` (default): :func:`process_pool`, the local pool shared by ``sweep``, ``check``,
   ``study`` and ``batch``. Every worker runs :func:`_worker_init`, which pins BLAS/OpenMP to one
-  thread (one worker per core already uses the cores; nested BLAS threads oversubscribe them).
+  thread (one worker per core already uses the cores; nested BLAS threads oversubscribe them),
+  leaves Ctrl-C to the parent (SIGINT ignored, SIGTERM default: the parent decides and kills
+  the workers, see :mod:`bridgecheck.runtime.interrupts`), makes its temporary files in a folder
+  the pool owns and removes, and exits on its own when its parent dies (:class:`_OrphanWatch`).
   Owned pools are opened and stopped through :func:`owned_pool` / :func:`stop_pool`, so what a
   worker does at start and how a pool stops are each written once;
 - ``dask``: a Dask distributed cluster, either an existing scheduler (``tcp://HOST:PORT``) or a
@@ -20,14 +23,19 @@ floats cross process boundaries exactly through pickle):
 
 from __future__ import annotations
 
+import atexit
 import contextlib
 import ctypes
 import importlib
 import multiprocessing
 import os
 import re
+import shutil
+import signal
 import sys
+import tempfile
 import threading
+import time
 from collections.abc import Callable, Iterator
 from concurrent.futures import Executor, Future, ProcessPoolExecutor
 from dataclasses import dataclass
@@ -36,12 +44,15 @@ from typing import Any
 
 from bridgecheck.errors import BridgecheckError, InputError
 from bridgecheck.model import validate as v
+from bridgecheck.runtime import interrupts
 
 __all__ = [
     "BLAS_THREAD_VARS",
+    "ORPHAN_POLL_S",
     "POOL_START_METHOD",
     "ExecutorSpec",
     "SerialExecutor",
+    "WorkerPool",
     "blas_threads",
     "dask_available",
     "open_executor",
@@ -69,6 +80,9 @@ BLAS_THREAD_VARS: tuple[str, ...] = (
 #: about a second more with ``spawn``), ``spawn`` elsewhere (macOS system libraries are not
 #: fork-safe; Windows has only ``spawn``).
 POOL_START_METHOD = "fork" if sys.platform.startswith("linux") else "spawn"
+
+#: How often a pool worker checks that its parent is alive [s]: an orphan exits within this.
+ORPHAN_POLL_S = 0.25
 
 _ENV_LOCK = threading.Lock()
 
@@ -99,13 +113,61 @@ class SerialExecutor(Executor):
         self._shutdown = True
 
 
-def _worker_init() -> None:
+def _worker_init(parent_pid: int | None = None, temp_root: str | None = None) -> None:
     """Initializer of every worker of :func:`process_pool`: the one place for per-worker set-up.
 
-    Today: one BLAS/OpenMP thread (:func:`pin_blas_threads`). Behaviour that every pool worker
-    must have (e.g. how it reacts to signals or to the death of its parent) belongs here too.
+    - one BLAS/OpenMP thread (:func:`pin_blas_threads`);
+    - SIGINT ignored and SIGTERM at its default: a Ctrl-C reaches the whole process group, and a
+      worker that turned it into a KeyboardInterrupt would hand it back to the pool as the task's
+      result (``concurrent.futures`` catches every exception of a task) and go on; the parent
+      decides, and kills the workers (:mod:`bridgecheck.runtime.interrupts`);
+    - temporary files in ``temp_root`` (removed with the pool, also after a kill);
+    - exits on its own when ``parent_pid`` dies (:class:`_OrphanWatch`).
     """
     pin_blas_threads()
+    with contextlib.suppress(ValueError, OSError):  # not the main thread of an exotic host
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+        signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    if temp_root is not None and os.path.isdir(temp_root):
+        tempfile.tempdir = temp_root
+    if parent_pid is not None:
+        _OrphanWatch(parent_pid, temp_root).start()
+
+
+class _OrphanWatch(threading.Thread):
+    """A daemon thread of a pool worker: when the parent process is gone (killed with SIGKILL,
+    crashed), remove the pool's temporary folder and end the worker.
+
+    Polls every :data:`ORPHAN_POLL_S`: the parent is gone when this process was re-parented
+    (``os.getppid()`` changed: Linux, macOS, also under a sub-reaper) or, when the worker's
+    parent is not the pool's owner to begin with (a fork server), when ``kill(pid, 0)`` finds
+    no such process. Portable, unlike ``prctl(PR_SET_PDEATHSIG)``, which also fires when the
+    *thread* that forked the worker ends, although the pool lives on.
+    """
+
+    def __init__(self, parent_pid: int, temp_root: str | None) -> None:
+        super().__init__(name="bridgecheck-orphan-watch", daemon=True)
+        self.parent_pid = parent_pid
+        self.temp_root = temp_root
+        self.by_ppid = os.getppid() == parent_pid
+
+    def parent_alive(self) -> bool:
+        if self.by_ppid:
+            return os.getppid() == self.parent_pid
+        try:
+            os.kill(self.parent_pid, 0)
+        except ProcessLookupError:
+            return False
+        except OSError:  # exists, but not ours to signal
+            return True
+        return True
+
+    def run(self) -> None:
+        while self.parent_alive():
+            time.sleep(ORPHAN_POLL_S)
+        if self.temp_root:
+            shutil.rmtree(self.temp_root, ignore_errors=True)
+        os._exit(1)
 
 
 def pin_blas_threads(threads: int = 1) -> None:
@@ -213,39 +275,122 @@ def pinned_blas_env() -> Iterator[None]:
                     os.environ[k] = val
 
 
-def process_pool(workers: int | None = None) -> ProcessPoolExecutor:
+class WorkerPool(ProcessPoolExecutor):
+    """The process pool of every command: a :class:`ProcessPoolExecutor` whose workers run
+    :func:`_worker_init`, with a temporary folder of its own and :meth:`kill_workers`.
+
+    Registered with :mod:`bridgecheck.runtime.interrupts`, so that a stop kills its workers at
+    once. Its temporary folder goes when the pool shuts down with ``wait=True``, when its
+    workers are killed, or at exit.
+    """
+
+    def __init__(self, max_workers: int) -> None:
+        self.temp_root = tempfile.mkdtemp(prefix="bridgecheck-pool-")
+        interrupts.register_temp(self.temp_root)
+        _POOL_ROOTS.add(self.temp_root)
+        super().__init__(
+            max_workers=max_workers,
+            mp_context=multiprocessing.get_context(POOL_START_METHOD),
+            initializer=_worker_init,
+            initargs=(os.getpid(), self.temp_root),
+        )
+        interrupts.register_pool(self)
+
+    def submit(self, fn: Callable[..., Any], /, *args: Any, **kwargs: Any) -> Future[Any]:
+        fut = super().submit(fn, *args, **kwargs)
+        if sys.version_info < (3, 12):
+            fut.__class__ = _CancelSafeFuture
+        return fut
+
+    def kill_workers(self) -> None:
+        """Kill every worker now (SIGKILL): running tasks are lost, pending ones cancelled; the
+        pool is then broken and its manager thread ends within milliseconds."""
+        procs = dict(getattr(self, "_processes", None) or {})
+        for proc in procs.values():
+            with contextlib.suppress(Exception):
+                proc.kill()
+        for proc in procs.values():
+            with contextlib.suppress(Exception):
+                proc.join(1.0)
+        self._remove_temp_root()
+
+    def shutdown(self, wait: bool = True, *, cancel_futures: bool = False) -> None:
+        super().shutdown(wait=wait, cancel_futures=cancel_futures)
+        interrupts.unregister_pool(self)
+        if wait:
+            self._remove_temp_root()
+
+    def _remove_temp_root(self) -> None:
+        shutil.rmtree(self.temp_root, ignore_errors=True)
+        interrupts.unregister_temp(self.temp_root)
+        _POOL_ROOTS.discard(self.temp_root)
+
+
+class _CancelSafeFuture(Future[Any]):
+    """A future whose ``set_exception`` leaves a cancelled future alone.
+
+    Python 3.11's pool manager marks every pending future failed when a worker dies; one that the
+    caller has just cancelled (a run stopping) makes it raise InvalidStateError, which ends the
+    manager thread with a traceback on stderr. Python 3.12 ignores that case; so does this.
+    """
+
+    def set_exception(self, exception: BaseException | None) -> None:
+        if self.cancelled():
+            return
+        super().set_exception(exception)
+
+
+#: Temporary folders of the pools of this process not yet removed (see :func:`_remove_roots`).
+_POOL_ROOTS: set[str] = set()
+
+
+@atexit.register
+def _remove_roots() -> None:
+    """At exit (after ``concurrent.futures`` has joined the pools): the folders of pools shut
+    down without waiting."""
+    for root in list(_POOL_ROOTS):
+        shutil.rmtree(root, ignore_errors=True)
+    _POOL_ROOTS.clear()
+
+
+def process_pool(workers: int | None = None) -> WorkerPool:
     """The local process pool of every command (sweep, check, study, batch).
 
     ``workers`` processes (None: one per core), started with :data:`POOL_START_METHOD`, each
-    initialised by :func:`_worker_init` (one BLAS/OpenMP thread). The caller owns the pool: use
-    :func:`owned_pool` (or :func:`stop_pool`) to shut it down.
+    initialised by :func:`_worker_init` (one BLAS/OpenMP thread, Ctrl-C left to the parent, exit
+    when the parent dies). The caller owns the pool: use :func:`owned_pool` (or
+    :func:`stop_pool`) to shut it down.
     """
     if workers is None:
         n = os.cpu_count() or 1
     else:
         n = v.integer("workers", workers, 1, 1024)
-    return ProcessPoolExecutor(
-        max_workers=n,
-        mp_context=multiprocessing.get_context(POOL_START_METHOD),
-        initializer=_worker_init,
-    )
+    return WorkerPool(n)
 
 
-def stop_pool(pool: Executor, *, interrupted: bool = False) -> None:
+def stop_pool(pool: Executor, *, interrupted: bool = False, kill: bool = False) -> None:
     """Shut down a pool the caller owns; pending tasks are cancelled.
 
-    Normally the running tasks finish first. ``interrupted`` (an error or Ctrl-C in the caller):
-    return at once, the results of running tasks are lost.
+    Normally the running tasks finish first. ``interrupted`` (an error in the caller): return at
+    once, the results of running tasks are lost. ``kill`` (Ctrl-C, SIGTERM): also kill the
+    workers (:meth:`WorkerPool.kill_workers`), so that nothing — not the interpreter's exit,
+    which joins every pool — waits for their running tasks.
     """
-    pool.shutdown(wait=not interrupted, cancel_futures=True)
+    if kill and isinstance(pool, WorkerPool):
+        pool.kill_workers()
+    pool.shutdown(wait=not (interrupted or kill), cancel_futures=True)
 
 
 @contextlib.contextmanager
-def owned_pool(workers: int | None = None) -> Iterator[ProcessPoolExecutor]:
-    """:func:`process_pool`, stopped on exit (at once when the block raises)."""
+def owned_pool(workers: int | None = None) -> Iterator[WorkerPool]:
+    """:func:`process_pool`, stopped on exit (at once when the block raises; its workers killed
+    when the block is interrupted)."""
     pool = process_pool(workers)
     try:
         yield pool
+    except (KeyboardInterrupt, SystemExit):
+        stop_pool(pool, kill=True)
+        raise
     except BaseException:
         stop_pool(pool, interrupted=True)
         raise

@@ -3,7 +3,9 @@
 A target is refused (InputError naming the option) when it is a folder, its folder does not exist
 or is not writable — *before* the solve, so a bad ``--out`` costs nothing and leaves nothing behind.
 Files are written to a temporary file in the target's folder and ``os.replace``-d onto it, so an
-existing file is either replaced whole or left untouched.
+existing file is either replaced whole or left untouched. The temporary file is known to
+:mod:`bridgecheck.runtime.interrupts` while it exists (a stop removes it even when the main thread
+cannot), and a written target is reported to it (a stop removes a command's partial outputs).
 """
 
 from __future__ import annotations
@@ -14,6 +16,7 @@ import tempfile
 from pathlib import Path
 
 from bridgecheck.errors import InputError
+from bridgecheck.runtime import interrupts
 
 
 def check_target(option: str, path: str | os.PathLike[str]) -> Path:
@@ -38,17 +41,24 @@ def atomic_write_bytes(path: str | os.PathLike[str], data: bytes, *, prefix: str
     the usual mode (0666 minus the umask; mkstemp alone would give 0600)."""
     target = Path(path)
     folder = target.parent if str(target.parent) else Path(".")
-    fd, tmp = tempfile.mkstemp(prefix=f"{prefix}{target.name}.", suffix=".tmp", dir=folder)
+    tmp: str | None = None
     try:
+        fd, tmp = tempfile.mkstemp(prefix=f"{prefix}{target.name}.", suffix=".tmp", dir=folder)
+        interrupts.register_temp(tmp)
         with os.fdopen(fd, "wb") as fh:
             fh.write(data)
             fh.flush()
             os.fsync(fh.fileno())
         os.chmod(tmp, 0o666 & ~_umask())
-        os.replace(tmp, target)
+        with interrupts.file_guard():  # noted first: a stop right after the rename removes it
+            interrupts.note_written(target)
+            os.replace(tmp, target)
+            interrupts.unregister_temp(tmp)
     except BaseException:
-        with contextlib.suppress(FileNotFoundError):
-            os.unlink(tmp)
+        if tmp is not None:
+            with contextlib.suppress(FileNotFoundError):
+                os.unlink(tmp)
+            interrupts.unregister_temp(tmp)
         raise
     return target
 

@@ -1,0 +1,118 @@
+"""Ctrl-C and SIGTERM stop every command at once, cleanly (the real CLI, in a subprocess).
+
+For each case: exit status 130 (SIGINT) or 143 (SIGTERM); the process is gone within
+:data:`STOP_BUDGET_S` + :data:`CI_MARGIN_S` of the signal (the margin is for the shared CI machine;
+see tests/_support/processes.py); exactly one line on stderr, no traceback; no output file and no
+temporary file (the command runs with its own TMPDIR); no worker process left.
+
+Before the fix: ``check`` ignored SIGINT when started with SIGINT ignored, and took 1-5 s (the
+pool's ``shutdown(wait=True)``) or wrote the report regardless (a KeyboardInterrupt swallowed
+during the PDF); ``sweep --model vbi`` stopped only when the running chunks had finished (5-20 s);
+a signal during the imports printed a traceback; SIGTERM left the pool's workers running.
+"""
+
+from __future__ import annotations
+
+import shutil
+import signal
+import time
+from pathlib import Path
+
+import pytest
+
+from _support.processes import CI_MARGIN_S, STOP_BUDGET_S, Run, on_linux, start, wait_for
+
+pytestmark = pytest.mark.skipif(not on_linux(), reason="reads the process tree from /proc")
+
+ROOT = Path(__file__).resolve().parents[2]
+EXAMPLE = ROOT / "examples" / "crh3_32m.toml"
+STATUS = {signal.SIGINT: 130, signal.SIGTERM: 143}
+
+
+def _assert_clean_stop(run: Run, sig: int, keep: set[str] = frozenset()) -> str:
+    """The common assertions; returns the one stderr line."""
+    try:
+        status = run.wait()
+    finally:
+        run.stop_survivors()
+    err = run.stderr()
+    assert status == STATUS[sig], err
+    assert run.exited_after_s <= STOP_BUDGET_S + CI_MARGIN_S, run.exited_after_s
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and "Traceback" not in err, err
+    assert f"interrupted ({signal.Signals(sig).name})" in lines[0]
+    assert run.workers, "the case must run with pool workers"
+    assert not run.surviving_workers(), "a worker outlived the stop"
+    assert run.temp_files() == [], run.temp_files()
+    extra = {p.name for p in run.folder.iterdir()} - {"stdout.txt", "stderr.txt", "tmp"}
+    assert extra == set(keep), extra
+    return lines[0]
+
+
+@pytest.fixture
+def example(tmp_path: Path) -> Path:
+    shutil.copy(EXAMPLE, tmp_path / "p.toml")
+    return tmp_path
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
+def test_check_stops_during_the_sweeps(example: Path, sig: int) -> None:
+    run = start(["check", "p.toml", "-o", "report.pdf", "--json", "r.json", "--quiet"], example)
+    run.wait_for_workers(2)
+    time.sleep(0.5)  # well inside the sweeps
+    run.send(sig)
+    _assert_clean_stop(run, sig, keep={"p.toml"})
+
+
+def test_check_started_as_a_background_job_still_stops(example: Path) -> None:
+    """A shell script's ``bridgecheck check ... &`` inherits SIGINT ignored; ``kill -INT`` must
+    still stop it (it used to run on and write the report)."""
+    run = start(["check", "p.toml", "-o", "report.pdf", "--quiet"], example, sigint_ignored=True)
+    run.wait_for_workers(2)
+    time.sleep(0.5)
+    run.send(signal.SIGINT)
+    _assert_clean_stop(run, signal.SIGINT, keep={"p.toml"})
+
+
+def test_check_stops_during_the_report(example: Path) -> None:
+    """After the pool is gone: time histories, rules and the PDF run in the parent."""
+    run = start(["check", "p.toml", "-o", "report.pdf", "--quiet"], example)
+    run.wait_for_workers(2)
+    assert wait_for(lambda: not run.watch_workers() or run.proc.poll() is not None, 90.0)
+    assert run.proc.poll() is None, "finished before the report could be interrupted"
+    time.sleep(1.0)
+    run.send(signal.SIGINT)
+    _assert_clean_stop(run, signal.SIGINT, keep={"p.toml"})
+
+
+def test_sweep_vbi_stops_on_a_ctrl_c_of_the_whole_group(example: Path) -> None:
+    """A terminal's Ctrl-C reaches the workers too: they leave it to the parent."""
+    args = ["sweep", "p.toml", "--model", "vbi", "--speeds", "50:500:1", "--out", "s.csv"]
+    run = start([*args, "--quiet"], example)
+    run.wait_for_workers(2)
+    time.sleep(1.0)
+    run.send(signal.SIGINT, group=True)
+    _assert_clean_stop(run, signal.SIGINT, keep={"p.toml"})
+
+
+def test_study_stops(tmp_path: Path) -> None:
+    run = start(["study", "paper", "--quick", "-o", "study.pdf", "--quiet"], tmp_path)
+    run.wait_for_workers(2)
+    time.sleep(0.5)
+    run.send(signal.SIGTERM)
+    _assert_clean_stop(run, signal.SIGTERM)
+
+
+@pytest.mark.parametrize("delay_s", [0.3, 0.6])
+def test_a_signal_during_start_up_gives_one_line(tmp_path: Path, delay_s: float) -> None:
+    """Imports and parsing are covered too: either the command finished, or one line."""
+    run = start(["trains", "list"], tmp_path)
+    wait_for(lambda: run.proc.poll() is not None, delay_s)
+    run.send(signal.SIGINT)
+    status = run.wait()
+    err = run.stderr()
+    assert "Traceback" not in err, err
+    if status == 0:
+        assert "CRH3" in run.stdout()
+    else:
+        assert status == 130 and err.strip() == "bridgecheck: interrupted (SIGINT)", err
