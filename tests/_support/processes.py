@@ -14,7 +14,7 @@ import signal
 import subprocess
 import sys
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Collection, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -173,3 +173,32 @@ def start(
             preexec_fn=_ignore_sigint if sigint_ignored else None,
         )
     return Run(proc, folder, tmpdir)
+
+
+#: Exit status of a command stopped by each signal.
+STATUS = {signal.SIGINT: 130, signal.SIGTERM: 143}
+
+
+def assert_clean_stop(run: Run, sig: int, keep: Collection[str] = ()) -> str:
+    """Wait for ``run`` after ``sig`` and assert a clean stop; returns its one stderr line.
+
+    Exit status 128 + signal; gone within :data:`STOP_BUDGET_S` + :data:`CI_MARGIN_S`; one line
+    on stderr, no traceback; pool workers were used and none survives; no temporary file; the
+    folder holds nothing but ``keep`` (and the captured output).
+    """
+    try:
+        status = run.wait()
+    finally:
+        run.stop_survivors()
+    err = run.stderr()
+    assert status == STATUS[sig], err
+    assert run.exited_after_s <= STOP_BUDGET_S + CI_MARGIN_S, run.exited_after_s
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and "Traceback" not in err, err
+    assert f"interrupted ({signal.Signals(sig).name})" in lines[0]
+    assert run.workers, "the case must run with pool workers"
+    assert not run.surviving_workers(), "a worker outlived the stop"
+    assert run.temp_files() == [], run.temp_files()
+    extra = {p.name for p in run.folder.iterdir()} - {"stdout.txt", "stderr.txt", "tmp"}
+    assert extra == set(keep), extra
+    return lines[0]

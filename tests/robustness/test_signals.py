@@ -20,33 +20,12 @@ from pathlib import Path
 
 import pytest
 
-from _support.processes import CI_MARGIN_S, STOP_BUDGET_S, Run, on_linux, start, wait_for
+from _support.processes import assert_clean_stop, on_linux, start, wait_for
 
 pytestmark = pytest.mark.skipif(not on_linux(), reason="reads the process tree from /proc")
 
 ROOT = Path(__file__).resolve().parents[2]
 EXAMPLE = ROOT / "examples" / "crh3_32m.toml"
-STATUS = {signal.SIGINT: 130, signal.SIGTERM: 143}
-
-
-def _assert_clean_stop(run: Run, sig: int, keep: set[str] = frozenset()) -> str:
-    """The common assertions; returns the one stderr line."""
-    try:
-        status = run.wait()
-    finally:
-        run.stop_survivors()
-    err = run.stderr()
-    assert status == STATUS[sig], err
-    assert run.exited_after_s <= STOP_BUDGET_S + CI_MARGIN_S, run.exited_after_s
-    lines = err.strip().splitlines()
-    assert len(lines) == 1 and "Traceback" not in err, err
-    assert f"interrupted ({signal.Signals(sig).name})" in lines[0]
-    assert run.workers, "the case must run with pool workers"
-    assert not run.surviving_workers(), "a worker outlived the stop"
-    assert run.temp_files() == [], run.temp_files()
-    extra = {p.name for p in run.folder.iterdir()} - {"stdout.txt", "stderr.txt", "tmp"}
-    assert extra == set(keep), extra
-    return lines[0]
 
 
 @pytest.fixture
@@ -61,7 +40,7 @@ def test_check_stops_during_the_sweeps(example: Path, sig: int) -> None:
     run.wait_for_workers(2)
     time.sleep(0.5)  # well inside the sweeps
     run.send(sig)
-    _assert_clean_stop(run, sig, keep={"p.toml"})
+    assert_clean_stop(run, sig, keep={"p.toml"})
 
 
 def test_check_started_as_a_background_job_still_stops(example: Path) -> None:
@@ -71,7 +50,7 @@ def test_check_started_as_a_background_job_still_stops(example: Path) -> None:
     run.wait_for_workers(2)
     time.sleep(0.5)
     run.send(signal.SIGINT)
-    _assert_clean_stop(run, signal.SIGINT, keep={"p.toml"})
+    assert_clean_stop(run, signal.SIGINT, keep={"p.toml"})
 
 
 def test_check_stops_during_the_report(example: Path) -> None:
@@ -82,7 +61,7 @@ def test_check_stops_during_the_report(example: Path) -> None:
     assert run.proc.poll() is None, "finished before the report could be interrupted"
     time.sleep(1.0)
     run.send(signal.SIGINT)
-    _assert_clean_stop(run, signal.SIGINT, keep={"p.toml"})
+    assert_clean_stop(run, signal.SIGINT, keep={"p.toml"})
 
 
 def test_sweep_vbi_stops_on_a_ctrl_c_of_the_whole_group(example: Path) -> None:
@@ -92,7 +71,7 @@ def test_sweep_vbi_stops_on_a_ctrl_c_of_the_whole_group(example: Path) -> None:
     run.wait_for_workers(2)
     time.sleep(1.0)
     run.send(signal.SIGINT, group=True)
-    _assert_clean_stop(run, signal.SIGINT, keep={"p.toml"})
+    assert_clean_stop(run, signal.SIGINT, keep={"p.toml"})
 
 
 def test_study_stops(tmp_path: Path) -> None:
@@ -100,7 +79,7 @@ def test_study_stops(tmp_path: Path) -> None:
     run.wait_for_workers(2)
     time.sleep(0.5)
     run.send(signal.SIGTERM)
-    _assert_clean_stop(run, signal.SIGTERM)
+    assert_clean_stop(run, signal.SIGTERM)
 
 
 @pytest.mark.parametrize("delay_s", [0.3, 0.6])

@@ -16,6 +16,7 @@ time first, so a bridge that kills its worker alone is reported and the others g
 from __future__ import annotations
 
 import contextlib
+import sys
 import time
 from collections import deque
 from collections.abc import Callable, Iterator, Mapping
@@ -33,6 +34,8 @@ from bridgecheck.batch.outcomes import BatchProgress, BatchSummary, BridgeOutcom
 from bridgecheck.batch.summary import write_summary_csv, write_summary_pdf
 from bridgecheck.batch.task import BridgeTask, CheckFn, Payload, RenderFn, run_task
 from bridgecheck.errors import BridgecheckError, InputError
+from bridgecheck.runtime import interrupts
+from bridgecheck.runtime.locks import folder_lock
 
 __all__ = ["run_batch"]
 
@@ -59,6 +62,7 @@ def run_batch(
     summary_pdf: bool = True,
     backend: str = "",
     max_pool_restarts: int = 2,
+    notice: Callable[[str], None] | None = None,
 ) -> BatchSummary:
     """Check every bridge of ``inventory``; write results, reports, manifests and the summary.
 
@@ -81,6 +85,14 @@ def run_batch(
         max_pool_restarts: times in a row an owned process pool is restarted after a worker
             died without any bridge finishing in between; then the pending bridges are
             reported as errors.
+        notice: receives one-line notices (a stale lock of the output folder taken over);
+            default: printed on stderr.
+
+    The output folder is locked for the run (:func:`bridgecheck.runtime.locks.folder_lock`):
+    a second run on the same folder raises :class:`InputError` naming the folder and the pid
+    of the run that holds it. Interrupted (Ctrl-C, SIGTERM), the finished bridges are kept and
+    ``summary.csv`` is written (not ``summary.pdf``, which would take longer than a stop may);
+    the same call again resumes.
     """
     clock = _Clock()
     if report_format not in (None, "pdf", "html"):
@@ -99,17 +111,33 @@ def run_batch(
         backend=backend or ("process pool" if executor is None else type(executor).__name__),
         started=clock.started_utc,
     )
-    run = _Run(out, options, clock, progress)
-    run.outcomes.update(_bad_row_outcomes(inv))
-    run.plan(_rows_to_check(inv, out, options, force, run.outcomes))
+    with folder_lock(out, "bridgecheck batch") as lock:
+        if lock.took_over:
+            (notice or _print_notice)(lock.took_over)
+        run = _Run(out, options, clock, progress)
+        run.outcomes.update(_bad_row_outcomes(inv))
+        run.plan(_rows_to_check(inv, out, options, force, run.outcomes))
+        return _execute(inv, run, executor, max_pool_restarts, summary_pdf)
+
+
+def _execute(
+    inv: Inventory, run: _Run, executor: Executor | None, max_pool_restarts: int, summary_pdf: bool
+) -> BatchSummary:
+    """Check the pending bridges, then write the summary (also when interrupted)."""
     try:
         _check_pending(run, executor, max_pool_restarts)
     except KeyboardInterrupt:
         run.mark_pending("interrupted")
-        _finish(inv, out, run.outcomes, summary_pdf, "interrupted", clock)
+        _finish(inv, run.out, run.outcomes, False, "interrupted", run.clock)
         raise
     run.mark_pending(run.aborted or "not run")
-    return _finish(inv, out, run.outcomes, summary_pdf, run.aborted, clock, run.done, run.backend)
+    return _finish(
+        inv, run.out, run.outcomes, summary_pdf, run.aborted, run.clock, run.done, run.backend
+    )
+
+
+def _print_notice(message: str) -> None:
+    print(f"bridgecheck batch: {message}", file=sys.stderr)
 
 
 # =========================================================================== set-up
@@ -389,6 +417,9 @@ class _Round:
         try:
             return fut.result()
         except BrokenProcessPool:
+            signum = interrupts.requested()
+            if signum is not None:  # the stop killed the workers: not the bridge's fault
+                raise interrupts.Interrupted(signum) from None
             self.broken = True
             if alone:
                 return {"ok": False, "error": _DIED_ALONE}

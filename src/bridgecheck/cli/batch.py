@@ -2,7 +2,9 @@
 
 Exit status: 0 every bridge checked and none fails; 1 a check fails, a bridge errored or a row is
 bad (all listed in OUTDIR/summary.csv); 2 the inventory (file, header) or an option is bad;
-3 the run stopped early (disk full); 130 interrupted (finished bridges are kept).
+3 the run stopped early (disk full); 130 / 143 interrupted by SIGINT / SIGTERM (finished bridges
+are kept, the line says how many; the same command resumes). A second run on an output folder in
+use exits 2 at once, naming the folder and the pid of the run that holds it.
 """
 
 from __future__ import annotations
@@ -13,6 +15,7 @@ import time
 from typing import IO, Any
 
 from bridgecheck.model import validate as v
+from bridgecheck.runtime import interrupts
 
 
 def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
@@ -88,8 +91,10 @@ class ProgressLine:
         self.enabled = not quiet and bool(getattr(self.stream, "isatty", lambda: False)())
         self._last = 0.0
         self._shown = False
+        self.latest: Any = None  # the last progress record (read by the stop line)
 
     def __call__(self, p: Any) -> None:
+        self.latest = p
         if not self.enabled:
             return
         now = time.monotonic()
@@ -116,8 +121,8 @@ class ProgressLine:
 
 def run(args: argparse.Namespace) -> int:
     from bridgecheck.batch.inventory import load_defaults, load_inventory
-    from bridgecheck.batch.runner import run_batch
-    from bridgecheck.runtime.executors import ExecutorSpec, open_executor
+    from bridgecheck.runtime.executors import ExecutorSpec
+    from bridgecheck.runtime.locks import folder_lock
 
     if args.workers is not None:
         v.integer("--workers", args.workers, 1, 1024)
@@ -133,41 +138,57 @@ def run(args: argparse.Namespace) -> int:
     inv = load_inventory(args.inventory, defaults)
     fmt = None if args.no_report else ("html" if args.html else "pdf")
     progress = ProgressLine(quiet=args.quiet)
-    if not args.quiet:
-        print(
-            f"bridgecheck batch: {len(inv.rows) + len(inv.errors)} bridges "
-            f"({len(inv.errors)} bad rows), {inv.passages} passages at most, on "
-            f"{spec.describe()}",
-            file=sys.stderr,
-        )
-    try:
-        if spec.kind == "process":  # run_batch owns the pool: it restarts it if a worker dies
-            summary = run_batch(
-                inv,
-                args.output,
-                executor=None,
-                progress=progress,
-                report_format=fmt,
-                force=args.force,
-                summary_pdf=not args.no_summary_pdf,
-                backend=spec.describe(),
+    interrupts.set_stop_detail(
+        lambda: stop_detail(progress.latest, len(inv.rows), args.output), "bridgecheck batch"
+    )
+    with folder_lock(args.output, "bridgecheck batch", create=True) as lock:  # before any worker
+        if lock.took_over:
+            print(f"bridgecheck batch: {lock.took_over}", file=sys.stderr)
+        if not args.quiet:
+            print(
+                f"bridgecheck batch: {len(inv.rows) + len(inv.errors)} bridges "
+                f"({len(inv.errors)} bad rows), {inv.passages} passages at most, on "
+                f"{spec.describe()}",
+                file=sys.stderr,
             )
-        else:
-            with open_executor(spec) as ex:
-                summary = run_batch(
-                    inv,
-                    args.output,
-                    executor=ex,
-                    progress=progress,
-                    report_format=fmt,
-                    force=args.force,
-                    summary_pdf=not args.no_summary_pdf,
-                    backend=spec.describe(),
-                )
-    finally:
-        progress.close()
+        try:
+            summary = _run(inv, args, spec, fmt, progress)
+        finally:
+            progress.close()
     _print_summary(summary, quiet=args.quiet)
     return summary.exit_code
+
+
+def _run(inv: Any, args: argparse.Namespace, spec: Any, fmt: str | None, progress: Any) -> Any:
+    """run_batch on the executor of ``spec`` (an owned process pool: run_batch restarts it if
+    a worker dies)."""
+    from bridgecheck.batch.runner import run_batch
+    from bridgecheck.runtime.executors import open_executor
+
+    options = {
+        "progress": progress,
+        "report_format": fmt,
+        "force": args.force,
+        "summary_pdf": not args.no_summary_pdf,
+        "backend": spec.describe(),
+    }
+    if spec.kind == "process":
+        return run_batch(inv, args.output, executor=None, **options)
+    with open_executor(spec) as ex:
+        return run_batch(inv, args.output, executor=ex, **options)
+
+
+def stop_detail(latest: Any, n_bridges: int, outdir: str) -> str:
+    """What an interrupted batch says after the signal: the bridges done (complete before this
+    run, or finished in it) and how to resume."""
+    if latest is None:
+        done = 0
+    else:
+        done = n_bridges - latest.bridges_total + latest.bridges_done
+    return (
+        f"{done} of {n_bridges} bridges done, kept in {outdir}; "
+        "run the same command again to resume"
+    )
 
 
 def _print_summary(summary: Any, quiet: bool) -> None:
