@@ -138,29 +138,22 @@ class _OrphanWatch(threading.Thread):
     """A daemon thread of a pool worker: when the parent process is gone (killed with SIGKILL,
     crashed), remove the pool's temporary folder and end the worker.
 
-    Polls every :data:`ORPHAN_POLL_S`: the parent is gone when this process was re-parented
-    (``os.getppid()`` changed: Linux, macOS, also under a sub-reaper) or, when the worker's
-    parent is not the pool's owner to begin with (a fork server), when ``kill(pid, 0)`` finds
-    no such process. Portable, unlike ``prctl(PR_SET_PDEATHSIG)``, which also fires when the
-    *thread* that forked the worker ends, although the pool lives on.
+    Polls every :data:`ORPHAN_POLL_S` whether this process was re-parented (``os.getppid()`` no
+    longer the pool's owner: Linux, macOS, also under a sub-reaper). The ``fork`` and ``spawn``
+    workers of :func:`process_pool` are children of the pool's owner, so a worker that starts
+    with another parent was orphaned before it got here (under load a worker can start after
+    its parent died). Portable, unlike ``prctl(PR_SET_PDEATHSIG)``, which also fires when the
+    *thread* that forked the worker ends, although the pool lives on; and unlike ``kill(pid,
+    0)``, which takes a dead parent that nobody has reaped yet (a zombie) for a live one.
     """
 
     def __init__(self, parent_pid: int, temp_root: str | None) -> None:
         super().__init__(name="bridgecheck-orphan-watch", daemon=True)
         self.parent_pid = parent_pid
         self.temp_root = temp_root
-        self.by_ppid = os.getppid() == parent_pid
 
     def parent_alive(self) -> bool:
-        if self.by_ppid:
-            return os.getppid() == self.parent_pid
-        try:
-            os.kill(self.parent_pid, 0)
-        except ProcessLookupError:
-            return False
-        except OSError:  # exists, but not ours to signal
-            return True
-        return True
+        return os.getppid() == self.parent_pid
 
     def run(self) -> None:
         while self.parent_alive():
