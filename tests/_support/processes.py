@@ -179,7 +179,9 @@ def start(
 STATUS = {signal.SIGINT: 130, signal.SIGTERM: 143}
 
 
-def assert_clean_stop(run: Run, sig: int, keep: Collection[str] = ()) -> str:
+def assert_clean_stop(
+    run: Run, sig: int, keep: Collection[str] = (), *, with_workers: bool = True
+) -> str:
     """Wait for ``run`` after ``sig`` and assert a clean stop; returns its one stderr line.
 
     Exit status 128 + signal; gone within :data:`STOP_BUDGET_S` + :data:`CI_MARGIN_S`; one line
@@ -196,7 +198,7 @@ def assert_clean_stop(run: Run, sig: int, keep: Collection[str] = ()) -> str:
     lines = err.strip().splitlines()
     assert len(lines) == 1 and "Traceback" not in err, err
     assert f"interrupted ({signal.Signals(sig).name})" in lines[0]
-    assert run.workers, "the case must run with pool workers"
+    assert bool(run.workers) == with_workers, "pool workers expected" if with_workers else ""
     assert not run.surviving_workers(), "a worker outlived the stop"
     assert run.temp_files() == [], run.temp_files()
     extra = {p.name for p in run.folder.iterdir()} - {"stdout.txt", "stderr.txt", "tmp"}

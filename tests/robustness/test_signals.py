@@ -74,6 +74,17 @@ def test_sweep_vbi_stops_on_a_ctrl_c_of_the_whole_group(example: Path) -> None:
     assert_clean_stop(run, signal.SIGINT, keep={"p.toml"})
 
 
+def test_serial_vbi_sweep_stops_although_compiled_loops_run_in_threads(example: Path) -> None:
+    """No pool: the parent itself runs the compiled kernel in a thread pool, whose shutdown
+    waits for loops that never return to the interpreter; the stop ends the process anyway."""
+    args = ["sweep", "p.toml", "--model", "vbi", "--speeds", "50:500:1", "--out", "s.csv"]
+    run = start([*args, "--serial", "--quiet"], example)
+    time.sleep(4.0)  # imports done, integrating
+    assert run.proc.poll() is None
+    run.send(signal.SIGINT)
+    assert_clean_stop(run, signal.SIGINT, keep={"p.toml"}, with_workers=False)
+
+
 def test_study_stops(tmp_path: Path) -> None:
     run = start(["study", "paper", "--quick", "-o", "study.pdf", "--quiet"], tmp_path)
     run.wait_for_workers(2)

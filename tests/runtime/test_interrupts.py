@@ -153,7 +153,8 @@ def test_main_in_process_returns_the_status_and_gives_the_signals_back(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     """``main([...])`` (argv given: not the program) returns 130 and leaves this process as it
-    was: the handlers restored, no hard stop later."""
+    was: the handlers restored, no hard stop (the serial VBI sweep runs compiled loops in a
+    thread pool, which waits for them on its way out: more than the hard stop's 0.7 s)."""
     before = {s: signal.getsignal(s) for s in interrupts.SIGNALS}
     toml = tmp_path / "p.toml"
     toml.write_text(

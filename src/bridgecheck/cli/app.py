@@ -60,9 +60,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     Signals are taken over for the whole run, imports and parsing included. ``argv`` None means
     this is the program itself (the ``bridgecheck`` script, ``python -m bridgecheck.cli``): after a
     stop it ends the process at once (:func:`bridgecheck.runtime.interrupts.exit_process`)
-    instead of waiting for threads that have nothing left to do.
+    instead of waiting for threads that have nothing left to do, and at the latest
+    :data:`~bridgecheck.runtime.interrupts.HARD_STOP_AFTER_S` after the signal. Called with
+    ``argv`` from Python, it returns the status and leaves the process to its caller.
     """
-    interrupts.install()
+    interrupts.install(hard_stop=argv is None)
     try:
         try:
             return _run(argv)

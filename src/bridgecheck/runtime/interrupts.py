@@ -19,8 +19,10 @@ every command (:func:`handling_signals`). A stop is:
    signal again to the main thread, so that a main thread blocked in a wait (which the kernel
    need not have interrupted) runs the handler now, and (c) if the process still runs
    :data:`HARD_STOP_AFTER_S` after the signal — a long compiled call, a library that caught the
-   ``KeyboardInterrupt`` — does the stop itself: removes the temporary files and partial
-   outputs, prints the line and ends the process with the same exit status.
+   ``KeyboardInterrupt``, a thread pool that waits for compiled loops on its way out — does the
+   stop itself: removes the temporary files and partial outputs, prints the line and ends the
+   process with the same exit status. Only when the process is the ``bridgecheck`` program
+   (``install(hard_stop=True)``); inside somebody else's process step (c) is left out.
 
 Temporary files are registered by :mod:`bridgecheck.runtime.files` while they exist; a pool's
 workers make their temporary files in a folder the pool owns (:mod:`bridgecheck.runtime.executors`),
@@ -115,6 +117,7 @@ class _State:
         self.detail: Callable[[], str] | None = None
         self.prefix = "bridgecheck"
         self.installed = False
+        self.hard_stop = True
         self.saved: dict[int, Any] = {}
         self.saved_wakeup = -1
         self.pipe: tuple[int, int] | None = None
@@ -267,6 +270,8 @@ def _on_signal(signum: int) -> None:
         if not _S.raised and _S.installed:
             with contextlib.suppress(Exception):
                 signal.pthread_kill(threading.main_thread().ident or 0, signum)
+    if not _S.hard_stop:
+        return
     if not _S.finished.wait(max(deadline - time.monotonic(), 0.0)):
         _hard_stop(signum)
 
@@ -297,8 +302,14 @@ def _watch(read_fd: int) -> None:
 
 
 # =========================================================================== set-up
-def install(prefix: str = "bridgecheck") -> None:
-    """Take over SIGINT and SIGTERM for this process (main thread only; idempotent)."""
+def install(prefix: str = "bridgecheck", *, hard_stop: bool = True) -> None:
+    """Take over SIGINT and SIGTERM for this process (main thread only; idempotent).
+
+    ``hard_stop``: the process is ours (the ``bridgecheck`` program), so the watcher may end it
+    when the main thread does not finish in time (step 3c). False when a command runs inside
+    somebody else's process (``main([...])`` from Python): the workers are still killed at once
+    and the main thread still interrupted, but the process is left to the caller.
+    """
     if _S.installed:
         return
     if threading.current_thread() is not threading.main_thread():
@@ -306,6 +317,7 @@ def install(prefix: str = "bridgecheck") -> None:
     r, w = os.pipe()
     os.set_blocking(w, False)
     _reset_state(prefix)
+    _S.hard_stop = hard_stop
     _S.pipe = (r, w)
     _S.saved = {int(s): signal.getsignal(s) for s in SIGNALS}
     _S.saved_wakeup = signal.set_wakeup_fd(w, warn_on_full_buffer=False)
@@ -358,9 +370,9 @@ def _reset_state(prefix: str) -> None:
 
 
 @contextlib.contextmanager
-def handling_signals(prefix: str = "bridgecheck") -> Iterator[None]:
+def handling_signals(prefix: str = "bridgecheck", *, hard_stop: bool = True) -> Iterator[None]:
     """:func:`install` for the block, :func:`uninstall` after it."""
-    install(prefix)
+    install(prefix, hard_stop=hard_stop)
     try:
         yield
     finally:
