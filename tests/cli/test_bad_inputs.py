@@ -121,7 +121,7 @@ PROJECT = [
         "analysis.speeds_kmh",
         {"from": 200, "to": 97000, "step": 10},
         "analysis.speeds_kmh.to",
-        ["got 97000", "(0, 1000]", "m/s or m/h?"],
+        ["got 97000", "(0, 720]", "m/s or m/h?"],
     ),
     (
         "speed-reversed",
@@ -389,7 +389,7 @@ API = [
         "sweep-speed-m/s*1000",
         lambda: sweep(_bridge(), _train(), [97000.0], serial=True),
         "speeds_kmh[0]",
-        ["(0, 900]", "m/s·1000"],
+        ["(0, 720]", "m/s·1000"],
     ),
     (
         "sweep-no-speeds",
@@ -407,7 +407,7 @@ API = [
         "solve-speed-in-kmh",
         lambda: solve(_bridge(), _train(), 300.0),
         "speed_m_s",
-        ["got 300.0", "(0, 250] (m/s)", "in km/h"],
+        ["got 300.0", "(0, 200] (m/s)", "in km/h"],
     ),
     ("solve-not-a-bridge", lambda: solve(None, _train(), 50.0), "bridge", ["NoneType"]),
     (

@@ -144,11 +144,11 @@ def test_max_line_speed_limit_and_message_follow_the_design_speed_factor(tmp_pat
     with changed_standards(tmp_path, {"en1991-2/speeds.design_speed_factor": 1.25}):
         with pytest.raises(InputError, match=r"checks go to 1\.25×"):
             project_from_mapping(d)
-        d["analysis"]["max_line_speed_kmh"] = 801.0  # above 1000 / 1.25 = 800 km/h
+        d["analysis"]["max_line_speed_kmh"] = 577.0  # above 720 / 1.25 = 576 km/h
         with pytest.raises(InputError, match=r"analysis\.max_line_speed_kmh"):
             project_from_mapping(d)
-    d["analysis"]["max_line_speed_kmh"] = 801.0  # 801 ≤ 1000 / 1.2 = 833: accepted
-    assert project_from_mapping(d).analysis.max_line_speed_kmh == 801.0
+    d["analysis"]["max_line_speed_kmh"] = 577.0  # 577 ≤ 720 / 1.2 = 600: accepted
+    assert project_from_mapping(d).analysis.max_line_speed_kmh == 577.0
 
 
 @pytest.mark.parametrize(

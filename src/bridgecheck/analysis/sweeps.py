@@ -76,8 +76,8 @@ def speed_grid(from_kmh: float, to_kmh: float, step_kmh: float) -> NDArray[np.fl
     When the range is not a whole number of steps the end speed is appended, so both ends are
     always checked. Values are rounded to 1e-9 km/h to avoid float drift (50.000000000001).
     """
-    a = v.positive("speeds.from_kmh", from_kmh, unit="km/h", maximum=900.0)
-    b = v.positive("speeds.to_kmh", to_kmh, unit="km/h", maximum=900.0)
+    a = v.speed_kmh("speeds.from_kmh", from_kmh)
+    b = v.speed_kmh("speeds.to_kmh", to_kmh)
     h = v.positive("speeds.step_kmh", step_kmh, unit="km/h")
     if b < a:
         raise InputError("speeds.to_kmh", to_kmh, f"a speed ≥ from_kmh = {a:g} km/h")
@@ -273,13 +273,7 @@ def _check_speeds(speeds_kmh: ArrayLike) -> NDArray[np.float64]:
     out = np.empty(arr.size)
     for i, x in enumerate(arr):
         val = x.item() if isinstance(x, np.generic) else x
-        out[i] = v.positive(
-            f"speeds_kmh[{i}]",
-            val,
-            unit="km/h",
-            maximum=900.0,
-            hint_max="is the speed in m/s·1000 or mm/s?",
-        )
+        out[i] = v.speed_kmh(f"speeds_kmh[{i}]", val)
     return out
 
 

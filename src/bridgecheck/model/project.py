@@ -51,8 +51,9 @@ ANALYSIS_MODELS = ("corrected_moving_load", "moving_load", "moving_mass", "sprun
 CROSS_CHECKS = ("none", "vbi")
 #: ``bridge.type``: the structural material, used by EN 1991-2 Table 6.6 (damping lower bounds).
 BRIDGE_TYPES = ("steel", "composite", "prestressed_concrete", "reinforced_concrete", "filler_beam")
-#: Sanity limit of any speed [km/h]: well above every railway record (574.8 km/h, 2007).
-MAX_SPEED_KMH = 1000.0
+#: The one speed limit [km/h] (:data:`bridgecheck.model.validate.SPEED_LIMIT_KMH`, where its
+#: reason is given).
+MAX_SPEED_KMH = v.SPEED_LIMIT_KMH
 MAX_SPEEDS = 20000
 #: Sanity limit of ``solver.free_vibration_s`` [s] (default: 2 periods of f1, well under 1 s).
 MAX_FREE_VIBRATION_S = 60.0
@@ -387,7 +388,8 @@ def _analysis(t: Mapping[str, Any]) -> Analysis:
         t["max_line_speed_kmh"],
         unit="km/h",
         maximum=MAX_SPEED_KMH / factor,
-        hint_max="is the speed in m/s or m/h?",
+        hint_max=f"checks go to {factor:g}× it, at most {MAX_SPEED_KMH:g} km/h; "
+        "is the speed in m/s or m/h?",
     )
     speeds = _speeds(t["speeds_kmh"]) if "speeds_kmh" in t else _default_speeds(vmax)
     model = v.string(
@@ -440,14 +442,8 @@ def _speeds(raw: Any) -> tuple[float, ...]:
                 raise InputError(
                     f"{f}.{k}", None, "a number in km/h ({ from = 50, to = 500, step = 1 })"
                 )
-        lo = v.positive(f"{f}.from", raw["from"], unit="km/h", maximum=MAX_SPEED_KMH)
-        hi = v.positive(
-            f"{f}.to",
-            raw["to"],
-            unit="km/h",
-            maximum=MAX_SPEED_KMH,
-            hint_max="is the speed in m/s or m/h?",
-        )
+        lo = v.speed_kmh(f"{f}.from", raw["from"])
+        hi = v.speed_kmh(f"{f}.to", raw["to"], hint="is the speed in m/s or m/h?")
         step = v.positive(f"{f}.step", raw["step"], unit="km/h", maximum=MAX_SPEED_KMH)
         if hi < lo:
             raise InputError(f"{f}.to", raw["to"], f"at least from = {lo:g} km/h")
@@ -463,10 +459,7 @@ def _speeds(raw: Any) -> tuple[float, ...]:
     if isinstance(raw, list):
         if not raw:
             raise InputError(f, raw, "a non-empty list of speeds or { from, to, step }")
-        vals = [
-            v.positive(f"{f}[{i}]", x, unit="km/h", maximum=MAX_SPEED_KMH)
-            for i, x in enumerate(raw)
-        ]
+        vals = [v.speed_kmh(f"{f}[{i}]", x) for i, x in enumerate(raw)]
         if len(vals) > MAX_SPEEDS:
             raise InputError(f, f"{len(vals)} speeds", f"at most {MAX_SPEEDS}")
         return tuple(sorted(set(vals)))

@@ -1,4 +1,8 @@
-"""Small validators shared by every input path; each raises :class:`InputError` naming the field."""
+"""Small validators shared by every input path; each raises :class:`InputError` naming the field.
+
+Also the one speed limit of bridgecheck (:data:`SPEED_LIMIT_KMH`), checked by :func:`speed_kmh` /
+:func:`speed_m_s` wherever a speed enters: the project file, the CLI, the sweep and solve API.
+"""
 
 from __future__ import annotations
 
@@ -8,6 +12,18 @@ from collections.abc import Iterable, Mapping
 from typing import Any
 
 from bridgecheck.errors import InputError
+
+#: The one speed limit of bridgecheck [km/h]: no passage is computed faster. 720 km/h = 200 m/s
+#: is above the wheel-on-rail speed record (574.8 km/h, 2007) and above the highest speed a design
+#: check asks for on any line bridgecheck models (EN 1991-2 6.4.6.2: 1.2 × a maximum line speed
+#: of up to 600 km/h); a larger value is a unit error (m/s typed as km/h × 3.6, mm/s, m/h). It is
+#: also the highest speed every train model accepts: the time-stepped models (moving mass,
+#: sprung mass, VBI) were validated up to 200 m/s, the exact modal moving load beyond. Before,
+#: the project loader allowed 1000 km/h, the sweeps 900 km/h, the modal solver 250 m/s and the
+#: time-stepped core 200 m/s, so a project at 800 km/h loaded and then failed in a solver.
+SPEED_LIMIT_KMH = 720.0
+#: :data:`SPEED_LIMIT_KMH` in m/s (720 / 3.6 = 200, exact in binary floating point).
+SPEED_LIMIT_M_S = 200.0
 
 
 def number(field: str, value: Any, *, unit: str = "") -> float:
@@ -40,6 +56,28 @@ def positive(
     if maximum is not None and v > maximum:
         raise InputError(field, value, f"a number in (0, {maximum:g}]{_u(unit)}", hint_max)
     return v
+
+
+def speed_kmh(field: str, value: Any, *, hint: str | None = None) -> float:
+    """A speed in km/h: finite, > 0 and at most :data:`SPEED_LIMIT_KMH`."""
+    return positive(
+        field,
+        value,
+        unit="km/h",
+        maximum=SPEED_LIMIT_KMH,
+        hint_max=hint or "is the speed in m/s·1000, mm/s or m/h?",
+    )
+
+
+def speed_m_s(field: str, value: Any, *, hint: str | None = None) -> float:
+    """A speed in m/s: finite, > 0 and at most :data:`SPEED_LIMIT_M_S`."""
+    return positive(
+        field,
+        value,
+        unit="m/s",
+        maximum=SPEED_LIMIT_M_S,
+        hint_max=hint or f"{SPEED_LIMIT_KMH:g} km/h; is the speed in km/h where m/s was meant?",
+    )
 
 
 def non_negative(field: str, value: Any, *, unit: str = "") -> float:

@@ -53,8 +53,8 @@ from bridgecheck.solvers.passages import ignored_irregularity_notes
 __all__ = ["MAX_SPEED_M_S", "ModalMaxima", "evaluate_history", "maxima_many", "solve", "solve_many"]
 
 MODEL = "moving_load"
-#: Sanity limit of the speed [m/s] (900 km/h): beyond it the input is certainly a unit error.
-MAX_SPEED_M_S = 250.0
+#: The one speed limit [m/s] (:data:`bridgecheck.model.validate.SPEED_LIMIT_M_S`).
+MAX_SPEED_M_S = v.SPEED_LIMIT_M_S
 #: Coarse sampling: samples per period of the highest mode kept in the coarse pass.
 _COARSE_PER_PERIOD = 6.0
 #: Fine re-sampling: samples per period of the highest mode of the quantity refined.
@@ -120,13 +120,7 @@ def _speeds(speeds_m_s: ArrayLike) -> NDArray[np.float64]:
     out = np.empty(arr.shape[0], dtype=float)
     for i, s in enumerate(arr.ravel()):
         val = s.item() if isinstance(s, np.generic) else s
-        out[i] = v.positive(
-            "speed_m_s",
-            val,
-            unit="m/s",
-            maximum=MAX_SPEED_M_S,
-            hint_max="900 km/h; is the speed in km/h where m/s was meant?",
-        )
+        out[i] = v.speed_m_s("speed_m_s", val)
     return out
 
 

@@ -61,12 +61,12 @@ __all__ = [
     "run_passages",
 ]
 
-#: Highest speed accepted by the time-stepped models [m/s] (720 km/h).
-MAX_SPEED_M_S = 200.0
+#: The one speed limit [m/s] (:data:`bridgecheck.model.validate.SPEED_LIMIT_M_S`).
+MAX_SPEED_M_S = vd.SPEED_LIMIT_M_S
 
 
 def check_speeds(speeds_m_s: ArrayLike) -> NDArray[np.float64]:
-    """Validate speeds [m/s]: finite, > 0 and ≤ 200 m/s (720 km/h)."""
+    """Validate speeds [m/s]: finite, > 0 and at most :data:`MAX_SPEED_M_S` (720 km/h)."""
     try:
         s = np.atleast_1d(np.asarray(speeds_m_s, dtype=float))
     except (TypeError, ValueError):
