@@ -1,14 +1,15 @@
 #!/usr/bin/env bash
 # Installs everything bridgecheck needs, and nothing twice:
-#  1. Debian packages for weasyprint (pango, harfbuzz-subset, fonts) and poppler-utils (pdftoppm),
-#     only those missing, with apt-get (as root, or through sudo);
+#  1. Debian packages for weasyprint (pango, harfbuzz-subset, fonts: DejaVu for Latin, Greek and
+#     Cyrillic, Noto CJK for Chinese, Japanese and Korean names and notes) and poppler-utils
+#     (pdftoppm), only those missing, with apt-get (as root, or through sudo);
 #  2. a virtual environment .venv with bridgecheck in editable mode and its test extras,
 #     reinstalled only when pyproject.toml changes.
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$here"
 
-debs=(libpango-1.0-0 libpangoft2-1.0-0 libharfbuzz0b libharfbuzz-subset0 libfontconfig1 fonts-dejavu-core poppler-utils)
+debs=(libpango-1.0-0 libpangoft2-1.0-0 libharfbuzz0b libharfbuzz-subset0 libfontconfig1 fonts-dejavu-core fonts-noto-cjk poppler-utils)
 missing=()
 if command -v dpkg-query >/dev/null 2>&1; then
   for p in "${debs[@]}"; do
