@@ -11,10 +11,10 @@ import json
 import math
 import sys
 from collections.abc import Callable
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-from bridgecheck.analysis.report import CheckReport
-from bridgecheck.rules.results import Status
+if TYPE_CHECKING:  # imported when a command runs: the parser stays cheap to build
+    from bridgecheck.analysis.report import CheckReport
 
 
 def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
@@ -40,6 +40,8 @@ def _num(x: Any) -> str:
 
 
 def summary_table(report: CheckReport) -> str:
+    from bridgecheck.rules.results import Status
+
     rows = [("status", "rule", "demand", "capacity", "unit", "util", "note")]
     for r in report.results:
         util = "-" if r.utilisation is None else f"{100 * r.utilisation:.0f}%"
@@ -127,6 +129,8 @@ def report_as_dict(report: CheckReport) -> dict[str, Any]:
 
 
 def exit_code(report: CheckReport) -> int:
+    from bridgecheck.rules.results import Status
+
     return 1 if any(r.status in (Status.FAIL, Status.ERROR) for r in report.results) else 0
 
 

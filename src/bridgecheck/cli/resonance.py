@@ -9,10 +9,8 @@ from __future__ import annotations
 
 import argparse
 
-from bridgecheck.analysis.resonance import cancellation_speeds_kmh, resonance_speeds_kmh
 from bridgecheck.cli.text import print_table
 from bridgecheck.model import validate as v
-from bridgecheck.units import kmh_to_ms
 
 
 def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
@@ -42,6 +40,9 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from bridgecheck.analysis.resonance import cancellation_speeds_kmh, resonance_speeds_kmh
+    from bridgecheck.units import kmh_to_ms
+
     orders = v.integer("--orders", args.orders, 1, 100)
     speeds = resonance_speeds_kmh(
         v.positive("--frequency", args.frequency, unit="Hz", maximum=500.0),

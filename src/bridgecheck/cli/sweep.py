@@ -8,15 +8,20 @@ directory, then ``os.replace``).
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-import numpy as np
-import pandas as pd
-
-from bridgecheck.analysis.sweeps import speed_grid, sweep_many
 from bridgecheck.errors import InputError
-from bridgecheck.solvers.base import MODELS, SolverSettings
+
+if TYPE_CHECKING:  # imported when the command runs: the parser stays cheap to build
+    import numpy as np
+    import pandas as pd
+
+#: The train models ``--model`` accepts: :data:`bridgecheck.solvers.base.MODELS` (kept equal by
+#: a test; written out so that building the parser imports no solver).
+MODEL_CHOICES: tuple[str, ...] = ("moving_load", "moving_mass", "sprung_mass", "vbi")
 
 
 def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
@@ -29,7 +34,10 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     )
     p.add_argument("project", metavar="PROJECT.toml", help="project file")
     p.add_argument(
-        "--model", choices=MODELS, default="moving_load", help="train model (default moving_load)"
+        "--model",
+        choices=MODEL_CHOICES,
+        default="moving_load",
+        help="train model (default moving_load)",
     )
     p.add_argument(
         "--speeds",
@@ -68,7 +76,7 @@ def parse_element_sizes(text: str, span_m: float) -> list[float]:
             raise InputError(
                 "--element-sizes", part, "comma-separated element sizes in m, e.g. 0.1,0.5,1,2,4,8"
             ) from None
-        if not (np.isfinite(h) and 0.0 < h <= span_m):
+        if not (math.isfinite(h) and 0.0 < h <= span_m):
             raise InputError(
                 "--element-sizes", part, f"an element size in (0, {span_m:g}] m (the span)"
             )
@@ -78,6 +86,8 @@ def parse_element_sizes(text: str, span_m: float) -> list[float]:
 
 def parse_speeds(text: str) -> np.ndarray:
     """``"FROM:TO:STEP"`` in km/h → inclusive grid; InputError naming ``--speeds`` otherwise."""
+    from bridgecheck.analysis.sweeps import speed_grid
+
     parts = str(text).split(":")
     if len(parts) != 3:
         raise InputError("--speeds", text, "FROM:TO:STEP in km/h, e.g. 50:500:1")
@@ -108,8 +118,12 @@ def write_csv_atomic(df: pd.DataFrame, path: str | Path) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from bridgecheck.model.project import load_project  # the lead's loader
+    import numpy as np
+
+    from bridgecheck.analysis.sweeps import sweep_many
+    from bridgecheck.model.project import load_project
     from bridgecheck.runtime.files import check_target
+    from bridgecheck.solvers.base import SolverSettings
 
     check_target("--out", args.out)  # before any work: a bad path costs no sweep
     project = load_project(args.project)

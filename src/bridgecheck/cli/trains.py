@@ -8,8 +8,6 @@ import sys
 
 from bridgecheck.cli.text import print_table, show_help
 from bridgecheck.model import validate as v
-from bridgecheck.model.train_library import get_train, list_trains
-from bridgecheck.units import n_to_kn
 
 
 def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
@@ -42,6 +40,8 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
 
 
 def run_list(args: argparse.Namespace) -> int:
+    from bridgecheck.model.train_library import get_train, list_trains
+
     rows = []
     for name in list_trains():
         if name == "HSLM-B":
@@ -63,6 +63,9 @@ def run_list(args: argparse.Namespace) -> int:
 
 
 def run_show(args: argparse.Namespace) -> int:
+    from bridgecheck.model.train_library import get_train
+    from bridgecheck.units import n_to_kn
+
     kw = {}
     if args.n_forces is not None or args.spacing is not None:
         kw = {"n_forces": args.n_forces, "spacing_m": args.spacing}
