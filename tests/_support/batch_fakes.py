@@ -116,3 +116,12 @@ def fake_render(report: Any, path: Path, fmt: str = "pdf") -> Path:
         raise RuntimeError("fake renderer broke")
     Path(path).write_bytes(f"%FAKE-{fmt} {report.project.bridge.name} {report.status}\n".encode())
     return Path(path)
+
+
+def where_render(report: Any, path: Path, fmt: str = "pdf") -> Path:
+    """A renderer that writes which process rendered the report, and where its temporary files
+    go (the report of a batch is rendered by a pool worker, in the pool's temporary folder)."""
+    import tempfile
+
+    Path(path).write_text(f"pid={os.getpid()} tmp={tempfile.gettempdir()} at={path}\n")
+    return Path(path)

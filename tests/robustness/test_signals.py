@@ -54,12 +54,15 @@ def test_check_started_as_a_background_job_still_stops(example: Path) -> None:
 
 
 def test_check_stops_during_the_report(example: Path) -> None:
-    """After the pool is gone: time histories, rules and the PDF run in the parent."""
-    run = start(["check", "p.toml", "-o", "report.pdf", "--quiet"], example)
+    """After the pool is gone: time histories, rules and the PDF run in the parent; the JSON,
+    written before the report, goes too (the outputs of a check belong together)."""
+    run = start(["check", "p.toml", "-o", "report.pdf", "--json", "r.json", "--quiet"], example)
     run.wait_for_workers(2)
     assert wait_for(lambda: not run.watch_workers() or run.proc.poll() is not None, 90.0)
+    json_out = example / "r.json"
+    assert wait_for(lambda: json_out.exists() or run.proc.poll() is not None, 90.0)
     assert run.proc.poll() is None, "finished before the report could be interrupted"
-    time.sleep(1.0)
+    time.sleep(0.3)  # inside the PDF rendering, which takes seconds
     run.send(signal.SIGINT)
     assert_clean_stop(run, signal.SIGINT, keep={"p.toml"})
 

@@ -370,13 +370,10 @@ def _sweep_executor(project: Project, executor: Executor | str | None) -> Iterat
     if project.serial or project.workers == 1:
         yield "serial"
         return
-    from bridgecheck.analysis.sweeps import default_executor
+    from bridgecheck.runtime.executors import owned_pool
 
-    pool = default_executor(project.workers)
-    try:
+    with owned_pool(project.workers) as pool:  # on Ctrl-C its workers are killed, not awaited
         yield pool
-    finally:
-        pool.shutdown(wait=True, cancel_futures=True)
 
 
 def _executor_label(executor: Executor | str) -> str:

@@ -170,15 +170,20 @@ def run(args: argparse.Namespace) -> int:
 
 def _check_targets(args: argparse.Namespace) -> None:
     """Every output target is checked before any work: a bad path costs no solve, writes
-    nothing."""
+    nothing; and is removed when the command is interrupted after writing it (the outputs of a
+    check belong together)."""
+    from bridgecheck.runtime import interrupts
     from bridgecheck.runtime.files import check_target
 
     if args.json and args.json != "-":
         check_target("--json", args.json)
+        interrupts.discard_on_interrupt(args.json)
     if args.output:
         check_target("-o/--output", args.output)
+        interrupts.discard_on_interrupt(args.output)
     if args.html:
         check_target("--html", args.html)
+        interrupts.discard_on_interrupt(args.html)
 
 
 def _write_json(target: str, report: CheckReport) -> None:

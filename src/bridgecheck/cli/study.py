@@ -8,6 +8,7 @@ import time
 from pathlib import Path
 
 from bridgecheck.errors import InputError
+from bridgecheck.runtime import interrupts
 
 
 def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
@@ -41,6 +42,7 @@ def run(args: argparse.Namespace) -> int:
     out = Path(args.output)
     if out.is_dir() or (str(out.parent) and not out.parent.is_dir()):
         raise InputError("--output", str(out), "a file path in an existing folder")
+    interrupts.discard_on_interrupt(out, *([args.csv] if args.csv else []))
     cfg = StudyConfig.quick() if args.quick else StudyConfig()
     t0 = time.perf_counter()
 

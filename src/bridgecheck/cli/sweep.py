@@ -122,10 +122,12 @@ def run(args: argparse.Namespace) -> int:
 
     from bridgecheck.analysis.sweeps import sweep_many
     from bridgecheck.model.project import load_project
+    from bridgecheck.runtime import interrupts
     from bridgecheck.runtime.files import check_target
     from bridgecheck.solvers.base import SolverSettings
 
     check_target("--out", args.out)  # before any work: a bad path costs no sweep
+    interrupts.discard_on_interrupt(args.out)
     project = load_project(args.project)
     speeds = (
         parse_speeds(args.speeds)
