@@ -23,10 +23,19 @@ import pytest
 
 from bridgecheck.batch.runner import run_batch
 from bridgecheck.cli.app import main
-from bridgecheck.runtime.executors import SerialExecutor
+from bridgecheck.runtime.executors import SerialExecutor, dask_available
 from bridgecheck.runtime.locks import LOCK_FILE
 
-from _support.processes import Run, alive, assert_clean_stop, on_linux, start, wait_for
+from _support.processes import (
+    CI_MARGIN_S,
+    STOP_BUDGET_S,
+    Run,
+    alive,
+    assert_clean_stop,
+    on_linux,
+    start,
+    wait_for,
+)
 
 pytestmark = pytest.mark.skipif(not on_linux(), reason="reads the process tree from /proc")
 
@@ -120,3 +129,33 @@ def test_killed_batch_leaves_no_worker_and_resumes_identically(
     assert f"took over the lock of {tmp_path / 'out'} left by pid {run.proc.pid}" in resumed
     assert not list((tmp_path / "out").rglob(".bc-tmp-*"))
     assert _results(tmp_path / "out") == reference
+
+
+def test_a_batch_on_a_dask_local_cluster_stops_cleanly_too(tmp_path: Path) -> None:
+    """Exit status, time, the line and no scratch space as with the local pool; Dask's worker
+    processes end on their own when the process that runs their nannies is gone (Dask watches
+    its parent), within :data:`ORPHAN_DEADLINE_S` rather than at once."""
+    ok, why = dask_available()
+    if not ok:
+        pytest.skip(f"the optional dask extra is not installed: {why}")
+    (tmp_path / "inv.csv").write_text(INVENTORY)
+    args = ["batch", "inv.csv", "-o", "out", "--dask-local", "2", "--no-report"]
+    run = start([*args, "--no-summary-pdf", "-q"], tmp_path)
+    assert wait_for(lambda: _manifests(tmp_path / "out") >= 1, 120.0), run.stderr()
+    run.send(signal.SIGTERM)
+    status = run.wait()
+    workers = run.workers
+    try:
+        gone = wait_for(lambda: not any(alive(p) for p in workers), ORPHAN_DEADLINE_S)
+    finally:
+        run.stop_survivors()
+    assert gone and workers, "a Dask worker outlived its parent"
+    assert status == 143 and run.exited_after_s <= STOP_BUDGET_S + CI_MARGIN_S
+    lines = run.stderr().strip().splitlines()
+    # Known limit of this backend: Python's resource tracker, a process Dask's nannies start,
+    # may add a warning that it removed the semaphores of the ended process.
+    ours = [ln for ln in lines if "resource_tracker" not in ln and "leaked semaphore" not in ln]
+    assert len(ours) == 1 and "interrupted (SIGTERM)" in ours[0], lines
+    assert "Traceback" not in run.stderr()
+    assert f"{_manifests(tmp_path / 'out')} of 3 bridges done" in ours[0]
+    assert run.temp_files() == []

@@ -511,14 +511,20 @@ def _dask_client(spec: ExecutorSpec) -> Iterator[Any]:
     #   aggressively (and fixes the mmap threshold): every large temporary array of the solvers
     #   is then mmap-ed, page-faulted and unmapped again. Measured on this machine: the same
     #   bridge took ~45 % longer in a worker with it than without it (BENCHMARKS.md, Batch).
+    # - the workers' scratch space ("dask-scratch-space" with its lock files) goes in a folder of
+    #   this run, removed afterwards and by a stop (Dask's default keeps it in the temp folder).
+    scratch = tempfile.mkdtemp(prefix="bridgecheck-dask-")
+    interrupts.register_temp(scratch)
     with (
         pinned_blas_env(),
         dask.config.set(
             {
                 "distributed.worker.profile.enabled": False,
                 "distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None,
+                "temporary-directory": scratch,
             }
         ),
+        _removed_after(scratch),
     ):
         cluster = LocalCluster(
             n_workers=spec.workers or 1,
@@ -535,3 +541,12 @@ def _dask_client(spec: ExecutorSpec) -> Iterator[Any]:
                 client.close()
         finally:
             cluster.close()
+
+
+@contextlib.contextmanager
+def _removed_after(folder: str) -> Iterator[None]:
+    try:
+        yield
+    finally:
+        shutil.rmtree(folder, ignore_errors=True)
+        interrupts.unregister_temp(folder)
