@@ -11,10 +11,10 @@ import json
 import math
 import sys
 from collections.abc import Callable
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-from bridgecheck.analysis.report import CheckReport
-from bridgecheck.rules.results import Status
+if TYPE_CHECKING:  # imported when a command runs: the parser stays cheap to build
+    from bridgecheck.analysis.report import CheckReport
 
 
 def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
@@ -40,6 +40,8 @@ def _num(x: Any) -> str:
 
 
 def summary_table(report: CheckReport) -> str:
+    from bridgecheck.rules.results import Status
+
     rows = [("status", "rule", "demand", "capacity", "unit", "util", "note")]
     for r in report.results:
         util = "-" if r.utilisation is None else f"{100 * r.utilisation:.0f}%"
@@ -189,6 +191,8 @@ def _bounds_tables(report: CheckReport) -> dict[str, Any]:
 
 
 def exit_code(report: CheckReport) -> int:
+    from bridgecheck.rules.results import Status
+
     return 1 if any(r.status in (Status.FAIL, Status.ERROR) for r in report.results) else 0
 
 
@@ -228,15 +232,20 @@ def run(args: argparse.Namespace) -> int:
 
 def _check_targets(args: argparse.Namespace) -> None:
     """Every output target is checked before any work: a bad path costs no solve, writes
-    nothing."""
+    nothing; and is removed when the command is interrupted after writing it (the outputs of a
+    check belong together)."""
+    from bridgecheck.runtime import interrupts
     from bridgecheck.runtime.files import check_target
 
     if args.json and args.json != "-":
         check_target("--json", args.json)
+        interrupts.discard_on_interrupt(args.json)
     if args.output:
         check_target("-o/--output", args.output)
+        interrupts.discard_on_interrupt(args.output)
     if args.html:
         check_target("--html", args.html)
+        interrupts.discard_on_interrupt(args.html)
 
 
 def _write_json(target: str, report: CheckReport) -> None:
