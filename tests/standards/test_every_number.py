@@ -403,6 +403,8 @@ def bounds_observation() -> str:
     b = project_from_mapping(m).bounds
     assert b is not None and b.mass is not None
     return repr((b.mass.lower, b.mass.upper))
+
+
 def irregularity_observation() -> str:
     """Every spectrum (S at wavenumbers across its band, σ over its band and a sub-band) and
     every comfort constant (classical Sperling on both sides of each break, the B_v weighting,
