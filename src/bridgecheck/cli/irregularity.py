@@ -16,17 +16,15 @@ and the output path are checked before any work.
 from __future__ import annotations
 
 import argparse
-
-import numpy as np
+from typing import TYPE_CHECKING
 
 from bridgecheck.cli.text import print_table, show_help
 from bridgecheck.errors import InputError
-from bridgecheck.irregularity.estimate import band_rms_m, resolvable
-from bridgecheck.irregularity.profile import Profile
-from bridgecheck.irregularity.sampling import check_seed, sample
-from bridgecheck.irregularity.spectra import Spectrum, check_band, preset_names
 from bridgecheck.model import validate as v
-from bridgecheck.runtime.files import check_target, write_text_atomic
+
+if TYPE_CHECKING:
+    from bridgecheck.irregularity.profile import Profile
+    from bridgecheck.irregularity.spectra import Spectrum
 
 #: Bands of ``show`` when none is given [m].
 DEFAULT_BANDS: tuple[tuple[float, float], ...] = ((1.0, 120.0), (3.0, 25.0), (25.0, 70.0))
@@ -98,6 +96,8 @@ def _register_show(isub: argparse._SubParsersAction[argparse.ArgumentParser]) ->
 
 # --------------------------------------------------------------------------------- spectra
 def run_spectra(args: argparse.Namespace) -> int:
+    from bridgecheck.irregularity.spectra import Spectrum, preset_names
+
     rows = []
     for name in preset_names():
         s = Spectrum.preset(name)
@@ -120,6 +120,12 @@ def run_spectra(args: argparse.Namespace) -> int:
 
 # ---------------------------------------------------------------------------------- sample
 def run_sample(args: argparse.Namespace) -> int:
+    import numpy as np
+
+    from bridgecheck.irregularity.sampling import check_seed, sample
+    from bridgecheck.irregularity.spectra import Spectrum, check_band
+    from bridgecheck.runtime.files import check_target, write_text_atomic
+
     spec = Spectrum.preset(args.spectrum, field_name="--spectrum")
     band = check_band(spec, args.wavelengths, "--wavelengths")
     seed = check_seed(args.seed, "--seed")
@@ -168,6 +174,12 @@ def _bands(raw: list[float] | None) -> list[tuple[float, float]]:
 
 
 def run_show(args: argparse.Namespace) -> int:
+    import numpy as np
+
+    from bridgecheck.irregularity.profile import Profile
+    from bridgecheck.irregularity.spectra import Spectrum
+    from bridgecheck.runtime.files import check_target, write_text_atomic
+
     bands = _bands(args.bands)
     spec = None
     if args.spectrum is not None:
@@ -195,6 +207,8 @@ def run_show(args: argparse.Namespace) -> int:
 def _band_row(
     prof: Profile, spec: Spectrum | None, band: tuple[float, float]
 ) -> tuple[str, str, str, str]:
+    from bridgecheck.irregularity.estimate import band_rms_m, resolvable
+
     ok, why = resolvable(prof, band)
     label = f"{band[0]:g}–{band[1]:g}"
     ref = "-"

@@ -13,8 +13,6 @@ import sys
 
 from bridgecheck.cli.text import print_table
 from bridgecheck.model import validate as v
-from bridgecheck.model.bridge import MAX_GIRDER_MODES
-from bridgecheck.model.project import load_project
 
 
 def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
@@ -37,6 +35,9 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from bridgecheck.model.bridge import MAX_GIRDER_MODES
+    from bridgecheck.model.project import load_project
+
     bridge = load_project(args.project).bridge
     n = (
         bridge.n_modes_total
