@@ -163,10 +163,14 @@ def test_pdf_figures_are_vector_paths(crh3_pdf):
     text = [p.extract_text() for p in reader.pages]
     fig_pages = [i for i, t in enumerate(text) if "Figure 3.1" in t or "Figure 3.2" in t]
     assert fig_pages
-    # a matplotlib curve over 226 speeds alone is > 200 line segments; text pages have < 300
+    # figure labels are PDF text (not glyph outlines), so the path segments are the drawing
+    # itself: the DAF and acceleration curves over 226 speeds (after matplotlib's sub-pixel
+    # simplification) give > 400 on their page; a page of tables has < 250 (cell rules, bars)
+    others = [n for i, n in enumerate(ops) if "Figure" not in text[i]]
     for i in fig_pages:
-        assert ops[i] > 1000, (i, ops[i])
-    assert sum(ops) > 5000
+        assert ops[i] > 400, (i, ops[i])
+        assert ops[i] > 2 * max(others), (i, ops[i], max(others))
+    assert sum(ops) > 2000
 
 
 # ---------------------------------------------------------------------------------- writing

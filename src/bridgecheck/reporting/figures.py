@@ -21,6 +21,7 @@ Figures:
 
 from __future__ import annotations
 
+import functools
 import io
 import itertools
 import re
@@ -33,6 +34,9 @@ import numpy as np
 from matplotlib.backends.backend_svg import FigureCanvasSVG
 from matplotlib.figure import Figure
 from numpy.typing import ArrayLike
+
+from bridgecheck.reporting import speed
+from bridgecheck.reporting.decimate import COLUMNS_PER_INCH, decimate_minmax
 
 __all__ = [
     "MODEL_LABELS",
@@ -90,7 +94,7 @@ _PALETTE = (
 )
 
 _RC: dict[Any, Any] = {
-    "svg.fonttype": "path",
+    "svg.fonttype": "none",  # overridden per figure by the render settings (_svg_markup)
     "font.family": "DejaVu Sans",
     "font.size": 7.5,
     "axes.titlesize": 8.0,
@@ -120,6 +124,8 @@ def reset_ids() -> None:
 # ---------------------------------------------------------------------------------- SVG safety
 _SVG_NS = "http://www.w3.org/2000/svg"
 _XLINK = "{http://www.w3.org/1999/xlink}href"
+_XLINK_NS = "http://www.w3.org/1999/xlink"
+_G = f"{{{_SVG_NS}}}g"
 _ALLOWED_TAGS = {
     "svg",
     "g",
@@ -209,23 +215,75 @@ def _mpl_text(s: Any) -> str:
 
 
 def _new_figure(height_in: float, width_in: float = TEXT_WIDTH_IN, **kw: Any) -> Figure:
-    fig = Figure(figsize=(width_in, height_in), layout="constrained", **kw)
+    fig = Figure(figsize=(width_in, height_in), **{"layout": "constrained", **kw})
     FigureCanvasSVG(fig)
     return fig
 
 
-def _to_svg(fig: Figure, title: str) -> str:
+def _svg_markup(fig: Figure, salt: str) -> str:
+    """The sanitised ``<svg>`` of ``fig`` (no metadata); labels as text or glyph paths as the
+    active :class:`~bridgecheck.reporting.speed.RenderSettings` say."""
     buf = io.StringIO()
-    # a unique salt per figure keeps matplotlib's element ids distinct between inline SVGs
-    with matplotlib.rc_context({**_RC, "svg.hashsalt": f"bcfig{next(_counter)}"}):
+    fonttype = "none" if speed.active().figure_text == "text" else "path"
+    with matplotlib.rc_context({**_RC, "svg.fonttype": fonttype, "svg.hashsalt": salt}):
         fig.savefig(buf, format="svg", metadata={"Date": None, "Creator": "bridgecheck"})
     svg = _METADATA.sub("", sanitise_svg(buf.getvalue()), count=1)
+    return flatten_svg(svg) if speed.active().flatten_svg else svg
+
+
+_REF = re.compile(r'(?:href="#|url\(#)([^")]+)')
+
+
+def flatten_svg(svg: str) -> str:
+    """The same drawing with fewer nodes: every ``<g>`` that carries nothing but an id nobody
+    refers to is replaced by its children, and unreferenced ids are dropped (matplotlib wraps
+    every tick, line and label in such groups; weasyprint saves and restores the graphics state
+    for each node it draws)."""
+    root = ET.fromstring(svg)
+    used = set(_REF.findall(svg))
+    _flatten_children(root, used)
+    for el in root.iter():
+        if el.get("id") is not None and el.get("id") not in used:
+            del el.attrib["id"]
+    # the prefix registry is global (other libraries register their own): set ours each time
+    ET.register_namespace("", _SVG_NS)
+    ET.register_namespace("xlink", _XLINK_NS)
+    out = ET.tostring(root, encoding="unicode")
+    if not out.startswith("<svg "):
+        raise UnsafeSVGError("flattened SVG lost its namespace prefixes")
+    return out
+
+
+def _flatten_children(parent: ET.Element, used: set[str]) -> None:
+    out: list[ET.Element] = []
+    for child in list(parent):
+        _flatten_children(child, used)
+        bare = child.tag == _G and set(child.attrib) <= {"id"} and child.get("id") not in used
+        out.extend(list(child) if bare else [child])
+    parent[:] = out
+
+
+def _finish_svg(svg: str, title: str) -> str:
+    """Ids unique to this figure in its document, and an accessible name."""
     svg = _prefix_ids(svg, f"f{next(_counter)}-")
     # an accessible name; the title text is escaped by ElementTree-free string building
     safe = (
         title.replace("&", "&amp;").replace("<", "&lt;").replace(">", "&gt;").replace('"', "&quot;")
     )
     return svg.replace("<svg ", f'<svg role="img" aria-label="{safe}" class="figure-svg" ', 1)
+
+
+def _to_svg(fig: Figure, title: str) -> str:
+    # a unique salt per figure keeps matplotlib's element ids distinct between inline SVGs
+    return _finish_svg(_svg_markup(fig, f"bcfig{next(_counter)}"), title)
+
+
+def _line_points(x: np.ndarray, y: np.ndarray, width_in: float) -> tuple[np.ndarray, np.ndarray]:
+    """The points of a polyline drawn ``width_in`` wide: min–max decimated
+    (:func:`~bridgecheck.reporting.decimate.decimate_minmax`) when the settings say so."""
+    if not speed.active().decimate:
+        return x, y
+    return decimate_minmax(x, y, max(1, round(width_in * COLUMNS_PER_INCH)))
 
 
 def _style_axes(ax: Any) -> None:
@@ -390,8 +448,20 @@ def daf_grid_figure(panels: Sequence[dict[str, Any]], columns: int = 2) -> str:
     n = len(panels)
     rows = max(1, -(-n // columns))
     with matplotlib.rc_context(_RC):
-        fig = _new_figure(1.45 * rows + 0.6)
-        axes = fig.subplots(rows, columns, sharex=True, sharey=True, squeeze=False)
+        height = 1.45 * rows + 0.6
+        # fixed margins in inches instead of constrained layout: the panels are uniform, and the
+        # layout engine's repeated tight-box passes over every panel's ticks cost more than
+        # drawing them
+        fixed = speed.active().grid_layout == "fixed"
+        fig = _new_figure(height, layout=None if fixed else "constrained")
+        axes = fig.subplots(
+            rows,
+            columns,
+            sharex=True,
+            sharey=True,
+            squeeze=False,
+            gridspec_kw=_grid_margins(TEXT_WIDTH_IN, height, rows, columns) if fixed else None,
+        )
         for k, ax in enumerate(axes.flat):
             if k >= n:
                 ax.set_visible(False)
@@ -409,9 +479,38 @@ def daf_grid_figure(panels: Sequence[dict[str, Any]], columns: int = 2) -> str:
         handles, labels = axes.flat[0].get_legend_handles_labels()
         if handles:
             fig.legend(
-                handles, labels, loc="outside lower center", ncol=len(handles), frameon=False
+                handles,
+                labels,
+                loc="lower center" if fixed else "outside lower center",
+                bbox_to_anchor=(0.5, 0.0) if fixed else None,
+                ncol=len(handles),
+                frameon=False,
+                borderaxespad=0.2 if fixed else 0.5,
             )
         return _to_svg(fig, "DAF against speed, all trains")
+
+
+#: Margins of the small-multiples grid [in]: y label and tick labels on the left; x tick labels,
+#: x label and the legend below; a panel title above each row; gaps between panels.
+_GRID_IN = dict(left=0.48, right=0.1, top=0.2, bottom=0.62, wgap=0.16, hgap=0.48)
+
+
+def _grid_margins(width_in: float, height_in: float, rows: int, columns: int) -> dict[str, float]:
+    """``gridspec_kw`` placing ``rows`` × ``columns`` panels with the margins of
+    :data:`_GRID_IN` (gaps as fractions of the mean panel size, as matplotlib wants them)."""
+    m = _GRID_IN
+    inner_w = width_in - m["left"] - m["right"]
+    inner_h = height_in - m["top"] - m["bottom"]
+    panel_w = (inner_w - (columns - 1) * m["wgap"]) / columns
+    panel_h = (inner_h - (rows - 1) * m["hgap"]) / rows
+    return dict(
+        left=m["left"] / width_in,
+        right=1.0 - m["right"] / width_in,
+        bottom=m["bottom"] / height_in,
+        top=1.0 - m["top"] / height_in,
+        wspace=m["wgap"] / panel_w,
+        hspace=m["hgap"] / panel_h,
+    )
 
 
 def _limit_lines(
@@ -454,11 +553,11 @@ def _draw_acceleration_curves(
             alpha=0.8 if many else 1.0,
             label=_mpl_text(train),
         )
-        for speed, x in zip(v.tolist(), a.tolist(), strict=True):
-            env[speed] = max(env.get(speed, -np.inf), x)
+        for v_kmh, x in zip(v.tolist(), a.tolist(), strict=True):
+            env[v_kmh] = max(env.get(v_kmh, -np.inf), x)
     if envelope and env:
         sv = np.array(sorted(env))
-        ax.plot(sv, [env[speed] for speed in sv], color="#111111", lw=1.6, label="envelope")
+        ax.plot(sv, [env[v_kmh] for v_kmh in sv], color="#111111", lw=1.6, label="envelope")
     return all_v
 
 
@@ -572,11 +671,19 @@ def history_figure(
         fig = _new_figure(1.45 * n + 0.5)
         axes = fig.subplots(n, 1, sharex=True, squeeze=False)[:, 0]
         t = np.asarray(time_s, dtype=float)
-        axes[0].plot(t, np.asarray(displacement_mm, dtype=float), color="#1f4e79", lw=0.8)
+        axes[0].plot(
+            *_line_points(t, np.asarray(displacement_mm, dtype=float), TEXT_WIDTH_IN),
+            color="#1f4e79",
+            lw=0.8,
+        )
         axes[0].set_ylabel("displacement [mm]")
         axes[0].set_title(_mpl_text(f"Midspan time history: {label}"), loc="left")
         if acceleration_ms2 is not None:
-            axes[1].plot(t, np.asarray(acceleration_ms2, dtype=float), color="#c55a11", lw=0.6)
+            axes[1].plot(
+                *_line_points(t, np.asarray(acceleration_ms2, dtype=float), TEXT_WIDTH_IN),
+                color="#c55a11",
+                lw=0.6,
+            )
             axes[1].set_ylabel("acceleration [m/s²]")
             lines = _limit_lines(limit_ms2, "", limits)
             _draw_limits(axes[1], lines, both_signs=True, lw=0.8)
@@ -596,9 +703,35 @@ def axle_figure(
     characteristic_length_m: float | None = None,
     compact: bool = False,
 ) -> str:
-    """Axle diagram: each axle as a downward arrow whose length is its static load [kN]."""
-    pos = np.asarray(list(positions_m), dtype=float)
-    load = np.asarray(list(loads_kn), dtype=float)
+    """Axle diagram: each axle as a downward arrow whose length is its static load [kN].
+
+    A train's diagram does not depend on the bridge: with ``reuse`` on (the render settings),
+    it is drawn once per process and reused by every later report (a line's bridges share their
+    trains); the figure and its bytes are the same either way.
+    """
+    key = (
+        str(train),
+        tuple(float(x) for x in positions_m),
+        tuple(float(x) for x in loads_kn),
+        None if characteristic_length_m is None else float(characteristic_length_m),
+        bool(compact),
+        speed.active().figure_text,
+    )
+    draw = _cached_axle_svg if speed.active().reuse else _axle_svg
+    return _finish_svg(draw(*key), f"axle diagram, {train}")
+
+
+def _axle_svg(
+    train: str,
+    pos_t: tuple[float, ...],
+    load_t: tuple[float, ...],
+    characteristic_length_m: float | None,
+    compact: bool,
+    figure_text: str,
+) -> str:
+    """The sanitised SVG of one axle diagram (``figure_text`` is part of the cache key only)."""
+    pos = np.asarray(pos_t, dtype=float)
+    load = np.asarray(load_t, dtype=float)
     with matplotlib.rc_context(_RC):
         fig = _new_figure(
             1.0 if compact else 1.25,
@@ -623,4 +756,8 @@ def axle_figure(
         ax.set_title(_mpl_text(f"{train}: {note}"), loc="left")
         _style_axes(ax)
         ax.grid(False, axis="x")
-        return _to_svg(fig, f"axle diagram, {train}")
+        # a fixed salt: the diagram's bytes do not depend on the figures drawn before it
+        return _svg_markup(fig, "bcaxle")
+
+
+_cached_axle_svg = functools.lru_cache(maxsize=64)(_axle_svg)

@@ -16,9 +16,11 @@ Template selection: ``project.report["template"]`` (or the ``template`` argument
 
 from __future__ import annotations
 
+import base64
 import logging
 import mimetypes
 import os
+import re
 import time
 from collections.abc import Mapping
 from functools import lru_cache
@@ -32,6 +34,7 @@ from markupsafe import Markup
 
 from bridgecheck.analysis.report import CheckReport
 from bridgecheck.errors import BridgecheckError, InputError
+from bridgecheck.reporting import speed
 from bridgecheck.reporting.context import build_context, fmt_num, fmt_pct
 from bridgecheck.runtime.resources import templates_dir
 
@@ -43,6 +46,7 @@ __all__ = [
     "render_html",
     "render_pdf",
     "resolve_template",
+    "svg_image_tag",
     "write_report",
 ]
 
@@ -104,8 +108,30 @@ def _environment(root: str) -> jinja2.Environment:
     )
     env.filters["num"] = fmt_num
     env.filters["pct"] = fmt_pct
-    env.filters["svg"] = lambda s: Markup(s)  # only for figures from figures.sanitise_svg
+    env.filters["svg"] = _svg_filter  # only for figures from figures.sanitise_svg
     return env
+
+
+_ARIA_LABEL = re.compile(r'<svg [^>]*?aria-label="([^"]*)"')
+
+
+def svg_image_tag(svg: str) -> str:
+    """A figure's SVG as ``<img src="data:image/svg+xml;base64,...">`` (its accessible name as
+    ``alt``, already escaped). weasyprint then parses it as an image (XML) and draws the same
+    vector figure, without building thousands of HTML boxes and styles for its nodes."""
+    m = _ARIA_LABEL.search(svg)
+    alt = m.group(1) if m else "figure"
+    data = base64.b64encode(svg.encode("utf-8")).decode("ascii")
+    return f'<img class="figure-svg" alt="{alt}" src="data:image/svg+xml;base64,{data}">'
+
+
+@jinja2.pass_context
+def _svg_filter(context: Any, svg: str) -> Markup:
+    """Inline SVG markup, or an ``<img>`` when rendering for weasyprint with
+    ``embed_figures="image"`` (the template variable ``figures_as_images``)."""
+    if context.get("figures_as_images"):
+        return Markup(svg_image_tag(str(svg)))
+    return Markup(svg)
 
 
 def _context_for(report: CheckReport | Mapping[str, Any], figures: bool) -> dict[str, Any]:
@@ -129,10 +155,13 @@ def render_html(
     *,
     figures: bool = True,
     root: Path | None = None,
+    for_pdf: bool = False,
 ) -> str:
     """The report as one self-contained HTML document (CSS inline, figures as inline SVG).
 
-    ``report`` is a CheckReport or a context from :func:`build_context`.
+    ``report`` is a CheckReport or a context from :func:`build_context`. ``for_pdf``: the HTML
+    weasyprint gets; with ``embed_figures="image"`` (:mod:`bridgecheck.reporting.speed`) the
+    figures are ``data:`` SVG images instead of inline SVG (same drawing, less work).
     """
     root = Path(root or templates_dir()).resolve()
     name = _template_name(report, template)
@@ -146,7 +175,8 @@ def render_html(
         else "report.css"
     )
     try:
-        return env.get_template(rel).render(ctx=ctx, stylesheet=css_rel)
+        images = for_pdf and speed.active().embed_figures == "image"
+        return env.get_template(rel).render(ctx=ctx, stylesheet=css_rel, figures_as_images=images)
     except jinja2.UndefinedError as exc:
         raise BridgecheckError(f"report template {rel}: {exc}") from exc
     except jinja2.TemplateError as exc:
@@ -242,11 +272,23 @@ def render_pdf(
     wp = _weasyprint()
     root = Path(root or templates_dir()).resolve()
     if html is None:
-        html = render_html(report, template, root=root)
+        html = render_html(report, template, root=root, for_pdf=True)
     fetcher = fetcher or SafeURLFetcher(root)
     folder, _ = resolve_template(_template_name(report, template), root)
     doc = wp.HTML(string=html, base_url=folder.as_uri() + "/", url_fetcher=fetcher)
-    return doc.write_pdf(uncompressed_pdf=False)
+    options: dict[str, Any] = {"uncompressed_pdf": False}
+    if speed.active().reuse and "@font-face" not in html:  # a template's own fonts stay its own
+        options["font_config"] = _font_config()
+    return doc.write_pdf(**options)
+
+
+@lru_cache(maxsize=1)
+def _font_config() -> Any:
+    """One weasyprint FontConfiguration per process: fontconfig's and Pango's font maps and
+    their caches are built once, not for every report. The bundled templates have no
+    ``@font-face`` rules, so nothing of one document stays in it for the next; a template with
+    its own ``@font-face`` gets a fresh one."""
+    return _weasyprint().text.fonts.FontConfiguration()
 
 
 # ---------------------------------------------------------------------------------- writing
@@ -275,7 +317,7 @@ def write_report(
     if fmt == "pdf":
         _weasyprint()  # fail early, before any work, when PDF cannot be written
     t0 = time.perf_counter()
-    html = render_html(report, template)
+    html = render_html(report, template, for_pdf=fmt == "pdf")
     t1 = time.perf_counter()
     data = render_pdf(report, template, html=html) if fmt == "pdf" else html.encode("utf-8")
     t2 = time.perf_counter()
