@@ -500,7 +500,24 @@ def _sweep(
 ) -> pd.DataFrame:
     from bridgecheck.analysis.sweeps import sweep_many
 
+    if _kernel_in_process(model, settings, executor):
+        executor = "serial"
     return sweep_many(bridge, trains, speeds, model, settings, executor, progress)
+
+
+def _kernel_in_process(model: str, settings: SolverSettings, executor: Executor | str) -> bool:
+    """True when a time-stepped sweep given the local process pool is better run here: the
+    compiled kernel shares the speeds between threads on every core of this machine (what the
+    pool would give), without forking workers that each load the compiled code again and
+    without sending the results back. Same plan, same numbers (the executor never changes a
+    result); Dask and other executors are used as given."""
+    from concurrent.futures import ProcessPoolExecutor
+
+    if model == "moving_load" or not isinstance(executor, ProcessPoolExecutor):
+        return False
+    from bridgecheck.solvers.kernel import kernel_threads, use_compiled
+
+    return use_compiled(settings.kernel) and kernel_threads(2) > 1
 
 
 @contextlib.contextmanager
