@@ -9,9 +9,10 @@ Usage::
 Inventory: N simply supported spans from 10 to 40 m, first frequency halfway between the
 EN 1991-2 Figure 6.10 limits, damping from Table 6.6 (prestressed concrete), ballasted, max line
 speed 300 km/h → 144 … 360 km/h at 1 km/h (217 speeds) × 10 HSLM-A trains = 2170 passages per
-bridge, default model (corrected moving load), no per-bridge PDF (reports are timed separately:
-see BENCHMARKS.md). Each backend writes to a fresh folder; the result files of every backend are
-compared byte for byte with the first one.
+bridge, default model (corrected moving load), no per-bridge PDF unless ``--reports pdf`` (then
+each worker renders its bridges' reports, as ``bridgecheck batch`` does, and the wall time is
+also given per bridge and extrapolated to 200 bridges). Each backend writes to a fresh folder;
+the result files of every backend are compared byte for byte with the first one.
 
 Backends: ``pool1``/``pool2`` (the local process pool of every command), ``dask1``/``dask2``
 (Dask LocalCluster of single-threaded worker processes), ``serial``. The load average
@@ -72,6 +73,12 @@ def main() -> int:
     ap.add_argument("--bridges", type=int, default=200)
     ap.add_argument("--backends", default="pool1,pool2,dask1,dask2")
     ap.add_argument("--keep", action="store_true", help="keep the output folders")
+    ap.add_argument(
+        "--reports",
+        choices=("pdf", "html"),
+        default=None,
+        help="also write each bridge's report (rendered in the workers, as `bridgecheck batch`)",
+    )
     args = ap.parse_args()
 
     from bridgecheck.batch.inventory import load_inventory
@@ -105,7 +112,7 @@ def main() -> int:
                 inv,
                 out,
                 executor=ex,
-                report_format=None,
+                report_format=args.reports,
                 summary_pdf=False,
                 backend=spec.describe(),
             )
@@ -113,6 +120,9 @@ def main() -> int:
         load1 = os.getloadavg()[0]
         bad = [o for o in s.outcomes if o.state != "checked"]
         assert not bad, bad[:2]
+        if args.reports:
+            n_reports = len(list(out.rglob(f"report.{args.reports}")))
+            assert n_reports == args.bridges, (n_reports, args.bridges)
         d = _digest(out)
         ref = ref or d
         same = "identical" if d == ref else "DIFFERENT"
@@ -123,6 +133,13 @@ def main() -> int:
             f"{load1:11.2f}  {same}",
             flush=True,
         )
+        if args.reports:
+            per = wall / args.bridges
+            print(
+                f"{'':<8} with {args.reports} reports: {per:.2f} s per bridge wall; 200 bridges "
+                f"≈ {200 * per / 60:.1f} min (target with PDFs, 2 workers: ≤ 4 min)",
+                flush=True,
+            )
     if not args.keep:
         import shutil
 

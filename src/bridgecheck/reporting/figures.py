@@ -739,7 +739,7 @@ def _axle_svg(
         )
         ax = fig.add_subplot()
         top = float(load.max()) if load.size else 1.0
-        ax.vlines(pos, 0.0, load, color="#1f4e79", lw=0.7)
+        _stems(ax, pos, load, color="#1f4e79", lw=0.7)
         ax.plot(pos, np.zeros_like(pos), ls="none", marker="v", ms=2.6, color="#1f4e79")
         ax.axhline(0.0, color="#333333", lw=0.8)
         span = float(pos.max() - pos.min()) if pos.size > 1 else 1.0
@@ -761,3 +761,12 @@ def _axle_svg(
 
 
 _cached_axle_svg = functools.lru_cache(maxsize=64)(_axle_svg)
+
+
+def _stems(ax: Any, x: np.ndarray, top: np.ndarray, **style: Any) -> None:
+    """Vertical lines from 0 to ``top`` at ``x``, drawn as one path (segments separated by
+    NaN): one SVG node for every axle instead of one each, the same lines on the page."""
+    xs = np.repeat(np.asarray(x, dtype=float), 3)
+    ys = np.column_stack([np.zeros_like(top), top, np.full_like(top, np.nan)]).ravel()
+    xs[2::3] = np.nan
+    ax.plot(xs, ys, solid_capstyle="butt", **style)
