@@ -68,6 +68,17 @@ def _code_digest() -> str:
     return h.hexdigest()
 
 
+def _cpu_s() -> float:
+    """User + system CPU seconds of this process and of its children that have ended."""
+    import resource
+
+    me, kids = (
+        resource.getrusage(resource.RUSAGE_SELF),
+        resource.getrusage(resource.RUSAGE_CHILDREN),
+    )
+    return me.ru_utime + me.ru_stime + kids.ru_utime + kids.ru_stime
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--bridges", type=int, default=200)
@@ -78,6 +89,12 @@ def main() -> int:
         choices=("pdf", "html"),
         default=None,
         help="also write each bridge's report (rendered in the workers, as `bridgecheck batch`)",
+    )
+    ap.add_argument(
+        "--previous-rendering",
+        action="store_true",
+        help="render the reports with the previous settings (bridgecheck.reporting.speed."
+        "PREVIOUS; inherited by forked pool workers, so Linux process pools only)",
     )
     args = ap.parse_args()
 
@@ -100,14 +117,21 @@ def main() -> int:
     )
     ref = None
     code0 = _code_digest()
+    from bridgecheck.reporting import speed
+
+    settings = speed.PREVIOUS if args.previous_rendering else speed.CURRENT
+    if args.reports:
+        print(f"report rendering: {'previous' if args.previous_rendering else 'current'}")
     for name in args.backends.split(","):
         kind = {"pool": "process", "dask": "dask", "serial": "serial"}[name.rstrip("0123456789")]
         workers = int(name[len(name.rstrip("0123456789")) :] or 1)
         spec = ExecutorSpec(kind, workers=workers if kind != "serial" else None)
+        rendering = speed.using(settings)
         out = work / name
         load0 = os.getloadavg()[0]
+        cpu0 = _cpu_s()
         t0 = time.perf_counter()
-        with open_executor(spec) as ex:  # start-up of workers/cluster is included
+        with rendering, open_executor(spec) as ex:  # start-up of workers/cluster is included
             s = run_batch(
                 inv,
                 out,
@@ -117,6 +141,7 @@ def main() -> int:
                 backend=spec.describe(),
             )
         wall = time.perf_counter() - t0
+        cpu = _cpu_s() - cpu0  # this process and its finished workers
         load1 = os.getloadavg()[0]
         bad = [o for o in s.outcomes if o.state != "checked"]
         assert not bad, bad[:2]
@@ -133,13 +158,18 @@ def main() -> int:
             f"{load1:11.2f}  {same}",
             flush=True,
         )
-        if args.reports:
-            per = wall / args.bridges
-            print(
-                f"{'':<8} with {args.reports} reports: {per:.2f} s per bridge wall; 200 bridges "
-                f"≈ {200 * per / 60:.1f} min (target with PDFs, 2 workers: ≤ 4 min)",
-                flush=True,
-            )
+        per, per_cpu = wall / args.bridges, cpu / args.bridges
+        print(
+            f"{'':<8} per bridge: {per:.2f} s wall, {per_cpu:.2f} s CPU (all processes); "
+            f"200 bridges ≈ {200 * per / 60:.1f} min at this load, "
+            f"≈ {200 * per_cpu / max(workers, 1) / 60:.1f} min if every worker had its core"
+            + (
+                f" (with {args.reports} reports; target with PDFs, 2 workers: ≤ 4 min)"
+                if args.reports
+                else ""
+            ),
+            flush=True,
+        )
     if not args.keep:
         import shutil
 

@@ -99,8 +99,9 @@ def _tree(rev: str, where: Path) -> Path:
     return where
 
 
-def _cold_cli(tree: Path, out: Path) -> tuple[float, float]:
-    """(wall seconds, peak RSS MiB) of one cold ``bridgecheck check ... -o``."""
+def _cold_cli(tree: Path, out: Path) -> tuple[float, float, float]:
+    """(wall seconds, CPU seconds, peak RSS MiB) of one cold ``bridgecheck check ... -o``
+    (CPU and RSS from wait4: the command and the pool workers it waited for)."""
     env = {**os.environ, "PYTHONPATH": str(tree / "src")}
     t0 = time.perf_counter()
     proc = subprocess.Popen(
@@ -123,21 +124,21 @@ def _cold_cli(tree: Path, out: Path) -> tuple[float, float]:
     proc.returncode = os.waitstatus_to_exitcode(status)
     if proc.returncode not in (0, 1):
         raise RuntimeError(f"check failed in {tree}: {proc.stderr.read().decode()[-400:]}")
-    return wall, usage.ru_maxrss / 1024.0
+    return wall, usage.ru_utime + usage.ru_stime, usage.ru_maxrss / 1024.0
 
 
-def cold(repeat: int, old_rev: str | None) -> dict[str, tuple[float, float]]:
+def cold(repeat: int, old_rev: str | None) -> dict[str, tuple[float, float, float]]:
     scratch = Path(tempfile.mkdtemp(prefix="bc-bench-report-"))
     trees = {"current": ROOT}
     if old_rev:
         trees = {f"old {old_rev}": _tree(old_rev, scratch / "old"), **trees}
-    best: dict[str, tuple[float, float]] = {}
+    best: dict[str, tuple[float, float, float]] = {}
     try:
         for _ in range(repeat):
             for label, tree in trees.items():
-                wall, rss = _cold_cli(tree, scratch / "r.pdf")
-                prev = best.get(label, (float("inf"), 0.0))
-                best[label] = (min(prev[0], wall), max(prev[1], rss))
+                wall, cpu, rss = _cold_cli(tree, scratch / "r.pdf")
+                prev = best.get(label, (float("inf"), float("inf"), 0.0))
+                best[label] = (min(prev[0], wall), min(prev[1], cpu), max(prev[2], rss))
     finally:
         if old_rev:
             subprocess.run(
@@ -176,23 +177,24 @@ def main() -> int:
     ap.add_argument("--skip-warm", action="store_true")
     args = ap.parse_args()
     print(f"load average before: {os.getloadavg()[0]:.2f}; cpu_count={os.cpu_count()}")
-    if not args.skip_warm:
-        _print_warm(warm_pdfs(args.repeat))
-        rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
-        print(f"peak RSS of this process: {rss:.0f} MiB (target ≤ {TARGET_RSS_MIB:.0f} MiB)")
+    # the cold runs first: a child's peak RSS (wait4) counts the pages of this process at fork
     if not args.skip_cold:
         rows = cold(args.repeat, args.old_rev)
         print(
             f"cold `bridgecheck check examples/crh3_32m.toml -o report.pdf`, best of {args.repeat}"
         )
-        for label, (wall, rss) in rows.items():
+        for label, (wall, cpu, rss) in rows.items():
             print(
-                f"  {label:<16} {wall:6.2f} s wall  (target ≤ {TARGET_COLD_S:g} s: "
-                f"{wall / TARGET_COLD_S:.2f}×)  peak RSS {rss:.0f} MiB"
+                f"  {label:<16} {wall:6.2f} s wall, {cpu:6.2f} s CPU (target ≤ {TARGET_COLD_S:g} s:"
+                f" {wall / TARGET_COLD_S:.2f}×)  peak RSS {rss:.0f} MiB"
             )
         if args.old_rev:
-            old = rows[f"old {args.old_rev}"][0]
-            print(f"  ratio old/current: {old / rows['current'][0]:.2f}×")
+            old, new = rows[f"old {args.old_rev}"], rows["current"]
+            print(f"  ratio old/current: wall {old[0] / new[0]:.2f}×, CPU {old[1] / new[1]:.2f}×")
+    if not args.skip_warm:
+        _print_warm(warm_pdfs(args.repeat))
+        rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+        print(f"peak RSS of this process: {rss:.0f} MiB (target ≤ {TARGET_RSS_MIB:.0f} MiB)")
     print(f"load average after: {os.getloadavg()[0]:.2f}")
     return 0
 

@@ -62,12 +62,13 @@ PREVIOUS = RenderSettings(
     grid_layout="constrained",
 )
 
-_active: list[RenderSettings] = [CURRENT]
+#: The stack of settings in force: the default at the bottom, one entry per ``using`` block.
+_active: list[RenderSettings] = []
 
 
 def active() -> RenderSettings:
     """The settings in force (:data:`CURRENT` unless inside :func:`using`)."""
-    return _active[-1]
+    return _active[-1] if _active else CURRENT
 
 
 @contextlib.contextmanager
