@@ -295,6 +295,10 @@ def test_progress_reports_passages(tmp_path: Path) -> None:
     assert done == sorted(done) and done[-1] == total
     assert seen[-1].bridges_done == seen[-1].bridges_total == 3
     assert seen[-1].eta_s == 0.0
+    # every bridge reports the seconds of its check and of its report, measured in the worker
+    finished = [p for p in seen if p.last_id]  # (a round starts with an empty record)
+    assert [p.last_id for p in finished] == ["A", "B", "C"]
+    assert all(p.last_timings["check_s"] >= 0 <= p.last_timings["report_s"] for p in finished)
 
 
 def test_progress_line_only_on_a_tty() -> None:
@@ -314,6 +318,12 @@ def test_progress_line_only_on_a_tty() -> None:
     out = tty.getvalue()
     # 500 of 1000 passages in 10 s: 50 passages/s, 10 s left
     assert "500/1000" in out and "50.0 passages/s" in out and "left 00:10" in out
+    # the last finished bridge and its check and report seconds in the worker
+    tty2 = Tty()
+    ProgressLine(tty2)(
+        BatchProgress(500, 1000, 1, 2, 10.0, "L0007", {"check_s": 1.44, "report_s": 2.06})
+    )
+    assert "| L0007 1.4 s + report 2.1 s" in tty2.getvalue()
 
 
 def test_cli_batch_exit_codes(

@@ -21,6 +21,8 @@ class BatchProgress:
     bridges_total: int
     elapsed_s: float
     last_id: str = ""
+    #: seconds the last finished bridge took in its worker: ``check_s`` and ``report_s``
+    last_timings: Mapping[str, float] = field(default_factory=dict)
 
     @property
     def rate_passages_per_s(self) -> float:

@@ -248,7 +248,7 @@ class _Run:
         self.n_todo = len(todo)
         self.total = sum(r.passages for r in todo)
 
-    def report_progress(self, last_id: str) -> None:
+    def report_progress(self, last_id: str, timings: Mapping[str, float] | None = None) -> None:
         if self.progress is not None:
             self.progress(
                 BatchProgress(
@@ -258,6 +258,7 @@ class _Run:
                     self.n_todo,
                     self.clock.elapsed_s(),
                     last_id,
+                    dict(timings or {}),
                 )
             )
 
@@ -269,7 +270,7 @@ class _Run:
             self.outcomes[row.id] = row_outcome(row, "error", payload.get("error", "unknown error"))
         else:
             self.outcomes[row.id] = self._write(row, payload)
-        self.report_progress(row.id)
+        self.report_progress(row.id, payload.get("timings"))
 
     def _write(self, row: BridgeRow, payload: Payload) -> BridgeOutcome:
         o = self.options

@@ -80,6 +80,15 @@ def _hms(seconds: float | None) -> str:
     return f"{h}:{m:02d}:{s:02d}" if h else f"{m:02d}:{s:02d}"
 
 
+def _last_bridge(p: Any) -> str:
+    """`` | L0012 1.4 s + report 2.1 s``: the last finished bridge and its time in the worker."""
+    t = getattr(p, "last_timings", None) or {}
+    if not p.last_id or "check_s" not in t:
+        return ""
+    report = f" + report {t['report_s']:.1f} s" if t.get("report_s", 0.0) >= 0.05 else ""
+    return f" | {p.last_id[:24]} {t['check_s']:.1f} s{report}"
+
+
 class ProgressLine:
     """``passages done/total (pct) | bridges | rate | time left`` on one terminal line.
 
@@ -106,9 +115,9 @@ class ProgressLine:
         line = (
             f"passages {p.passages_done}/{p.passages_total} ({pct:4.1f} %) | bridges "
             f"{p.bridges_done}/{p.bridges_total} | {p.rate_passages_per_s:7.1f} passages/s | "
-            f"elapsed {_hms(p.elapsed_s)} | left {_hms(p.eta_s)}"
+            f"elapsed {_hms(p.elapsed_s)} | left {_hms(p.eta_s)}" + _last_bridge(p)
         )
-        self.stream.write("\r" + line[:150].ljust(100))
+        self.stream.write("\r" + line[:190].ljust(100))
         self.stream.flush()
         self._shown = True
 
