@@ -12,7 +12,14 @@ Prints both wall times, the target (4 × the smooth time), the ratio to the targ
 passage costs (steps, time step, approach), so the gap can be read. ``--stride k`` runs every
 k-th speed only and extrapolates by the number of steps (marked as an estimate).
 
+``--rough-example`` takes the rail and the speeds of ``examples/crh3_32m_irregular.toml``
+instead: its ``[irregularity]`` spectrum, band and seed (samples: ``--samples``, default the
+project's) at the speeds ``bridgecheck check`` runs on it (``check_speeds = "resonances"``:
+V_res,i of each cross-checked order and the highest cross-check speed); the smooth reference
+stays the whole cross-check of the same bridge.
+
 Run:  .venv/bin/python benchmarks/bench_irregularity.py [--samples 20] [--workers 2] [--stride 1]
+      .venv/bin/python benchmarks/bench_irregularity.py --rough-example [--samples 20]
 Timings on a shared 2-core machine are noisy.
 """
 
@@ -34,17 +41,21 @@ from bridgecheck.solvers import vbi
 from bridgecheck.units import kmh_to_ms
 
 EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "crh3_32m.toml"
+ROUGH_EXAMPLE = EXAMPLE.with_name("crh3_32m_irregular.toml")
 TARGET_FACTOR = 4.0
 
 
 def main() -> None:
     ap = argparse.ArgumentParser()
-    ap.add_argument("--samples", type=int, default=20)
+    ap.add_argument("--samples", type=int, default=None, help="default 20 (the project's)")
     ap.add_argument("--workers", type=int, default=os.cpu_count() or 1, help="0: serial")
     ap.add_argument("--stride", type=int, default=1, help="every k-th speed (extrapolated)")
     ap.add_argument("--no-plain-track", action="store_true")
+    ap.add_argument(
+        "--rough-example", action="store_true", help=f"rail and speeds of {ROUGH_EXAMPLE.name}"
+    )
     args = ap.parse_args()
-    project = load_project(EXAMPLE)
+    project = load_project(ROUGH_EXAMPLE if args.rough_example else EXAMPLE)
     setup = prepare(project)
     plan = plan_sweeps(project, setup)
     train = project.trains[0]
@@ -64,8 +75,20 @@ def main() -> None:
     smooth_steps = sum(int(r.info["n_steps"]) for r in smooth)
     print(f"  smooth track (the cross-check): {t_smooth:7.2f} s, {smooth_steps:,} steps")
 
-    sel = speeds[:: args.stride]
-    spec = IrregularitySpec(spectrum="german-low", samples=args.samples, seed=1)
+    if args.rough_example:
+        from bridgecheck.analysis.irregular_track import irregular_speeds_kmh
+
+        assert project.irregularity is not None
+        spec = project.irregularity
+        if args.samples is not None:
+            spec = replace(spec, samples=args.samples)
+        rough_kmh, _ = irregular_speeds_kmh(project, train, speeds_kmh, setup.cross)
+        sel = np.asarray(kmh_to_ms(rough_kmh))  # every one of them (--stride is ignored)
+        print(f"  rail {spec.describe()}; speeds " + ", ".join(f"{v:.1f}" for v in rough_kmh))
+    else:
+        sel = speeds[:: args.stride]
+        samples = 20 if args.samples is None else args.samples
+        spec = IrregularitySpec(spectrum="german-low", samples=samples, seed=1)
     executor = SerialExecutor() if args.workers == 0 else process_pool(args.workers)
     try:
         t0 = time.perf_counter()
@@ -77,7 +100,8 @@ def main() -> None:
         executor.shutdown()
     steps = sum(r.n_steps for rs in res.results for r in rs)
     per_step = t_irr / steps
-    if args.stride > 1:  # extrapolate by the steps the skipped speeds would take
+    n_run = sel.size if args.rough_example else speeds.size
+    if args.stride > 1 and not args.rough_example:  # extrapolate by the skipped speeds' steps
         frac = _step_fraction(res, sel, speeds)
         t_irr_all = t_irr / frac
         note = f" (every {args.stride}th speed: {t_irr:.1f} s, extrapolated by step count)"
@@ -86,7 +110,7 @@ def main() -> None:
     target = TARGET_FACTOR * t_smooth
     mode = "serial" if args.workers == 0 else f"{args.workers} workers"
     print(
-        f"  irregular track: {args.samples} samples × {speeds.size} speeds, "
+        f"  irregular track: {spec.n_samples} samples × {n_run} speeds, "
         f"{'bridge only' if args.no_plain_track else 'bridge + plain track'}, {mode}: "
         f"{t_irr_all:8.1f} s{note}"
     )

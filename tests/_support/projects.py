@@ -37,3 +37,33 @@ standards = ["EN1991-2", "EN1990-A2"]
 [solver]
 serial = true
 """
+
+#: A reduced paper case for the irregular-track VBI: the 32 m girder, a 2-car CRH3, 300–500 km/h
+#: with the cross-check of order 1, and 3 samples of German low (2–120 m) at two speeds.
+IRREGULAR_SPEEDS_KMH = [400.0, 440.0]
+IRREGULAR_BASE = {
+    "bridge": {
+        "span_m": 32.0,
+        "E_Pa": 3.55e10,
+        "I_m4": 11.092,
+        "first_frequency_hz": 4.898,
+        "damping_ratio": 0.02,
+        "track": "ballasted",
+    },
+    "trains": [{"name": "CRH3", "cars": 2}],
+    "analysis": {
+        "speeds_kmh": {"from": 300, "to": 500, "step": 20},
+        "max_line_speed_kmh": 350,
+        "cross_check": "vbi",
+        "standards": ["EN1990-A2", "TB10621"],
+    },
+    "cross_check": {"step_kmh": 20, "orders": 1},
+    "solver": {"serial": True},
+    "irregularity": {
+        "spectrum": "german-low",
+        "wavelengths_m": [2, 120],
+        "samples": 3,
+        "seed": 5,
+        "check_speeds": IRREGULAR_SPEEDS_KMH,
+    },
+}

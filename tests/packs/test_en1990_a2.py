@@ -83,15 +83,18 @@ def test_deflection_lm71_udl_sanity():
 
 
 def test_comfort_worked_limit_level_na_bad():
+    """Smooth-track VBI only: within the limit is a lower bound, so WARN (never PASS); over the
+    limit stays FAIL."""
     r = run(PACK, COM, make_context(vbi=_vbi([0.2, 0.45])))
-    assert r.status is Status.PASS and r.demand == 0.45 and r.capacity == 1.0
+    assert r.status is Status.WARN and r.demand == 0.45 and r.capacity == 1.0
+    assert r.note.startswith("smooth track: lower bound")
     assert r.inputs["level_reached"] == "very_good"
     at = run(PACK, COM, make_context(vbi=_vbi([1.0])))
-    assert at.status is Status.PASS and at.utilisation == 1.0
+    assert at.status is Status.WARN and at.utilisation == 1.0
     good = run(PACK, COM, make_context(vbi=_vbi([1.2])))
     assert good.status is Status.FAIL and good.inputs["level_reached"] == "good"
     ok = run(PACK, COM, make_context(vbi=_vbi([1.2]), extra={"comfort_level": "good"}))
-    assert ok.status is Status.PASS and ok.capacity == 1.3
+    assert ok.status is Status.WARN and ok.capacity == 1.3
     na = run(PACK, COM, make_context())
     assert na.status is Status.NOT_APPLICABLE and "VBI" in na.note
     bad = run(PACK, COM, make_context(vbi=_vbi([0.3]), extra={"comfort_level": "superb"}))

@@ -51,11 +51,13 @@ def test_deck_acceleration(pack, rid):
     ],
 )
 def test_vbi_limits(rid, key, col, limit):
+    """Smooth-track VBI only: a lower bound, so WARN within the limit and FAIL over it."""
     vals = [0.5, 0.3]
     r = run(TB, rid, make_context(vbi=_vbi(*vals)))
     assert (
-        r.status is Status.PASS and r.demand == vals[col] and r.capacity == limit and r.unverified
+        r.status is Status.WARN and r.demand == vals[col] and r.capacity == limit and r.unverified
     )
+    assert r.note.startswith("smooth track: lower bound")
     at_vals = list(vals)
     at_vals[col] = limit
     assert run(TB, rid, make_context(vbi=_vbi(*at_vals))).utilisation == pytest.approx(1.0)

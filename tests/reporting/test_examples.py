@@ -1,4 +1,4 @@
-"""Both bundled examples go through the real pipeline (check() → write_report) into a PDF.
+"""Every bundled example goes through the real pipeline (check() → write_report) into a PDF.
 
 The speed range is reduced (coarser step, same bounds; VBI cross-check on the first order with a
 20 km/h step) to keep the suite fast; the full run is timed by benchmarks/report_end_to_end.py.
@@ -28,11 +28,16 @@ def _reduced(name: str, step_kmh: float):
         a["speeds_kmh"] = {"from": 144, "to": 1.2 * a["max_line_speed_kmh"], "step": step_kmh}
     if a.get("cross_check") == "vbi":  # VBI dominates the run time: one order, coarse band
         data["cross_check"] = {"step_kmh": 20.0, "orders": 1}
+    if "irregularity" in data:  # the rough rail: 3 samples instead of 10
+        data["irregularity"]["samples"] = 3
     return project_from_mapping(data, base_dir=path.parent, source_path=str(path))
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize(("name", "step"), [("crh3_32m.toml", 10.0), ("hslm_a_20m.toml", 4.0)])
+@pytest.mark.parametrize(
+    ("name", "step"),
+    [("crh3_32m.toml", 10.0), ("hslm_a_20m.toml", 4.0), ("crh3_32m_irregular.toml", 10.0)],
+)
 def test_example_renders_from_the_real_check(name, step, tmp_path):
     from bridgecheck import check
 
@@ -54,6 +59,8 @@ def test_example_renders_from_the_real_check(name, step, tmp_path):
         assert "VBIcross-check" in text and report.cross_check is not None
     else:
         assert "NoVBIcross-checkwasrequested" in text
+    if project.irregularity is not None:
+        assert "Vehicleresponseontheirregulartrack" in text and report.irregular is not None
     html = tmp_path / "report.html"
     write_report(report, html, fmt="html")
     assert html.read_text().count("<svg ") >= 4

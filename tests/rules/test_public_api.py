@@ -143,7 +143,8 @@ def test_vbi_frame_feeds_vbi_rules():
     r = run(
         EN1990, "en1990-a2:A2.4.4.3.1", make_context(vbi=vbi_frame("T", [300.0, 320.0], [0.4, 0.9]))
     )
-    assert r.status is Status.PASS and r.demand == 0.9 and r.governing["speed_kmh"] == 320.0
+    # a smooth-track VBI is a lower bound of the vehicle response: WARN, never PASS
+    assert r.status is Status.WARN and r.demand == 0.9 and r.governing["speed_kmh"] == 320.0
     assert r.quantity == quantities.CAR_BODY_ACCELERATION
 
 

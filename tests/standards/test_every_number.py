@@ -62,6 +62,7 @@ from bridgecheck.rules.engine import run_packs
 from bridgecheck.rules.registry import registry_from_packs
 from bridgecheck.rules.testing import (
     design_frame,
+    irregular_frame,
     make_context,
     pack_data,
     paper_bridge,
@@ -268,6 +269,26 @@ def _ctx(span: float, f1: float, v: float, **kw: Any) -> Any:
     )
 
 
+def _irregular(v: float) -> Any:
+    """Irregular-track statistics (3 samples × 3 speeds) whose mean, p95 and max differ."""
+    speeds = [0.6 * v, 0.9 * v, 1.2 * v]
+    spread = [[0.8, 0.9, 1.0], [1.0, 1.1, 1.3], [0.9, 1.0, 1.1]]
+
+    def scaled(base: float) -> list[list[float]]:
+        return [[base * x for x in row] for row in spread]
+
+    return irregular_frame(
+        "T",
+        speeds,
+        {
+            "body_acceleration_m_s2": scaled(0.6),
+            "sperling": scaled(2.3),
+            "wheel_unloading": scaled(0.3),
+            "contact_loss": [[0.0] * 3] * 3,
+        },
+    )
+
+
 @cache
 def rule_contexts() -> tuple[Any, ...]:
     """Inputs chosen so that every value of every pack document takes part in some result."""
@@ -292,6 +313,7 @@ def rule_contexts() -> tuple[Any, ...]:
         _ctx(32.51, 4.898, 350.0),  # TB 10621 frequency table: span tolerance
         _ctx(32.0, 4.898, 360.0),  # speeds just above the TB 10621 tables
     ]
+    out.append(_ctx(32.0, 4.898, 350.0, irregular=_irregular(350.0)))  # the vehicle checks
     for v in (250.0, 251.0, 300.0, 301.0, 350.0):  # every row of the TB 10621 deflection table
         for span, f1 in ((32.0, 4.898), (41.0, 3.5), (60.0, 2.8), (82.0, 2.2), (90.0, 2.0)):
             out.append(_ctx(span, f1, v))
@@ -513,6 +535,50 @@ def test_changing_the_number_changes_its_consumer(
         f"{_label(rel, path)}: changed {old!r} → {new!r} in {rel}, but the {probe!r} consumer "
         "gave the same output: the value is not read (orphan) or a copy of it lives in code"
     )
+
+
+# --------------------------------------------------------------------------- text values
+#: Every text value of the standards documents (the statistic over the rail samples that a
+#: vehicle check uses) and another allowed value: the rules' results must change with it.
+TEXT_SWAPS: dict[str, str] = {
+    "en1990-a2/irregular_track.statistic": "p95",
+    "tb10621/irregular_track.comfort_statistic": "max",
+    "tb10621/irregular_track.safety_statistic": "mean",
+}
+
+
+def text_cases() -> list[tuple[str, Path_]]:
+    """Every ``unit = "text"`` value of the standards documents."""
+    out = []
+    for rel in DOC_FILES:
+        for group, body in _read(rel).items():
+            if not isinstance(body, dict):
+                continue
+            for name, v in body.items():
+                if isinstance(v, dict) and v.get("unit") == "text":
+                    out.append((rel, (group, name, "value")))
+    return out
+
+
+def test_every_text_value_is_registered() -> None:
+    labels = {_label(rel, path) for rel, path in text_cases()}
+    assert labels == set(TEXT_SWAPS), labels ^ set(TEXT_SWAPS)
+
+
+@pytest.mark.parametrize("rel, path", text_cases(), ids=lambda x: str(x))
+def test_changing_a_text_value_changes_the_rules(
+    standards_copy: Path, rel: str, path: Path_
+) -> None:
+    doc_id = str(_read(rel)["document"]["id"])
+    base = _baseline("rules", doc_id)
+    data = copy.deepcopy(_read(rel))
+    old = _get(data, path)
+    _get(data, path[:-1])[path[-1]] = TEXT_SWAPS[_label(rel, path)]
+    with Swap(standards_copy, rel, data):
+        for i, obs in enumerate(_observe("rules", doc_id)):
+            if obs != base[i]:
+                return
+    pytest.fail(f"{_label(rel, path)}: changed {old!r} in {rel}, but no rule result changed")
 
 
 # ------------------------------------------------------------------------ the test's own parts

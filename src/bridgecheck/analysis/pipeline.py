@@ -18,7 +18,10 @@ irregularities, continuous girders) adds to one stage without touching the other
    (:mod:`bridgecheck.analysis.cross_check`).
 6. :func:`design_values` → :class:`DesignValues`: per train and speed the design DAF and deck
    acceleration (VBI governs where it was run and is larger) and the governing cases.
-7. :func:`collect_tables` → :class:`AnalysisTables`: every table the rules and the report see.
+7. :func:`collect_tables` → :class:`AnalysisTables`: every table the rules and the report see;
+   with ``[irregularity]``, :func:`irregular_stage` adds the irregular-track VBI (samples ×
+   cross-check speeds on the bridge and on plain track,
+   :mod:`bridgecheck.analysis.irregular_track`) that the vehicle checks read.
 8. :func:`time_histories`: time histories at the governing speed.
 9. :func:`run_rules` → :class:`RuleResults`: the pipeline's own records (corrected model,
    cross-check) and every rule of every selected pack.
@@ -53,6 +56,7 @@ from numpy.typing import NDArray
 from bridgecheck.analysis import bounds
 from bridgecheck.analysis import corrected_model as corr
 from bridgecheck.analysis import cross_check as xc
+from bridgecheck.analysis import irregular_track as irr
 from bridgecheck.analysis.report import CheckReport
 from bridgecheck.analysis.resonance import resonance_speed_kmh
 from bridgecheck.errors import InputError, SolverError
@@ -182,6 +186,8 @@ class AnalysisTables:
         cross_check: the cross-check table, or None when no cross-check was asked for.
         design: see :class:`DesignValues`; governing: its governing cases.
         resonance: resonance speeds per train (paper eq. (15)).
+        irregular: the irregular-track VBI (:mod:`bridgecheck.analysis.irregular_track`), or
+            None without ``[irregularity]``.
     """
 
     sweeps: pd.DataFrame
@@ -191,6 +197,7 @@ class AnalysisTables:
     design: pd.DataFrame
     governing: pd.DataFrame
     resonance: pd.DataFrame
+    irregular: irr.IrregularTrack | None = None
 
 
 @dataclass(frozen=True, eq=False)
@@ -320,6 +327,9 @@ def run_case(
     cross = cross_check_table(p, s, plan, model_rows, swept)
     design = design_values(plan, model_rows, swept)
     tables = collect_tables(p, plan, swept, model_rows, cross, design)
+    if p.irregularity is not None:
+        with clock("irregular_track_s"):
+            tables = replace(tables, irregular=irregular_stage(p, s, plan, executor, progress))
     rules = None
     if with_rules:
         with clock("rules_s"):
@@ -803,6 +813,24 @@ def _resonance_table(project: Project) -> pd.DataFrame:
     return pd.DataFrame(rows, columns=list(_RESONANCE_COLUMNS))
 
 
+# ------------------------------------------------------------------------------ 7b. rough rail
+def irregular_stage(
+    project: Project,
+    setup: Setup,
+    plan: SweepPlan,
+    executor: Executor | str,
+    progress: Callable[[int, int], None] | None,
+) -> irr.IrregularTrack | None:
+    """Stage 7b (with ``[irregularity]``): the irregular-track VBI at the cross-check speeds
+    (:mod:`bridgecheck.analysis.irregular_track`), its progress on a bar of its own."""
+    from bridgecheck.runtime.progress import Progress
+
+    bar = progress
+    if isinstance(progress, Progress):
+        bar = Progress("irregular track", stream=progress.stream, quiet=not progress.enabled)
+    return irr.run(project, setup.solver, setup.cross, plan.vbi_speeds_kmh, executor, bar)
+
+
 # ------------------------------------------------------------------------------ 8. histories
 def _solve(
     bridge: Bridge, train: Train, speed_m_s: float, model: str, settings: SolverSettings
@@ -866,6 +894,8 @@ def _rule_context(project: Project, setup: Setup, tables: AnalysisTables) -> Che
         solver=project.solver,
         acceleration_cutoff_hz=setup.acceleration_cutoff_hz,
         project=project,
+        irregular=None if tables.irregular is None else tables.irregular.table(),
+        irregular_rail="" if tables.irregular is None else tables.irregular.description,
     )
 
 
@@ -946,7 +976,7 @@ def assemble_report(
     clock.seconds["total_s"] = clock.total()
     software = _packages()
     data_values = _data_values_used(setup, plan, rules)
-    settings = _settings_record(project, setup, plan, rules, executor_label)
+    settings = _settings_record(project, setup, plan, tables, rules, executor_label)
     if bounded is not None:
         data_values = _with_bounds_data(data_values, bounded)
         settings["bounds"] = _bounds_settings(bounded)
@@ -965,6 +995,7 @@ def assemble_report(
         created=datetime.now(UTC).isoformat(timespec="seconds"),
         timings={**clock.seconds, **{f"rules_{k}_s": v for k, v in rules.packs.seconds.items()}},
         bounds=bounded,
+        irregular=tables.irregular,
     )
 
 
@@ -1026,7 +1057,12 @@ def _deck_acceleration_limit(results: tuple[CheckResult, ...]) -> float | None:
 
 
 def _settings_record(
-    project: Project, setup: Setup, plan: SweepPlan, rules: RuleResults, executor_label: str
+    project: Project,
+    setup: Setup,
+    plan: SweepPlan,
+    tables: AnalysisTables,
+    rules: RuleResults,
+    executor_label: str,
 ) -> dict[str, Any]:
     """``CheckReport.settings``: what the run used, as plain data."""
     a = project.analysis
@@ -1054,6 +1090,9 @@ def _settings_record(
         "executor": executor_label,
         "workers": project.workers,
     }
+    if project.irregularity is not None:
+        irregular = tables.irregular
+        out["irregularity"] = None if irregular is None else irregular.as_dict()
     limit = _deck_acceleration_limit(rules.packs.results)
     if limit is not None:
         out["deck_acceleration_limit_ms2"] = limit

@@ -49,6 +49,10 @@ class CheckReport:
             ``acceleration_case``, …), ``histories`` the governing case's; ``sweeps``,
             ``resonance`` and ``cross_check`` are the nominal bridge's (every case's are in
             ``bounds``).
+        irregular: with ``[irregularity]``, the
+            :class:`~bridgecheck.analysis.irregular_track.IrregularTrack` (the samples × speeds
+            on the bridge and on plain track, with their statistics; the nominal bridge's
+            with bounds); None without.
     """
 
     project: Any
@@ -65,6 +69,7 @@ class CheckReport:
     created: str = ""
     timings: Mapping[str, float] = field(default_factory=dict)
     bounds: Any | None = None
+    irregular: Any | None = None
 
     def summary(self) -> Any:
         """Every result (sub-results indented in ``rule_id``) as a pandas DataFrame."""

@@ -54,6 +54,10 @@ DEFAULT_WAVELENGTHS_M = (1.0, 120.0)
 #: about 17 % is then ≈ 4 % (17 %/√20).
 DEFAULT_SAMPLES = 20
 MAX_SAMPLES = 1000
+#: Which speeds ``bridgecheck check`` runs on the rail (``[irregularity] check_speeds``): every VBI
+#: cross-check speed, or only V_res,i of each cross-checked resonance order plus the highest
+#: cross-check speed; a list of speeds in km/h is the third form.
+SPEED_CHOICES: tuple[str, ...] = ("cross_check", "resonances")
 
 
 def settling_time_s(train: Train) -> float:
@@ -86,6 +90,9 @@ class IrregularitySpec:
         seed: seed of sample 0; sample i uses seed + i.
         approach_m: track before the entry support [m]; None → ``max(30 m, 4τv)`` per speed.
         origin: where the spec came from (e.g. the profile file), for reports.
+        check_speeds: the speeds ``bridgecheck check`` runs on this rail: ``"cross_check"`` (every
+            VBI cross-check speed), ``"resonances"`` (V_res,i of each cross-checked order and
+            the highest cross-check speed) or a tuple of speeds [km/h] (:data:`SPEED_CHOICES`).
     """
 
     spectrum: str | None = None
@@ -95,6 +102,7 @@ class IrregularitySpec:
     seed: int = 0
     approach_m: float | None = None
     origin: str = ""
+    check_speeds: str | tuple[float, ...] = "cross_check"
 
     def __post_init__(self) -> None:
         f = "irregularity"
@@ -119,6 +127,7 @@ class IrregularitySpec:
             a = self.approach_m
             if not (isinstance(a, (int, float)) and math.isfinite(a) and 0 <= a <= MAX_APPROACH_M):
                 raise InputError(f"{f}.approach_m", a, f"a distance in [0, {MAX_APPROACH_M:g}] m")
+        _check_speeds(self.check_speeds, f"{f}.check_speeds")
 
     # ------------------------------------------------------------------ what it gives
     @property
@@ -161,6 +170,22 @@ class IrregularitySpec:
             )
         assert self.profile is not None
         return f"profile {self.origin or self.profile.label}" + (f" ({band})" if band else "")
+
+
+def _check_speeds(speeds: object, field_name: str) -> None:
+    allowed = " or ".join(f'"{c}"' for c in SPEED_CHOICES) + " or a list of speeds in km/h"
+    if isinstance(speeds, str):
+        if speeds not in SPEED_CHOICES:
+            raise InputError(field_name, speeds, allowed)
+        return
+    ok = isinstance(speeds, tuple) and len(speeds) > 0
+    items: tuple[object, ...] = speeds if isinstance(speeds, tuple) else ()
+    ok = ok and all(
+        isinstance(s, (int, float)) and not isinstance(s, bool) and math.isfinite(s) and s > 0
+        for s in items
+    )
+    if not ok:
+        raise InputError(field_name, speeds, allowed)
 
 
 def _band(wavelengths_m: Sequence[float], field_name: str) -> tuple[float, float]:

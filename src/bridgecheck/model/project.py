@@ -116,7 +116,15 @@ _SOLVER = (
 _CORRECTED = ("factor_in_band", "factor_elsewhere", "band_low", "band_high", "source")
 _CROSS = ("band_low", "band_high", "step_kmh", "on_miss", "orders")
 _REPORT = ("template", "title", "language", "figures")
-_IRREGULARITY = ("profile", "spectrum", "wavelengths_m", "samples", "seed", "approach_m")
+_IRREGULARITY = (
+    "profile",
+    "spectrum",
+    "wavelengths_m",
+    "samples",
+    "seed",
+    "approach_m",
+    "check_speeds",
+)
 
 #: Standards keys of the default speed range (EN 1991-2 6.4.6.2: from ``min_speed`` up to
 #: ``design_speed_factor`` × the maximum line speed).
@@ -328,6 +336,8 @@ def _irregularity(
         kw["approach_m"] = v.in_range(
             "irregularity.approach_m", t["approach_m"], 0.0, MAX_APPROACH_M, unit="m"
         )
+    if "check_speeds" in t:
+        kw["check_speeds"] = _irregularity_speeds(t["check_speeds"], analysis)
     if "spectrum" in t:
         kw["spectrum"] = v.string("irregularity.spectrum", t["spectrum"])
         if "samples" in t:
@@ -357,6 +367,26 @@ def _irregularity(
     spec = IrregularitySpec(profile=profile, origin=name, **kw)
     _check_profile_cover(spec, bridge, trains, analysis, solver)
     return spec
+
+
+def _irregularity_speeds(raw: Any, analysis: Analysis) -> str | tuple[float, ...]:
+    """``[irregularity] check_speeds``: ``"cross_check"``, ``"resonances"`` or a list of speeds in
+    km/h inside the checked range."""
+    from bridgecheck.irregularity.spec import SPEED_CHOICES
+
+    if isinstance(raw, str):
+        return v.string("irregularity.check_speeds", raw, choices=SPEED_CHOICES)
+    if not isinstance(raw, list) or not raw:
+        raise InputError(
+            "irregularity.check_speeds",
+            raw,
+            " or ".join(f'"{c}"' for c in SPEED_CHOICES) + " or a list of speeds in km/h",
+        )
+    lo, hi = float(np.min(analysis.speeds_kmh)), float(np.max(analysis.speeds_kmh))
+    return tuple(
+        v.in_range(f"irregularity.check_speeds[{i}]", s, lo, hi, unit="km/h")
+        for i, s in enumerate(raw)
+    )
 
 
 def _check_profile_cover(

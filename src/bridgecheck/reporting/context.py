@@ -1008,7 +1008,16 @@ def build_context(report: CheckReport, *, figures: bool = True) -> dict[str, Any
         ),
         "appendix": _appendix(report),
         "bounds": _bounds(report, figures),
+        "irregular": _irregular(report, figures),
     }
+
+
+def _irregular(report: CheckReport, figures: bool) -> dict[str, Any]:
+    """The chapter on the irregular-track VBI (:mod:`bridgecheck.reporting.irregular_context`);
+    ``{"ran": False}`` without ``[irregularity]``."""
+    from bridgecheck.reporting.irregular_context import irregular_section
+
+    return irregular_section(report, figures)
 
 
 def _bounds(report: CheckReport, figures: bool) -> dict[str, Any]:

@@ -63,6 +63,12 @@ class CheckContext:
         resonance: resonance speeds per train.
         solver: solver settings used (acceleration cut-off in particular).
         acceleration_cutoff_hz: the cut-off frequency the deck accelerations were computed with.
+        irregular: the irregular-track VBI statistics, one row per train, speed, quantity
+            and place (columns of :data:`bridgecheck.analysis.irregular_track.TABLE_COLUMNS`:
+            train, speed_kmh, quantity, where = bridge/track/ratio, n, mean, std, cov,
+            std_error, p95, min, max over the rail samples), or None without
+            ``[irregularity]`` (the vehicle checks then see the smooth-track VBI only).
+        irregular_rail: what rail ``irregular`` was run on (spectrum, band, samples, seeds).
         extra: anything else a third-party pack may need (plain values).
     """
 
@@ -81,6 +87,8 @@ class CheckContext:
     solver: SolverSettings = field(default_factory=SolverSettings)
     acceleration_cutoff_hz: float | None = None
     project: Any = None
+    irregular: pd.DataFrame | None = None
+    irregular_rail: str = ""
     extra: Mapping[str, Any] = field(default_factory=dict)
 
     # -------------------------------------------------------------------------------- helpers

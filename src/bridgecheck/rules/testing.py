@@ -4,7 +4,8 @@ For bridgecheck's own packs and for third-party packs (see ``docs/rule-packs.md`
 
 - inputs: :func:`paper_bridge` (a 32 m box girder, the seed paper's case), :func:`simple_train`,
   :func:`design_frame` (a hand-built ``CheckContext.design`` table), :func:`vbi_frame` (a
-  ``CheckContext.vbi`` table), :func:`make_context` (a CheckContext with sensible defaults);
+  ``CheckContext.vbi`` table), :func:`irregular_frame` (a ``CheckContext.irregular`` table of
+  statistics over rail samples), :func:`make_context` (a CheckContext with sensible defaults);
 - data: :func:`pack_data` (the pack's standards files, optionally with a National Annex
   overlay from the pack's ``na/`` folders), :func:`with_value` (one value replaced),
   :func:`with_overlay` (a National Annex overlay given as a mapping);
@@ -19,10 +20,12 @@ Typical tests of a rule: a worked example against a closed form; exactly at the 
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping, Sequence
 from dataclasses import replace
 from typing import Any
 
+import numpy as np
 import pandas as pd
 
 from bridgecheck.errors import StandardDataError
@@ -118,6 +121,45 @@ def vbi_frame(
     )
 
 
+def irregular_frame(
+    train: str,
+    speeds_kmh: Sequence[float],
+    samples: Mapping[str, Sequence[Sequence[float]]],
+    track: Mapping[str, Sequence[Sequence[float]]] | None = None,
+) -> pd.DataFrame:
+    """A ``CheckContext.irregular`` table for one train from per-passage maxima:
+    ``samples[quantity][i][j]`` = sample i at speed j on the bridge (quantities such as
+    ``body_acceleration_m_s2``, ``sperling``, ``wheel_unloading``, ``contact_loss`` as 0/1),
+    ``track`` the same on plain track. Statistics as the pipeline's: mean, std (n − 1), CoV,
+    std/√n, 95th percentile (numpy, linear), min, max."""
+    rows: list[dict[str, Any]] = []
+    for where, table in (("bridge", samples), ("track", track or {})):
+        for q, vals in table.items():
+            a = np.asarray(vals, dtype=float)
+            for j, v in enumerate(speeds_kmh):
+                col = a[:, j]
+                n = col.size
+                std = float(col.std(ddof=1)) if n > 1 else math.nan
+                mean = float(col.mean())
+                rows.append(
+                    {
+                        "train": train,
+                        "speed_kmh": float(v),
+                        "quantity": q,
+                        "where": where,
+                        "n": float(n),
+                        "mean": mean,
+                        "std": std,
+                        "cov": std / mean if n > 1 and mean != 0 else math.nan,
+                        "std_error": std / math.sqrt(n) if n > 1 else math.nan,
+                        "p95": float(np.percentile(col, 95.0)),
+                        "min": float(col.min()),
+                        "max": float(col.max()),
+                    }
+                )
+    return pd.DataFrame(rows)
+
+
 def make_context(**kw: Any) -> CheckContext:
     """A :class:`CheckContext` with the paper girder, one simple train, 350 km/h line speed and
     speeds 50–500 km/h; every field may be given (``design=``, ``vbi=``, ``bridge_type=``, …)."""
@@ -147,6 +189,7 @@ def pack_data(*packs: RulePack, national_annex: str | None = None) -> StandardsD
 
 __all__ = [
     "design_frame",
+    "irregular_frame",
     "make_context",
     "pack_data",
     "paper_bridge",

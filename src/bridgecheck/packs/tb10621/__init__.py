@@ -15,6 +15,7 @@ PACK = RulePack(
         limits.deck_acceleration,
         limits.car_body_acceleration,
         limits.wheel_unloading,
+        limits.sperling,
         limits.vertical_deflection,
         limits.first_frequency,
     ),

@@ -6,17 +6,15 @@ import bisect
 import math
 from dataclasses import replace
 
+from bridgecheck.errors import InputError
 from bridgecheck.packs.en1991_2 import formulas as F
 from bridgecheck.rules import quantities as Q
-from bridgecheck.rules.checks import (
-    deck_acceleration_check,
-    frequency_band_check,
-    vbi_maximum_check,
-)
+from bridgecheck.rules.checks import deck_acceleration_check, frequency_band_check
 from bridgecheck.rules.context import CheckContext, Params
 from bridgecheck.rules.data import to_unit
 from bridgecheck.rules.registry import rule
 from bridgecheck.rules.results import CheckResult, ClauseRef
+from bridgecheck.rules.vehicle_checks import vehicle_check
 from bridgecheck.units import ms_to_kmh
 
 DOC = "tb10621"
@@ -66,19 +64,24 @@ def deck_acceleration(ctx: CheckContext, p: Params) -> CheckResult:
     id="tb10621:car-body-acceleration",
     clause=_c(),
     title="Car-body vertical acceleration (TB 10621, VBI)",
-    data=_k("car_body", "vertical_acceleration"),
+    data=_k("car_body", "vertical_acceleration") + _k("irregular_track", "comfort_statistic"),
     confidence="L",
     quantity=Q.CAR_BODY_ACCELERATION,
 )
 def car_body_acceleration(ctx: CheckContext, p: Params) -> CheckResult:
-    """max vertical car-body acceleration from the VBI model ≤ the limit (L)."""
-    return vbi_maximum_check(
+    """max vertical car-body acceleration (body centre and above each bogie, unfiltered) from
+    the VBI model ≤ the limit (L); on the irregular track the statistic
+    ``irregular_track.comfort_statistic`` over the samples, on a smooth track a lower bound
+    (WARN)."""
+    return vehicle_check(
         ctx,
         p,
-        "max_body_acceleration_ms2",
-        "car_body.vertical_acceleration",
-        "m/s2",
-        "car-body acceleration",
+        quantity="body_acceleration_m_s2",
+        smooth_column="max_body_acceleration_ms2",
+        limit_key="car_body.vertical_acceleration",
+        statistic_key="irregular_track.comfort_statistic",
+        unit="m/s2",
+        what="car-body acceleration",
     )
 
 
@@ -86,15 +89,69 @@ def car_body_acceleration(ctx: CheckContext, p: Params) -> CheckResult:
     id="tb10621:wheel-unloading",
     clause=_c(),
     title="Wheel-load reduction rate ΔP/P (TB 10621, VBI)",
-    data=_k("wheel_unloading", "ratio_limit"),
+    data=_k("wheel_unloading", "ratio_limit") + _k("irregular_track", "safety_statistic"),
     confidence="L",
     quantity=Q.WHEEL_UNLOADING,
 )
 def wheel_unloading(ctx: CheckContext, p: Params) -> CheckResult:
-    """max ΔP/P = (P_static − P_min)/P_static over axles, from the VBI contact forces ≤ the
-    limit (L)."""
-    return vbi_maximum_check(
-        ctx, p, "max_wheel_unloading", "wheel_unloading.ratio_limit", "-", "wheel unloading ΔP/P"
+    """max ΔP/P = (P_static − P_min)/P_static over axles, from the VBI contact forces (the
+    wheel's inertia on the profile included) ≤ the limit (L); on the irregular track the
+    statistic ``irregular_track.safety_statistic`` over the samples, and a loss of contact on
+    the bridge FAILs; on a smooth track a lower bound (WARN)."""
+    return vehicle_check(
+        ctx,
+        p,
+        quantity="wheel_unloading",
+        smooth_column="max_wheel_unloading",
+        limit_key="wheel_unloading.ratio_limit",
+        statistic_key="irregular_track.safety_statistic",
+        unit="-",
+        what="wheel unloading ΔP/P",
+        contact_loss=True,
+    )
+
+
+SPERLING_GRADES = ("excellent", "good", "acceptable")
+
+
+@rule(
+    id="tb10621:sperling",
+    clause=_c(),
+    title="Vertical Sperling ride index Wz (TB 10621 / GB 5599 scale, VBI)",
+    data=_k("sperling", *SPERLING_GRADES) + _k("irregular_track", "comfort_statistic"),
+    confidence="L",
+    quantity=Q.RIDE_INDEX,
+)
+def sperling(ctx: CheckContext, p: Params) -> CheckResult:
+    """Wz (continuous B_v weighting, :mod:`bridgecheck.irregularity.comfort`) of every car at
+    the body centre and above each bogie ≤ the grade's limit (L; GB 5599 scale: excellent,
+    good, acceptable). Target: ``ctx.extra["sperling_grade"]``, default ``acceptable`` (the
+    pass mark of the scale); the note states the grade reached. Needs the irregular-track VBI:
+    the smooth-track VBI gives no ride index (WARN)."""
+    grade = str(ctx.extra.get("sperling_grade", "acceptable"))
+    if grade not in SPERLING_GRADES:
+        raise InputError("sperling_grade", grade, "one of " + ", ".join(SPERLING_GRADES))
+    res = vehicle_check(
+        ctx,
+        p,
+        quantity="sperling",
+        smooth_column=None,
+        limit_key=f"sperling.{grade}",
+        statistic_key="irregular_track.comfort_statistic",
+        unit="-",
+        what="Sperling ride index Wz",
+    )
+    if res.demand is None:
+        return res
+    limits = {g: p.value(f"sperling.{g}") for g in SPERLING_GRADES}
+    reached = next((g for g in SPERLING_GRADES if res.demand <= limits[g] + 1e-12), "below")
+    return replace(
+        res,
+        inputs={**res.inputs, "target_grade": grade, "grade_reached": reached},
+        note=res.note
+        + f"; target {grade}, reached {reached} ("
+        + ", ".join(f"{g} ≤ {limits[g]:.4g}" for g in SPERLING_GRADES)
+        + ")",
     )
 
 
