@@ -4,27 +4,17 @@ frequency of a simply supported beam written out by hand (independent of ``Bridg
 import copy
 import math
 
+from _support.projects import variant
+
 #: 20 m prestressed span, HSLM-A1, corrected moving load at nine speeds around V_res,1 = 324 km/h.
-SMALL = {
-    "bridge": {
-        "name": "b",
-        "span_m": 20.0,
-        "E_Pa": 3.45e10,
-        "I_m4": 0.80,
-        "mass_kg_per_m": 17000.0,
-        "damping_ratio": 0.01,
-        "track": "ballasted",
-        "type": "prestressed_concrete",
-    },
-    "trains": [{"name": "HSLM-A1"}],
-    "analysis": {
+SMALL = variant(
+    bridge={"type": "prestressed_concrete"},
+    analysis={
         "speeds_kmh": {"from": 280, "to": 360, "step": 10},
         "max_line_speed_kmh": 300,
         "model": "corrected_moving_load",
-        "standards": ["EN1991-2", "EN1990-A2"],
     },
-    "solver": {"serial": True},
-}
+)
 NOMINAL_EI = 3.45e10 * 0.80
 
 

@@ -1,5 +1,8 @@
 """Small valid projects that the tests change one field at a time (mapping and TOML)."""
 
+import copy
+from typing import Any
+
 BASE = {
     "bridge": {
         "name": "b",
@@ -37,3 +40,12 @@ standards = ["EN1991-2", "EN1990-A2"]
 [solver]
 serial = true
 """
+
+
+def variant(base: dict[str, Any] | None = None, **sections: dict[str, Any]) -> dict[str, Any]:
+    """A deep copy of ``base`` (default :data:`BASE`) whose sections are updated key by key:
+    ``variant(bridge={"type": "steel"}, analysis={"model": "vbi"})``."""
+    m = copy.deepcopy(BASE if base is None else base)
+    for name, keys in sections.items():
+        m.setdefault(name, {}).update(keys)
+    return m

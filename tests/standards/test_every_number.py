@@ -68,6 +68,8 @@ from bridgecheck.rules.testing import (
     vbi_frame,
 )
 
+from _support.projects import variant
+
 ROOT = Path(__file__).resolve().parents[2]
 SOURCE = ROOT / "standards"
 PACKS = (EN1991, EN1990, UIC, TB)
@@ -314,26 +316,14 @@ def rules_observation(doc_id: str, i: int) -> str:
 
 
 # ------------------------------------------------------------------------- pipeline probes
-SMALL = {
-    "bridge": {
-        "name": "b",
-        "span_m": 20.0,
-        "E_Pa": 3.45e10,
-        "I_m4": 0.80,
-        "mass_kg_per_m": 17000.0,
-        "damping_ratio": 0.01,
-        "track": "ballasted",
-        "type": "prestressed_concrete",
-    },
-    "trains": [{"name": "HSLM-A1"}],
-    "analysis": {
+SMALL = variant(
+    bridge={"type": "prestressed_concrete"},
+    analysis={
         "speeds_kmh": {"from": 300, "to": 340, "step": 20},
         "max_line_speed_kmh": 300,
-        "model": "moving_load",
         "standards": ["UIC776-2"],
     },
-    "solver": {"serial": True},
-}
+)
 
 
 def _project(**analysis: Any) -> Any:
