@@ -250,19 +250,6 @@ TRAIN_TOML = [
 ]
 
 
-@pytest.mark.parametrize(
-    "text,field,fragments", [r[1:] for r in TRAIN_TOML], ids=[r[0] for r in TRAIN_TOML]
-)
-def test_train_toml_refuses(tmp_path, text, field, fragments):
-    f = tmp_path / "t.toml"
-    f.write_text(text)
-    with pytest.raises(InputError) as e:
-        load_train_file(f)
-    assert e.value.field == field, str(e.value)
-    for frag in fragments:
-        assert frag in str(e.value), (frag, str(e.value))
-
-
 TRAIN_CSV = [
     (
         "csv-out-of-order",
@@ -304,11 +291,16 @@ TRAIN_CSV = [
 ]
 
 
+TRAIN_FILES = [("t.toml", *r) for r in TRAIN_TOML] + [("t.csv", *r) for r in TRAIN_CSV]
+
+
 @pytest.mark.parametrize(
-    "text,field,fragments", [r[1:] for r in TRAIN_CSV], ids=[r[0] for r in TRAIN_CSV]
+    "name,text,field,fragments",
+    [(r[0], *r[2:]) for r in TRAIN_FILES],
+    ids=[r[1] for r in TRAIN_FILES],
 )
-def test_train_csv_refuses(tmp_path, text, field, fragments):
-    f = tmp_path / "t.csv"
+def test_train_file_refuses(tmp_path, name, text, field, fragments):
+    f = tmp_path / name
     f.write_text(text)
     with pytest.raises(InputError) as e:
         load_train_file(f)
