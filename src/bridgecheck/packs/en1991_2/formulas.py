@@ -60,8 +60,9 @@ __all__ = [
 ]
 
 #: Data keys read by :func:`frequency_limits_from` (Figure 6.10).
-FREQUENCY_KEYS = keys(
-    "frequency_limits",
+#: The names of the Figure 6.10 limits in a ``frequency_limits`` table (UIC 776-2 uses the
+#: same form with its own numbers).
+FREQUENCY_LIMIT_NAMES = (
     "upper_coefficient",
     "upper_exponent",
     "lower_short_coefficient",
@@ -71,6 +72,7 @@ FREQUENCY_KEYS = keys(
     "span_min",
     "span_max",
 )
+FREQUENCY_KEYS = keys("frequency_limits", *FREQUENCY_LIMIT_NAMES)
 #: Data keys read by :func:`phi_from` (6.4.5.2, Φ2 and Φ3).
 PHI_KEYS = keys(
     "dynamic_factor",

@@ -37,17 +37,7 @@ def deck_acceleration(ctx: CheckContext, p: Params) -> CheckResult:
     id="uic776-2:frequency-limits",
     clause=CLAUSE,
     title="First bending frequency within the n0 limits (UIC 776-2, unverified)",
-    data=_k(
-        "frequency_limits",
-        "upper_coefficient",
-        "upper_exponent",
-        "lower_short_coefficient",
-        "lower_long_coefficient",
-        "lower_long_exponent",
-        "lower_break",
-        "span_min",
-        "span_max",
-    ),
+    data=_k("frequency_limits", *F.FREQUENCY_LIMIT_NAMES),
     confidence="L",
     quantity=Q.FIRST_FREQUENCY,
 )
