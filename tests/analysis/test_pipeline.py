@@ -39,7 +39,7 @@ def report():
 def test_report_fields(report):
     ids = [r.rule_id for r in report.results]
     assert ids[:2] == ["paper:corrected-moving-load", "paper:vbi-cross-check"]
-    assert len(ids) == len(set(ids)) == 2 + 7 + 3 + 2 + 5
+    assert len(ids) == len(set(ids)) == 2 + 8 + 4 + 2 + 5
     # the reduced grid starts at 300 km/h > 40 m/s: only the EN speed-range rule fails
     assert {r.rule_id for r in report.results if r.status is Status.FAIL} == {"en1991-2:6.4.6.2"}
     assert not any(r.status is Status.ERROR for r in report.results)

@@ -17,7 +17,7 @@ from.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -26,6 +26,7 @@ import pandas as pd
 from numpy.typing import ArrayLike, NDArray
 
 from bridgecheck.analysis.resonance import resonance_speed_kmh
+from bridgecheck.analysis.span_columns import corrected_columns
 from bridgecheck.errors import InputError
 from bridgecheck.model.train import Train
 from bridgecheck.rules.data import StandardsData, StandardValue, builtin_value, weakest
@@ -134,12 +135,24 @@ def first_resonance_kmh(train: Train, first_frequency_hz: float) -> float | None
     return resonance_speed_kmh(first_frequency_hz, train.characteristic_length_m, 1)
 
 
-def apply(sweep_df: pd.DataFrame, model: CorrectedModel, v_res1_kmh: float | None) -> pd.DataFrame:
+def apply(
+    sweep_df: pd.DataFrame,
+    model: CorrectedModel,
+    v_res1_kmh: float | None,
+    other_resonances_kmh: Sequence[float] = (),
+) -> pd.DataFrame:
     """Corrected rows from moving-load rows of one train.
 
     Output columns: the input columns with ``model = "corrected_moving_load"``, ``daf`` and
     ``max_displacement_mm`` multiplied by the factor, plus ``daf_raw``, ``correction_factor``,
-    ``v_res1_kmh`` and ``in_band``. Accelerations are copied unchanged.
+    ``v_res1_kmh`` and ``in_band``. Accelerations are copied unchanged. On a bridge of several
+    spans the per-span and per-pier dynamic columns (DAFs, maximum displacements and moments,
+    :func:`bridgecheck.analysis.span_columns.corrected_columns`) are multiplied by the same
+    factor, their static values are not.
+
+    ``other_resonances_kmh``: the first resonance speeds f_n·L_V of the other significant modes
+    of a bridge of several spans (:mod:`bridgecheck.analysis.significant_modes`); a speed in the
+    band of any of them takes ``factor_in_band`` too (one span: none, the paper's model).
     """
     if len(sweep_df) == 0:
         raise InputError("sweep", "(empty)", "moving-load rows to correct")
@@ -151,12 +164,20 @@ def apply(sweep_df: pd.DataFrame, model: CorrectedModel, v_res1_kmh: float | Non
             "moving_load rows only (the correction applies to the moving-load model)",
         )
     out = sweep_df.copy()
-    f = model.factors(out["speed_kmh"].to_numpy(dtype=float), v_res1_kmh)
+    speeds = out["speed_kmh"].to_numpy(dtype=float)
+    band = model.in_band(speeds, v_res1_kmh)
+    for vr in other_resonances_kmh:
+        band = band | model.in_band(speeds, float(vr))
+    f = model.factors(speeds, v_res1_kmh)
+    if v_res1_kmh is not None:
+        f = np.where(band, model.factor_in_band, model.factor_elsewhere)
     out["daf_raw"] = out["daf"].to_numpy(dtype=float)
     out["correction_factor"] = f
     out["daf"] = out["daf_raw"] * f
     out["max_displacement_mm"] = out["max_displacement_mm"].to_numpy(dtype=float) * f
+    for col in corrected_columns(list(out.columns)):
+        out[col] = out[col].to_numpy(dtype=float) * f
     out["model"] = "corrected_moving_load"
     out["v_res1_kmh"] = np.nan if v_res1_kmh is None else v_res1_kmh
-    out["in_band"] = model.in_band(out["speed_kmh"].to_numpy(dtype=float), v_res1_kmh)
+    out["in_band"] = band
     return out

@@ -53,8 +53,11 @@ from numpy.typing import NDArray
 from bridgecheck.analysis import bounds
 from bridgecheck.analysis import corrected_model as corr
 from bridgecheck.analysis import cross_check as xc
+from bridgecheck.analysis import multispan as ms
 from bridgecheck.analysis.report import CheckReport
 from bridgecheck.analysis.resonance import resonance_speed_kmh
+from bridgecheck.analysis.significant_modes import significant_modes
+from bridgecheck.analysis.span_columns import PIER_COLUMN, SPAN_COLUMN
 from bridgecheck.errors import InputError, SolverError
 from bridgecheck.model.bridge import AccelerationCutoff, Bridge
 from bridgecheck.model.project import Project
@@ -455,7 +458,9 @@ def plan_sweeps(project: Project, setup: Setup) -> SweepPlan:
     if want_xc:
         rng = (float(grid.min()), float(grid.max()))
         for t in project.trains:
-            s, why = _cross_check_speeds(t, project.bridge, rng, setup.cross)
+            s, why = _cross_check_speeds(
+                t, project.bridge, rng, setup.cross, setup.acceleration_cutoff_hz
+            )
             if why:
                 not_checked.append((t.name, why))
             else:
@@ -471,9 +476,14 @@ def plan_sweeps(project: Project, setup: Setup) -> SweepPlan:
 
 
 def _cross_check_speeds(
-    train: Train, bridge: Bridge, range_kmh: tuple[float, float], settings: xc.CrossCheckSettings
+    train: Train,
+    bridge: Bridge,
+    range_kmh: tuple[float, float],
+    settings: xc.CrossCheckSettings,
+    cutoff_hz: float | None = None,
 ) -> tuple[NDArray[np.float64], str]:
-    """(VBI speeds of ``train``, "") or (empty, why it cannot be cross-checked)."""
+    """(VBI speeds of ``train``, "") or (empty, why it cannot be cross-checked); near the
+    resonances of every significant mode (:mod:`bridgecheck.analysis.multispan`)."""
     none = np.array([], dtype=float)
     if not train.has_vehicle_data:
         return none, (
@@ -482,7 +492,9 @@ def _cross_check_speeds(
         )
     if train.characteristic_length_m is None:
         return none, "no characteristic length, resonance speeds unknown"
-    s = xc.plan_speeds(train, bridge.first_frequency_hz, range_kmh, settings)
+    s = ms.cross_check_speeds(
+        train, ms.resonance_frequencies_hz(bridge, cutoff_hz), range_kmh, settings
+    )
     if s.size == 0:
         return none, "no resonance order inside the checked speed range"
     return s, ""
@@ -537,12 +549,24 @@ def run_sweeps(
     progress: Callable[[int, int], None] | None,
     clock: _Stopwatch,
 ) -> SweepResults:
-    """Stage 3: the swept model over each train's speeds, then VBI at the cross-check speeds."""
+    """Stage 3: the swept model over each train's speeds, then VBI at the cross-check speeds.
+
+    A viaduct of identical simple spans sweeps its deck models on one deck (exact,
+    :func:`bridgecheck.analysis.multispan.deck_for_checks`); VBI runs over every span."""
     bridge, settings = project.bridge, setup.solver
+    deck, deck_settings = bridge, settings
+    if plan.sweep_model in ("moving_load", "moving_mass") and ms.identical_decks(bridge):
+        deck, deck_settings = ms.deck_for_checks(bridge), replace(settings, output_x_m=())
     with clock(f"sweep_{plan.sweep_model}_s"):
         frames = [
             _sweep(
-                bridge, [t], plan.speeds_for(t.name), plan.sweep_model, settings, executor, progress
+                deck,
+                [t],
+                plan.speeds_for(t.name),
+                plan.sweep_model,
+                deck_settings,
+                executor,
+                progress,
             )
             for t in project.trains
         ]
@@ -573,6 +597,7 @@ def correct_rows(
             swept.raw[swept.raw["train"] == t.name],
             setup.corrected,
             corr.first_resonance_kmh(t, f1),
+            ms.other_resonances_kmh(t, project.bridge, setup.acceleration_cutoff_hz),
         )
         for t in project.trains
     ]
@@ -591,10 +616,11 @@ def cross_check_table(
     vbi = swept.vbi_rows
     if not plan.cross_check:
         return None
+    modes = significant_modes(project.bridge, setup.acceleration_cutoff_hz)
     tabs = [
-        xc.compare(
+        ms.compare(
             t,
-            project.bridge.first_frequency_hz,
+            modes,
             model_rows[model_rows["train"] == t.name],
             vbi[vbi["train"] == t.name],
             setup.cross,
@@ -631,7 +657,9 @@ def design_values(plan: SweepPlan, model_rows: pd.DataFrame, swept: SweepResults
 
 def _design(model_rows: pd.DataFrame, vbi: pd.DataFrame | None, model: str) -> pd.DataFrame:
     """Per train and speed: the design DAF and deck acceleration (the larger of the analysis model
-    and VBI where VBI was run for the cross-check)."""
+    and VBI where VBI was run for the cross-check), and on a bridge of several spans the
+    analysis model's per-span and per-pier columns (:mod:`bridgecheck.analysis.span_columns`)."""
+    spans = [c for c in model_rows.columns if SPAN_COLUMN.match(c) or PIER_COLUMN.match(c)]
     d = model_rows[
         [
             "train",
@@ -640,13 +668,14 @@ def _design(model_rows: pd.DataFrame, vbi: pd.DataFrame | None, model: str) -> p
             "max_displacement_mm",
             "static_displacement_mm",
             "max_acceleration_ms2",
+            *spans,
         ]
     ].copy()
     d["daf_source"] = model
     d["acceleration_source"] = model
     if vbi is not None and len(vbi):
         d = _vbi_governs_where_larger(d, vbi)
-    return d[list(_DESIGN)].reset_index(drop=True)
+    return d[list(_DESIGN) + spans].reset_index(drop=True)
 
 
 def _vbi_governs_where_larger(d: pd.DataFrame, vbi: pd.DataFrame) -> pd.DataFrame:

@@ -23,6 +23,7 @@ import pandas as pd
 from numpy.typing import ArrayLike, NDArray
 
 from bridgecheck.analysis.resonance import MAX_ORDER, resonance_speed_kmh
+from bridgecheck.analysis.span_columns import span_columns
 from bridgecheck.errors import InputError, SolverError
 from bridgecheck.model import validate as v
 from bridgecheck.model.bridge import Bridge
@@ -42,7 +43,9 @@ __all__ = [
     "sweep_many",
 ]
 
-#: Columns every sweep DataFrame has (vbi adds max_body_acceleration_ms2, max_wheel_unloading).
+#: Columns every sweep DataFrame has (vbi adds max_body_acceleration_ms2, max_wheel_unloading;
+#: a bridge of several spans adds the per-span and per-pier columns of
+#: :mod:`bridgecheck.analysis.span_columns`).
 SWEEP_COLUMNS: tuple[str, ...] = (
     "train",
     "model",
@@ -187,6 +190,7 @@ def _solve_task(task: _Task) -> dict[str, Any]:
             time_of_max_displacement_s=mx.time_of_max_displacement_s,
             time_of_max_acceleration_s=mx.time_of_max_acceleration_s,
         )
+        cols.update(span_columns(mx.spans, mx.piers))
         return cols
     many = getattr(mod, "solve_many", None)
     if many is not None:
@@ -203,6 +207,7 @@ def _solve_task(task: _Task) -> dict[str, Any]:
         time_of_max_displacement_s=np.array([r.time_of_max_displacement_s for r in res]),
         time_of_max_acceleration_s=np.array([r.time_of_max_acceleration_s for r in res]),
     )
+    cols.update(span_columns([r.spans for r in res], [r.piers for r in res]))
     if task.model in ("vbi", "sprung_mass"):
         body, unload = [], []
         P = task.train.loads_n

@@ -113,15 +113,18 @@ def _cutoff_warning(
     ctx: CheckContext, res: CheckResult, required_hz: float, note: str
 ) -> CheckResult:
     """WARN when the modes kept (``n_modes``; f_n = n²·f1) or the acceleration cut-off of the
-    run stop below ``required_hz``."""
-    n_used = ctx.solver.n_modes if ctx.solver.n_modes is not None else ctx.bridge.n_modes
+    run stop below ``required_hz``. On several spans ``n_modes`` is per span: the girder keeps
+    ``n_modes × spans`` modes, counted against the modes of the whole structure below
+    ``required_hz``."""
+    per = ctx.solver.n_modes if ctx.solver.n_modes is not None else ctx.bridge.n_modes
+    n_used = per * ctx.bridge.n_spans
     n_need = ctx.bridge.modes_below(required_hz)
     if n_used < n_need:
         return replace(
             res,
             status=Status.WARN,
-            inputs={**dict(res.inputs), "n_modes": n_used, "n_modes_required": n_need},
-            note=f"only n_modes = {n_used} mode(s) kept (up to "
+            inputs={**dict(res.inputs), "n_modes": per, "n_modes_required": n_need},
+            note=f"only n_modes = {per} mode(s) kept (up to "
             f"{float(ctx.bridge.frequency_hz(n_used)):.4g} Hz), but the "
             f"{n_need} modes up to the required {required_hz:.4g} Hz "
             "are needed for deck acceleration: raise solver.n_modes; " + note,

@@ -16,6 +16,7 @@ import re
 
 __all__ = [
     "CAR_BODY_ACCELERATION",
+    "COMFORT_SPAN_FACTOR",
     "DAF",
     "DAMPING",
     "DECK_ACCELERATION",
@@ -28,6 +29,7 @@ __all__ = [
     "QUANTITY_RE",
     "RIDE_INDEX",
     "SPEED_RANGE",
+    "TRAIN_SELECTION",
     "WHEEL_UNLOADING",
     "is_quantity_name",
 ]
@@ -44,6 +46,8 @@ CAR_BODY_ACCELERATION = "car_body_acceleration"  # vertical car-body acceleratio
 WHEEL_UNLOADING = "wheel_unloading"  # wheel-load reduction ΔP/P [-]
 RIDE_INDEX = "ride_index"  # Sperling ride index Wz [-]
 SPEED_RANGE = "speed_range"  # checked speeds against the speeds the code requires [km/h]
+TRAIN_SELECTION = "train_selection"  # the trains checked against the ones the code requires [-]
+COMFORT_SPAN_FACTOR = "comfort_span_factor"  # factor on the L/δ comfort limits for the spans [-]
 
 KNOWN_QUANTITIES: frozenset[str] = frozenset(
     {
@@ -59,6 +63,8 @@ KNOWN_QUANTITIES: frozenset[str] = frozenset(
         WHEEL_UNLOADING,
         RIDE_INDEX,
         SPEED_RANGE,
+        TRAIN_SELECTION,
+        COMFORT_SPAN_FACTOR,
     }
 )
 

@@ -44,11 +44,21 @@ def peak_deck_acceleration(ctx: CheckContext, p: Params) -> CheckResult:
     larger. WARN when the solver's cut-off or the modes kept stop below the required frequency.
     """
     mode = int(p.value("deck_acceleration.cutoff_mode"))
-    need = required_cutoff_hz(
-        ctx.bridge.first_frequency_hz,
-        float(ctx.bridge.frequency_hz(mode)),
-        p.value("deck_acceleration.cutoff_min"),
-        p.value("deck_acceleration.cutoff_f1_factor"),
+    # a viaduct's decks are separate structures: each deck's own cut-off, the highest governs;
+    # a continuous girder: the whole structure's modes
+    structures = (
+        ctx.bridge.decks()
+        if ctx.bridge.n_spans > 1 and not ctx.bridge.is_continuous
+        else (ctx.bridge,)
+    )
+    need = max(
+        required_cutoff_hz(
+            b.first_frequency_hz,
+            float(b.frequency_hz(mode)),
+            p.value("deck_acceleration.cutoff_min"),
+            p.value("deck_acceleration.cutoff_f1_factor"),
+        )
+        for b in structures
     )
     return deck_acceleration_check(
         ctx,

@@ -2,8 +2,18 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
+from bridgecheck.model.bridge import Bridge
+from bridgecheck.model.decks import deck_for_checks
+from bridgecheck.model.train import Train
 from bridgecheck.packs.en1991_2 import formulas as F
 from bridgecheck.packs.en1991_2._keys import DOCUMENT, EDITION, keys
+from bridgecheck.packs.en1991_2.continuous import (
+    DETERMINANT_LENGTH_KEYS,
+    determinant_length,
+    moment_effects,
+)
 from bridgecheck.rules import quantities as Q
 from bridgecheck.rules.context import CheckContext, Params
 from bridgecheck.rules.registry import rule
@@ -18,7 +28,8 @@ from bridgecheck.units import kmh_to_ms, n_to_kn
     data=F.ANNEX_C_KEYS
     + F.LM71_KEYS
     + F.PHI_KEYS
-    + keys("annex_c", "careful_phi2_share", "standard_phi2_share"),
+    + keys("annex_c", "careful_phi2_share", "standard_phi2_share")
+    + DETERMINANT_LENGTH_KEYS,
     quantity=Q.DYNAMIC_LOAD_EFFECT,
 )
 def real_train_increment(ctx: CheckContext, p: Params) -> CheckResult:
@@ -26,12 +37,16 @@ def real_train_increment(ctx: CheckContext, p: Params) -> CheckResult:
     φ″ from Eq. (C.3) and the share s of φ″ for careful or standard track maintenance; v = maximum
     line speed, n0 = the bridge's first frequency [EN1991-2]. HSLM trains are not real trains
     (n/a). Governing = the real train with the largest ratio.
+
+    Several spans: LΦ of Table 6.2 case 5.2, and the same 1 + φ on every moment effect (sagging
+    per span, hogging per pier, LM71 on the unfavourable parts), one sub-result each.
     """
     real = [t for t in ctx.trains if not t.kind.startswith("hslm")]
     if not real:
         return p.na("no real train (HSLM is used in dynamic analysis only)")
-    L = F.determinant_length_simple_span(ctx.bridge.span_m)
-    n0 = ctx.bridge.first_frequency_hz
+    bridge = deck_for_checks(ctx.bridge)
+    L, _ = determinant_length(p, bridge)
+    n0 = bridge.first_frequency_hz
     c = F.annex_c_from(p, float(kmh_to_ms(ctx.max_line_speed_kmh)), L, n0)
     share = p.value(
         "annex_c.careful_phi2_share"
@@ -40,11 +55,13 @@ def real_train_increment(ctx: CheckContext, p: Params) -> CheckResult:
     )
     one_plus = 1.0 + c["phi1"] + share * c["phi2"]
     phi_val, phi_name = F.phi_from(p, L, ctx.track_maintenance)
-    lm = F.lm71_effects_from(p, ctx.bridge)
+    if not bridge.is_single_span:
+        return _per_effect(p, bridge, real, one_plus, (phi_val, phi_name), c, share)
+    lm = F.lm71_effects_from(p, bridge)
     cap = phi_val * n_to_kn(lm["moment_nm"])
     best: tuple[float, str, float] | None = None
     for t in real:
-        m_rt, _ = ctx.bridge.max_static_moment(t)
+        m_rt, _ = bridge.max_static_moment(t)
         d = one_plus * n_to_kn(m_rt)
         if best is None or d > best[0]:
             best = (d, t.name, m_rt)
@@ -67,4 +84,46 @@ def real_train_increment(ctx: CheckContext, p: Params) -> CheckResult:
         },
         note=f"1 + φ = 1 + φ′ + {share:g}·φ″ = {one_plus:.4f} (K = {c['K']:.4f}); "
         f"{phi_name} = {phi_val:.4f}",
+    )
+
+
+def _per_effect(
+    p: Params,
+    bridge: Bridge,
+    real: list[Train],
+    one_plus: float,
+    phi: tuple[float, str],
+    c: dict[str, float],
+    share: float,
+) -> CheckResult:
+    subs = []
+    for eff in moment_effects(p, bridge):
+        vals = [(one_plus * n_to_kn(eff.static_nm(bridge, t)), t.name) for t in real]
+        d, name = max(vals)
+        cap = phi[0] * n_to_kn(eff.lm71_nm)
+        subs.append(
+            p.check(
+                demand=d,
+                capacity=cap,
+                unit="kN·m",
+                governing={"train": name, "effect": eff.label},
+                inputs={"effect": eff.label, "M_LM71_kNm": n_to_kn(eff.lm71_nm)},
+                note=f"{eff.label}: (1 + φ)·{name} = {d:.0f} kN·m vs Φ·LM71 = {cap:.0f} kN·m",
+            )
+        )
+    worst = max(subs, key=lambda r: r.utilisation or 0.0)
+    return replace(
+        worst,
+        sub_results=tuple(subs),
+        inputs={
+            **dict(worst.inputs),
+            "K": c["K"],
+            "phi_prime": c["phi1"],
+            "phi_double_prime": c["phi2"],
+            "one_plus_phi": one_plus,
+            "phi2_share": share,
+            phi[1]: phi[0],
+        },
+        note=f"governing {worst.note}; 1 + φ = {one_plus:.4f} (K = {c['K']:.4f}); "
+        f"{phi[1]} = {phi[0]:.4f}",
     )

@@ -35,6 +35,11 @@ def damping(ctx: CheckContext, p: Params) -> CheckResult:
     unconservative. Table 6.6 (H): a base value per bridge type plus a slope·(break − L) below the
     break span; Eq. (6.13) (M): the additional damping Δζ below its span limit [EN1991-2].
     demand = ζ_used, capacity = ζ_code (fractions). n/a without ``[bridge] type``.
+
+    Several spans: Table 6.6 gives ζ per "span L" and says nothing of continuous decks;
+    bridgecheck takes L = the longest span (of a continuous girder or of a viaduct's decks).
+    Table 6.6 does not increase with L, so this is its smallest lower bound over the spans (the
+    strictest check of the damping used); Eq. (6.13) is taken with the same L.
     """
     if ctx.bridge_type is None:
         return p.na(
@@ -42,7 +47,7 @@ def damping(ctx: CheckContext, p: Params) -> CheckResult:
             "reinforced_concrete, filler_beam): Table 6.6 row unknown"
         )
     row = F.TABLE_6_6_ROWS[ctx.bridge_type]
-    L = ctx.bridge.span_m
+    L = float(max(ctx.bridge.spans))
     zeta = F.damping_lower_bound(
         L,
         p.value(f"damping.{row}_base"),
@@ -66,6 +71,7 @@ def damping(ctx: CheckContext, p: Params) -> CheckResult:
         inputs={
             "bridge_type": ctx.bridge_type,
             "span_m": L,
+            "damping_length": "span" if ctx.bridge.is_single_span else "longest span",
             "zeta_table_6_6": zeta,
             "delta_zeta_eq_6_13": dz,
         },
@@ -74,6 +80,8 @@ def damping(ctx: CheckContext, p: Params) -> CheckResult:
         f"ζ used {to_unit(ctx.bridge.damping_ratio, '%'):.3g} %; EN lower bound "
         f"{to_unit(zeta, '%'):.3g} % + Δζ {to_unit(dz, '%'):.3g} % = {to_unit(cap, '%'):.3g} %"
     )
+    if not ctx.bridge.is_single_span:
+        msg += f" (Table 6.6 with L = the longest span, {L:g} m)"
     if not res.passed:
         msg += " — the analysis uses more damping than EN 1991-2 allows (unconservative)"
     return replace(res, note=msg)
