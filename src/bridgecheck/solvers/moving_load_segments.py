@@ -444,21 +444,42 @@ def _state_block(
 def _static_moment(
     model: SegmentModel, train: Train, tab: _SpeedTables, t: Array, x: Array
 ) -> Array:
-    """``Σ_j P_j IL_M(x, x_j(t))`` at every time and point (exact influence lines)."""
-    vt = tab.v * t
+    """``Σ_j P_j IL_M(x, x_j(t))`` at every time and point (exact influence lines).
+
+    The influence line is split as in :mod:`bridgecheck.model.statics`: the support moments
+    (one three-moment solve per axle position, then linear between the supports of x's span)
+    plus the simple-span moment ``min(a, ξ)(L − max(a, ξ))/L`` of the axles on x's own span,
+    summed per time with ``bincount``; the same numbers as ``statics.influence_moment`` summed
+    over the axles, without its (axles × points) intermediates."""
+    st = model.statics
+    edges = model.edges
+    n_sp = edges.size - 1
+    spans = np.diff(edges)
+    kx = np.clip(np.searchsorted(edges, x, side="right") - 1, 0, n_sp - 1)
+    sx = x - edges[kx]
+    u = sx / spans[kx]
     out = np.zeros((t.size, x.size))
-    a = vt[:, None] - train.positions_m[None, :]
-    length = float(model.edges[-1])
-    block = max(1, _BLOCK_VALUES // max(1, train.n_axles * x.size))
-    for t0 in range(0, t.size, block):
-        blk = slice(t0, min(t.size, t0 + block))
-        ab = a[blk]
-        ti, j = np.nonzero((ab >= 0.0) & (ab <= length))
-        if ti.size == 0:
+    a = tab.v * t[:, None] - train.positions_m[None, :]
+    ti, j = np.nonzero((a >= 0.0) & (a <= float(edges[-1])))
+    if ti.size == 0:
+        return out
+    ap, load = a[ti, j], train.loads_n[j]
+    if st.continuous and n_sp > 1:
+        sm = st.support_moments(ap) * load[:, None]  # (pairs, N + 1)
+        smt = np.zeros((t.size, n_sp + 1))
+        for c in range(1, n_sp):
+            smt[:, c] = np.bincount(ti, weights=sm[:, c], minlength=t.size)
+        out += smt[:, kx] * (1.0 - u)[None, :] + smt[:, kx + 1] * u[None, :]
+    ka = np.clip(np.searchsorted(edges, ap, side="right") - 1, 0, n_sp - 1)
+    for k in range(n_sp):
+        cols = np.flatnonzero(kx == k)
+        sel = np.flatnonzero(ka == k)
+        if cols.size == 0 or sel.size == 0:
             continue
-        il = model.statics.influence_moment(x, ab[ti, j])
-        starts = np.flatnonzero(np.r_[True, ti[1:] != ti[:-1]])
-        out[ti[starts] + t0] = np.add.reduceat(il * train.loads_n[j][:, None], starts, axis=0)
+        sa, w, tk, L = ap[sel] - edges[k], load[sel] / spans[k], ti[sel], spans[k]
+        for c in cols:
+            g = w * np.minimum(sa, sx[c]) * (L - np.maximum(sa, sx[c]))
+            out[:, c] += np.bincount(tk, weights=g, minlength=t.size)
     return out
 
 
