@@ -13,11 +13,18 @@
 
 One span: :func:`deck_for_checks` is the bridge itself and the significant modes are mode 1
 only, so the pipeline is today's.
+
+On a viaduct of simple spans the check also runs :func:`span_count_study`: the car-body
+maximum against the number of spans, so the report shows whether the vehicle response has
+converged over the viaduct's spans.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
+from dataclasses import replace
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pandas as pd
@@ -26,9 +33,14 @@ from numpy.typing import NDArray
 from bridgecheck.analysis import cross_check as xc
 from bridgecheck.analysis.resonance import resonance_speed_kmh
 from bridgecheck.analysis.significant_modes import SignificantMode, significant_modes
-from bridgecheck.model.bridge import Bridge
+from bridgecheck.model.bridge import MAX_SPANS, Bridge
 from bridgecheck.model.decks import deck_for_checks, identical_decks
 from bridgecheck.model.train import Train
+from bridgecheck.solvers.base import SolverSettings
+from bridgecheck.units import kmh_to_ms
+
+if TYPE_CHECKING:
+    from bridgecheck.solvers.viaduct import SpanCountStudy
 
 __all__ = [
     "compare",
@@ -37,6 +49,8 @@ __all__ = [
     "identical_decks",
     "other_resonances_kmh",
     "resonance_frequencies_hz",
+    "span_count_study",
+    "study_counts",
 ]
 
 
@@ -114,3 +128,53 @@ def compare(
         return pd.DataFrame(columns=list(xc.TABLE_COLUMNS))
     out = pd.concat(parts, ignore_index=True)
     return out.sort_values(["speed_kmh"], kind="stable").reset_index(drop=True)
+
+
+#: Largest span count of the car-body convergence study beyond the viaduct's own.
+_STUDY_FACTOR = 2
+
+
+def study_counts(n_spans: int) -> tuple[int, ...]:
+    """Span counts of the car-body study: 1 … N, then 2N (at most the 30 spans of one bridge),
+    so the figure shows whether the viaduct's own count has converged."""
+    top = min(MAX_SPANS, _STUDY_FACTOR * n_spans)
+    return tuple(sorted({*range(1, n_spans + 1), top}))
+
+
+def span_count_study(
+    bridge: Bridge,
+    trains: Sequence[Train],
+    governing: pd.DataFrame,
+    settings: SolverSettings,
+    vbi_ran: bool,
+) -> SpanCountStudy | None:
+    """Car-body maximum against the number of spans of a viaduct of simple spans
+    (:func:`bridgecheck.solvers.viaduct.body_acceleration_against_spans`): the train with the
+    largest car-body acceleration at the speed where it occurred (VBI when the check ran it,
+    else the sprung-mass model at the governing DAF speed of the first train with vehicle data).
+    None for a continuous girder, one span, or no train with vehicle data."""
+    from bridgecheck.solvers.viaduct import body_acceleration_against_spans
+
+    if bridge.n_spans < 2 or bridge.continuity != "simple":
+        return None
+    by_name = {t.name: t for t in trains if t.has_vehicle_data}
+    if not by_name or governing is None or len(governing) == 0:
+        return None
+    col = "max_body_acceleration_ms2"
+    rows = governing[governing["train"].isin(list(by_name))]
+    if len(rows) == 0:
+        return None
+    if vbi_ran and col in rows and rows[col].notna().any():
+        row = rows.loc[rows[col].astype(float).idxmax()]
+        speed_kmh, model = float(row[f"speed_at_{col}_kmh"]), "vbi"
+    else:
+        row = rows.iloc[0]
+        speed_kmh, model = float(row["speed_at_max_daf_kmh"]), "sprung_mass"
+    return body_acceleration_against_spans(
+        bridge,
+        by_name[str(row["train"])],
+        float(kmh_to_ms(speed_kmh)),
+        model,
+        study_counts(bridge.n_spans),
+        replace(settings, output_x_m=()),
+    )

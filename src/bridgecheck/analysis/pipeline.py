@@ -263,9 +263,18 @@ def check(
         assert run.rules is not None  # run_case ran the rules
         with clock("histories_s"):
             histories = time_histories(project, setup, run.plan, run.tables.governing)
-        return assemble_report(
+        with clock("span_study_s"):
+            study = ms.span_count_study(
+                project.bridge,
+                project.trains,
+                run.tables.governing,
+                setup.solver,
+                run.plan.cross_check or run.plan.analysis_model == "vbi",
+            )
+        report = assemble_report(
             project, setup, run.plan, run.tables, histories, run.rules, label, clock
         )
+        return report if study is None else replace(report, span_study=study)
     return _bounded_report(runs, setup, label, clock)
 
 

@@ -49,6 +49,10 @@ class CheckReport:
             ``acceleration_case``, …), ``histories`` the governing case's; ``sweeps``,
             ``resonance`` and ``cross_check`` are the nominal bridge's (every case's are in
             ``bounds``).
+        span_study: on a viaduct of simple spans with a train that has vehicle data, the
+            car-body maximum against the number of spans
+            (:class:`~bridgecheck.solvers.viaduct.SpanCountStudy`, from
+            :func:`bridgecheck.analysis.multispan.span_count_study`); None otherwise.
     """
 
     project: Any
@@ -65,6 +69,7 @@ class CheckReport:
     created: str = ""
     timings: Mapping[str, float] = field(default_factory=dict)
     bounds: Any | None = None
+    span_study: Any | None = None
 
     def summary(self) -> Any:
         """Every result (sub-results indented in ``rule_id``) as a pandas DataFrame."""

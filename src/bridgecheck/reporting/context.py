@@ -1008,6 +1008,7 @@ def build_context(report: CheckReport, *, figures: bool = True) -> dict[str, Any
         ),
         "appendix": _appendix(report),
         "bounds": _bounds(report, figures),
+        "spans": _spans(report, figures),
     }
 
 
@@ -1017,3 +1018,11 @@ def _bounds(report: CheckReport, figures: bool) -> dict[str, Any]:
     from bridgecheck.reporting.bounds_context import bounds_section
 
     return bounds_section(report, figures)
+
+
+def _spans(report: CheckReport, figures: bool) -> dict[str, Any]:
+    """The chapter on a bridge of several spans (:mod:`bridgecheck.reporting.spans_context`);
+    ``{"ran": False}`` for one span."""
+    from bridgecheck.reporting.spans_context import spans_section
+
+    return spans_section(report, figures)
