@@ -7,7 +7,9 @@ comma-separated, cells with commas quoted):
 column               required  meaning
 ==================== ========= ==========================================================
 id                   yes       folder name: letters, digits, ``.``, ``_``, ``-`` (≤ 100)
-span_m               yes       span L [m]
+span_m               yes       span L [m] (or ``spans_m``)
+spans_m              no        several spans instead of span_m, e.g. ``40+56+40`` [m]
+continuity           no        with spans_m: continuous (default) | simple (a viaduct)
 EI_Nm2               one of    bending stiffness [N·m²], or E_Pa [Pa] with I_m4 [m⁴]
 E_Pa, I_m4
 mass_kg_per_m        one of    mass per metre [kg/m], or first_frequency_hz [Hz]
@@ -73,6 +75,8 @@ REQUIRED_COLUMNS = ("id", "span_m", "damping_ratio", "track", "max_line_speed_km
 STIFFNESS_COLUMNS = ("EI_Nm2", "E_Pa", "I_m4")
 MASS_COLUMNS = ("mass_kg_per_m", "first_frequency_hz")
 OPTIONAL_COLUMNS = (
+    "spans_m",
+    "continuity",
     "name",
     "type",
     "n_modes",
@@ -97,6 +101,7 @@ ALL_COLUMNS = (
 #: Numeric columns and the unit named in their error messages.
 _NUMERIC = {
     "span_m": "m",
+    "spans_m": "m",
     "EI_Nm2": "N·m²",
     "E_Pa": "Pa",
     "I_m4": "m⁴",
@@ -123,7 +128,7 @@ _BRIDGE_NUMBERS = (
     "first_frequency_hz",
     "damping_ratio",
 )
-_BRIDGE_COLUMNS = ("name", *_BRIDGE_NUMBERS, "track", "type", "n_modes")
+_BRIDGE_COLUMNS = ("name", *_BRIDGE_NUMBERS, "track", "type", "n_modes", "spans_m", "continuity")
 _ANALYSIS_TEXT = ("model", "cross_check", "track_maintenance")
 _ANALYSIS_COLUMNS = ("max_line_speed_kmh", *_ANALYSIS_TEXT)
 _ID_RE = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._-]{0,99}$")
@@ -351,6 +356,8 @@ def _row_mapping(cells: _Cells, base: Path) -> dict[str, Any]:
     """Cells → project mapping, every cell checked with a message naming row, column, value."""
     _check_id(cells)
     for col in REQUIRED_COLUMNS:
+        if col == "span_m" and "spans_m" in cells.values and cells.text("spans_m"):
+            continue  # several spans instead of one
         if not cells.text(col):
             raise InputError(cells.where(col), cells.raw(col), "a value (required column)")
     bridge = _bridge_table(cells)
@@ -374,8 +381,27 @@ def _check_id(cells: _Cells) -> None:
         )
 
 
+def _spans_cell(cells: _Cells) -> list[float]:
+    """``40+56+40`` → [40.0, 56.0, 40.0] (the project checks count and sizes)."""
+    parts = cells.text("spans_m").split("+")
+    where = cells.where("spans_m")
+    if any(not p.strip() for p in parts):
+        raise InputError(
+            where, cells.raw("spans_m"), "span lengths in m joined by '+', e.g. 40+56+40"
+        )
+    return [_number(p.strip(), where, "spans_m") for p in parts]
+
+
 def _bridge_table(cells: _Cells) -> dict[str, Any]:
     bridge: dict[str, Any] = {c: cells.number(c) for c in _BRIDGE_NUMBERS if cells.text(c)}
+    if "spans_m" in cells.values and cells.text("spans_m"):
+        if "span_m" in bridge:
+            raise InputError(
+                cells.where("span_m"), cells.raw("span_m"), "empty when spans_m is given"
+            )
+        bridge["spans_m"] = _spans_cell(cells)
+    if "continuity" in cells.values and cells.text("continuity"):
+        bridge["continuity"] = cells.text("continuity")
     _check_stiffness_and_mass(cells, bridge)
     bridge["track"] = cells.text("track")
     bridge["name"] = cells.text("name") or cells.id
@@ -480,7 +506,7 @@ def _column_of(field_name: str, step_given: bool) -> str | None:
         key = field_name.split(".")[2]
         return f"{key}_lo" if key in BOUNDED_KEYS else None
     if field_name.startswith("bridge."):
-        return field_name.split(".", 1)[1]
+        return field_name.split(".", 1)[1].split("[", 1)[0]
     return None
 
 
@@ -618,7 +644,11 @@ def _check_header(header: list[str], fname: str) -> None:
             )
         if header.count(col) > 1:
             raise InputError(f"{fname} header", col, "each column once")
-    missing = [c for c in REQUIRED_COLUMNS if c not in header]
+    missing = [
+        c
+        for c in REQUIRED_COLUMNS
+        if c not in header and not (c == "span_m" and "spans_m" in header)
+    ]
     if missing:
         raise InputError(
             f"{fname} header",
