@@ -100,7 +100,10 @@ class AccelerationCutoff:
         return cls.from_values(builtin_value)
 
     def of(self, bridge: Bridge) -> float:
-        """The cut-off frequency of ``bridge`` [Hz]."""
+        """The cut-off frequency of ``bridge`` [Hz]; a viaduct of simple spans: the highest of
+        its decks' own cut-offs (each deck is its own structure)."""
+        if bridge.n_spans > 1 and bridge.continuity == "simple":
+            return max(self.of(deck) for deck in bridge.decks())
         return max(
             self.minimum_hz,
             self.f1_factor * bridge.first_frequency_hz,
