@@ -50,6 +50,7 @@ import pytest
 from bridgecheck.analysis.pipeline import check
 from bridgecheck.errors import BridgecheckError
 from bridgecheck.model.bounds import DATA_KEYS as BOUNDS_DATA_KEYS
+from bridgecheck.model.bridge import Bridge
 from bridgecheck.model.project import project_from_mapping
 from bridgecheck.model.train_library import get_train, hslm_b, list_trains
 from bridgecheck.packs.en1990_a2 import PACK as EN1990
@@ -268,6 +269,25 @@ def _ctx(span: float, f1: float, v: float, **kw: Any) -> Any:
     )
 
 
+def _girder_ctx(spans: list[float], continuity: str) -> Any:
+    """A bridge of several spans (LΦ of continuous decks, the comfort span factors)."""
+    bridge = Bridge.from_parameters(
+        spans_m=spans,
+        EI_Nm2=2.5e11,
+        mass_kg_per_m=20000.0,
+        damping_ratio=0.01,
+        continuity=continuity,
+        n_modes=3,
+    )
+    speeds = [150.0, 250.0, 300.0]
+    return make_context(
+        bridge=bridge,
+        max_line_speed_kmh=250.0,
+        design=design_frame("T", speeds, [1.1, 1.4, 1.2], [0.8, 2.1, 1.5]),
+        bridge_type="prestressed_concrete",
+    )
+
+
 @cache
 def rule_contexts() -> tuple[Any, ...]:
     """Inputs chosen so that every value of every pack document takes part in some result."""
@@ -292,6 +312,9 @@ def rule_contexts() -> tuple[Any, ...]:
         _ctx(32.51, 4.898, 350.0),  # TB 10621 frequency table: span tolerance
         _ctx(32.0, 4.898, 360.0),  # speeds just above the TB 10621 tables
     ]
+    for spans in ([30.0, 30.0], [30.0, 40.0, 30.0], [25.0] * 4, [25.0] * 5):  # Table 6.2 case 5.2
+        out.append(_girder_ctx(spans, "continuous"))
+    out.append(_girder_ctx([30.0] * 3, "simple"))  # a viaduct: the A2.4.4.3.2 span factor
     for v in (250.0, 251.0, 300.0, 301.0, 350.0):  # every row of the TB 10621 deflection table
         for span, f1 in ((32.0, 4.898), (41.0, 3.5), (60.0, 2.8), (82.0, 2.2), (90.0, 2.0)):
             out.append(_ctx(span, f1, v))
