@@ -10,7 +10,10 @@ import pytest
 from bridgecheck.batch.inventory import load_inventory
 from bridgecheck.errors import InputError
 
-HEADER = "id,span_m,spans_m,continuity,EI_Nm2,mass_kg_per_m,damping_ratio,track,max_line_speed_kmh,trains"
+HEADER = (
+    "id,span_m,spans_m,continuity,EI_Nm2,mass_kg_per_m,damping_ratio,track,"
+    "max_line_speed_kmh,trains"
+)
 
 
 def _csv(tmp_path: Path, *rows: str, header: str = HEADER) -> Path:
