@@ -165,7 +165,7 @@ def span_count_study(
     if len(rows) == 0:
         return None
     if vbi_ran and col in rows and rows[col].notna().any():
-        row = rows.loc[rows[col].astype(float).idxmax()]
+        row = rows.iloc[int(np.nanargmax(rows[col].to_numpy(dtype=float)))]
         speed_kmh, model = float(row[f"speed_at_{col}_kmh"]), "vbi"
     else:
         row = rows.iloc[0]

@@ -90,7 +90,9 @@ def _span_rows(report: CheckReport, rows: pd.DataFrame) -> list[dict[str, str]]:
         a, at, av = _at_max(rows, f"span_{k}_max_acceleration_ms2")
         m, mt, mv = _at_max(rows, f"span_{k}_max_sagging_moment_knm")
         md, mdt, mdv = _at_max(rows, f"span_{k}_moment_daf")
-        st = rows[rows["train"] == mt][f"span_{k}_static_sagging_moment_knm"] if mt != DASH else []
+        st: Any = (
+            rows[rows["train"] == mt][f"span_{k}_static_sagging_moment_knm"] if mt != DASH else []
+        )
         out.append(
             {
                 "span": str(k),
@@ -117,7 +119,7 @@ def _pier_rows(report: CheckReport, rows: pd.DataFrame) -> list[dict[str, str]]:
     for k in pier_numbers(list(rows.columns)):
         m, mt, mv = _at_max(rows, f"pier_{k}_max_moment_knm")
         f, ft, fv = _at_max(rows, f"pier_{k}_daf")
-        st = rows[rows["train"] == mt][f"pier_{k}_static_moment_knm"] if mt != DASH else []
+        st: Any = rows[rows["train"] == mt][f"pier_{k}_static_moment_knm"] if mt != DASH else []
         out.append(
             {
                 "pier": str(k),

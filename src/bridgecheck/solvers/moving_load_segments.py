@@ -477,9 +477,9 @@ def _static_moment(
         if cols.size == 0 or sel.size == 0:
             continue
         sa, w, tk, L = ap[sel] - edges[k], load[sel] / spans[k], ti[sel], spans[k]
-        for c in cols:
-            g = w * np.minimum(sa, sx[c]) * (L - np.maximum(sa, sx[c]))
-            out[:, c] += np.bincount(tk, weights=g, minlength=t.size)
+        for col in cols:
+            g = w * np.minimum(sa, sx[col]) * (L - np.maximum(sa, sx[col]))
+            out[:, col] += np.bincount(tk, weights=g, minlength=t.size)
     return out
 
 

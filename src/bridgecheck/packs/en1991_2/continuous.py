@@ -143,10 +143,10 @@ def lm71_girder_effects(p: Params, bridge: Bridge) -> GirderLM71:
     alpha = p.value("lm71.alpha")
     st = bridge.statics
     length = bridge.length_m
-    grid = (np.arange(int(np.ceil(length / _STEP_M))) + 0.5) * _STEP_M
+    grid = np.asarray((np.arange(int(np.ceil(length / _STEP_M))) + 0.5) * _STEP_M, dtype=float)
     grid = grid[grid < length]
     group = (n_ax - 1) * spacing
-    starts = np.arange(-group, length + _STEP_M, _STEP_M)
+    starts = np.asarray(np.arange(-group, length + _STEP_M, _STEP_M), dtype=float)
     x, span_of = section_points(bridge)
     piers = bridge.pier_x_m if bridge.is_continuous else np.zeros(0)
     xm = np.concatenate([x, piers])
