@@ -309,3 +309,38 @@ def test_project_dict_is_not_mutated():
     before = copy.deepcopy(d)
     project_from_mapping(d)
     assert d == before
+
+
+def test_cross_check_compare_assigns_each_speed_to_the_nearest_mode():
+    """Synthetic rows at the planned speeds of two significant modes: every VBI speed is
+    compared at the resonance of the mode it is nearest to, and the note names that mode."""
+    import pandas as pd
+
+    from bridgecheck.analysis.significant_modes import SignificantMode
+
+    t = get_train("CRH3", cars=2)
+    lv = t.characteristic_length_m
+    s = xc.CrossCheckSettings()
+    modes = (SignificantMode(1, 2.5, 2, 1.0), SignificantMode(2, 3.5, 1, 0.3))
+    rng = (144.0, 420.0)
+    speeds = ms.cross_check_speeds(t, [m.frequency_hz for m in modes], rng, s)
+    rows = pd.DataFrame(
+        {"speed_kmh": speeds, "daf": 1.2, "max_acceleration_ms2": 1.0, "train": t.name}
+    )
+    vbi = rows.assign(daf=1.1, max_acceleration_ms2=0.9)
+    tab = ms.compare(t, modes, rows, vbi, s, rng)
+    assert len(tab) == speeds.size
+    v1 = [resonance_speed_kmh(m.frequency_hz, lv, 1) for m in modes]
+    for _, r in tab.iterrows():
+        mode = 1 if "mode 1" in r["note"] else 2
+        others = [
+            resonance_speed_kmh(m.frequency_hz, lv, i)
+            for m in modes
+            for i in range(1, 4)
+            if m.mode != mode
+        ]
+        own = abs(r["speed_kmh"] / r["v_res_kmh"] - 1)
+        assert all(own <= abs(r["speed_kmh"] / o - 1) + 1e-12 for o in others)
+    assert {("mode 1" in n) for n in tab["note"]} == {True, False}
+    assert tab["deviation_rate"].to_numpy() == pytest.approx((1.2 - 1.1) / 1.1)
+    assert v1[0] < v1[1]
