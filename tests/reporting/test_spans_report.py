@@ -97,6 +97,10 @@ def test_viaduct_report_shows_the_car_body_convergence(tmp_path):
     # carried oscillation changes the contact forces a little, validation §9)
     deck = s.max_deck_displacement_m
     assert max(deck) / min(deck) - 1 < 1e-2
+    from bridgecheck.reporting.spans_context import spans_section
+
+    (row,) = spans_section(rep, figures=False)["span_rows"]  # one deck stands for every span
+    assert row["span"] == "1–3" and row["disp"] != "–" and row["daf"] != "–"
     out = tmp_path / "v.pdf"
     write_report(rep, out)
     text = _text(out)

@@ -269,6 +269,14 @@ def _bridge(project: Any) -> list[dict[str, str]]:
         ("Modes retained", "n", str(b.n_modes), ""),
         ("Acceleration cut-off frequency", "f_cut", fmt_num(b.acceleration_cutoff_hz()), "Hz"),
     ]
+    if not b.is_single_span:  # several spans: the spans, and what "span", EI and m̄ are
+        kind = "continuous girder" if b.is_continuous else "viaduct of simple spans"
+        spans = " + ".join(fmt_num(x) for x in b.spans)
+        rows[1:2] = [
+            ("Spans", "L₁ … Lₙ", f"{spans} ({kind})", "m"),
+            ("Longest span (EI, m̄ below are its)", "L", fmt_num(b.span_m), "m"),
+        ]
+        rows[-2] = ("Modes retained (per span)", "n", f"{b.n_modes} × {b.n_spans}", "")
     return [dict(quantity=q, symbol=s, value=v, unit=u) for q, s, v, u in rows]
 
 

@@ -46,6 +46,11 @@ def _model_rows(report: CheckReport) -> pd.DataFrame:
     return rows
 
 
+def _filled(rows: pd.DataFrame) -> list[str]:
+    """The columns the analysis model filled (the sweep table also holds other models')."""
+    return [str(c) for c in rows.columns if rows[c].notna().any()]
+
+
 def _at_max(rows: pd.DataFrame, col: str) -> tuple[str, str, str]:
     """(value, train, speed) at the maximum of ``col``."""
     if col not in rows or len(rows) == 0:
@@ -59,7 +64,7 @@ def _at_max(rows: pd.DataFrame, col: str) -> tuple[str, str, str]:
 
 def _span_rows(report: CheckReport, rows: pd.DataFrame) -> list[dict[str, str]]:
     b = report.project.bridge
-    nums = span_numbers(list(rows.columns))
+    nums = span_numbers(_filled(rows))
     out = []
     if not nums:  # one deck of identical simple spans, swept as one span
         d, dt, dv = _at_max(rows, "max_displacement_mm")
@@ -116,7 +121,7 @@ def _span_rows(report: CheckReport, rows: pd.DataFrame) -> list[dict[str, str]]:
 def _pier_rows(report: CheckReport, rows: pd.DataFrame) -> list[dict[str, str]]:
     piers = report.project.bridge.pier_x_m
     out = []
-    for k in pier_numbers(list(rows.columns)):
+    for k in pier_numbers(_filled(rows)):
         m, mt, mv = _at_max(rows, f"pier_{k}_max_moment_knm")
         f, ft, fv = _at_max(rows, f"pier_{k}_daf")
         st: Any = rows[rows["train"] == mt][f"pier_{k}_static_moment_knm"] if mt != DASH else []
