@@ -223,3 +223,17 @@ def test_deck_acceleration_counts_modes_per_span():
     b2 = _girder([40.0, 56.0, 40.0], EI_Nm2=3.105e11, n_modes=2)
     r2 = run(EN1990, "en1990-a2:A2.4.4.2.1", _ctx(b2))
     assert r2.status is Status.WARN and "n_modes = 2" in r2.note
+
+
+def test_simple_span_tables_of_other_packs_are_not_applied_to_a_continuous_girder():
+    from bridgecheck.packs.tb10621 import PACK as TB
+    from bridgecheck.packs.uic776_2 import PACK as UIC
+
+    ctx = _ctx(_girder([40.0, 56.0, 40.0]))
+    for pack, rid in (
+        (TB, "tb10621:deflection"),
+        (TB, "tb10621:frequency"),
+        (UIC, "uic776-2:frequency-limits"),
+    ):
+        r = run(pack, rid, ctx)
+        assert r.status is Status.NOT_APPLICABLE and "continuous" in r.note, rid

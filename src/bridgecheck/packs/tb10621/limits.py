@@ -6,6 +6,7 @@ import bisect
 import math
 from dataclasses import replace
 
+from bridgecheck.model.decks import deck_for_checks
 from bridgecheck.packs.en1991_2 import formulas as F
 from bridgecheck.rules import quantities as Q
 from bridgecheck.rules.checks import (
@@ -20,6 +21,13 @@ from bridgecheck.rules.results import CheckResult, ClauseRef
 from bridgecheck.units import ms_to_kmh
 
 DOC = "tb10621"
+
+
+#: Why the span tables of this pack give n/a on a continuous girder or unequal viaduct decks.
+_SIMPLE_ONLY = (
+    "the recalled TB 10621 tables are for simple spans; a continuous girder (or a viaduct of "
+    "unequal decks) is not covered by this pack"
+)
 
 
 def _c(clause: str = "") -> ClauseRef:
@@ -112,10 +120,13 @@ def vertical_deflection(ctx: CheckContext, p: Params) -> CheckResult:
     design speed (= maximum line speed) and span (L). The table is for several simple
     double-track spans; the span-arrangement multipliers are not applied (stated).
     """
+    bridge = deck_for_checks(ctx.bridge)
+    if not bridge.is_single_span:
+        return p.na(_SIMPLE_ONLY)
     speeds = tuple(float(ms_to_kmh(s)) for s in p.value("deflection.design_speeds"))
     n = deflection_ratio(
         ctx.max_line_speed_kmh,
-        ctx.bridge.span_m,
+        bridge.span_m,
         speeds,
         p.value("deflection.span_breaks"),
         p.value("deflection.span_ratios"),
@@ -126,14 +137,14 @@ def vertical_deflection(ctx: CheckContext, p: Params) -> CheckResult:
             f"({speeds[0]:.0f}–{speeds[-1]:.0f} km/h)"
         )
     zk = F.load_model_effects(
-        ctx.bridge,
+        bridge,
         p.value("zk_load.axle_load"),
         int(p.value("zk_load.axle_count")),
         p.value("zk_load.axle_spacing"),
         p.value("zk_load.distributed_load"),
         p.value("zk_load.clear_gap"),
     )
-    L = ctx.bridge.span_m
+    L = bridge.span_m
     limit_mm = to_unit(L / n, "mm")
     res = p.check(
         demand=to_unit(zk["deflection_m"], "mm"),
@@ -161,6 +172,8 @@ def first_frequency(ctx: CheckContext, p: Params) -> CheckResult:
     """n0 ≥ C/L for the common spans of the recalled table (L). Below the limit → WARN: a
     train–bridge coupling analysis is needed (bridgecheck runs one).
     """
+    if not deck_for_checks(ctx.bridge).is_single_span:
+        return p.na(_SIMPLE_ONLY)
     speeds = [float(ms_to_kmh(s)) for s in p.value("frequency.design_speeds")]
     spans = list(p.value("frequency.spans"))
     tol = p.value("frequency.span_tolerance")

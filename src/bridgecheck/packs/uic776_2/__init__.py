@@ -53,8 +53,11 @@ def deck_acceleration(ctx: CheckContext, p: Params) -> CheckResult:
 )
 def frequency_limits_rule(ctx: CheckContext, p: Params) -> CheckResult:
     """Same form as EN 1991-2 Figure 6.10 (ERRI D214 origin; L), with this document's numbers.
-    Outside → WARN (dynamic analysis required; bridgecheck performs one)."""
-    L = ctx.bridge.span_m
+    Outside → WARN (dynamic analysis required; bridgecheck performs one). Simple spans only
+    (the limits of a continuous deck are EN 1991-2's, with LΦ): n/a on a continuous girder."""
+    if ctx.bridge.is_continuous:
+        return p.na("limits for simple spans; a continuous girder is checked by EN 1991-2 (LΦ)")
+    L = float(max(ctx.bridge.spans))
     lo, hi = F.frequency_span_range_from(p)
     if not lo <= L <= hi:
         return p.na(f"span {L:g} m outside {lo:g}–{hi:g} m")
