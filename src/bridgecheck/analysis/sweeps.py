@@ -380,7 +380,9 @@ def sweep(
     Columns: train, model, speed_kmh, speed_m_s, max_displacement_mm, static_displacement_mm,
     daf (= max dynamic / max static midspan displacement), max_acceleration_ms2,
     time_of_max_displacement_s, time_of_max_acceleration_s; vbi adds max_body_acceleration_ms2
-    and max_wheel_unloading (ΔP/P = max over axles and time of (P − F_contact)/P).
+    and max_wheel_unloading (ΔP/P = max over axles and time of (P − F_contact)/P). A bridge of
+    several spans adds ``span_k_*`` and ``pier_k_*`` columns
+    (:mod:`bridgecheck.analysis.span_columns`); the columns above are then the governing values.
     """
     return sweep_many(
         bridge,

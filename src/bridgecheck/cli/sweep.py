@@ -30,7 +30,8 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
         help="speed sweep of one train model over the project's trains",
         description="Run one passage per speed for every train of the project and write the "
         "maxima (midspan displacement, DAF, deck acceleration; vbi: car-body acceleration and "
-        "wheel unloading) to a CSV file.",
+        "wheel unloading) to a CSV file. On a bridge of several spans the columns are the "
+        "governing values and span_k_* / pier_k_* columns give every span and pier.",
     )
     p.add_argument("project", metavar="PROJECT.toml", help="project file")
     p.add_argument(
