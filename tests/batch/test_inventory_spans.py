@@ -71,3 +71,28 @@ def test_missing_both_span_columns_is_a_header_error(tmp_path):
     header = HEADER.replace("id,span_m,spans_m,", "id,")
     with pytest.raises(InputError, match="span_m"):
         load_inventory(_csv(tmp_path, "B,,3e11,2e4,0.01,ballasted,250,HSLM-A1", header=header))
+
+
+def test_batch_runs_a_continuous_girder_and_a_viaduct(tmp_path, capsys):
+    """A line with a 40+56+40 m girder and a 3 × 32 m viaduct through ``bridgecheck batch``:
+    both checked and ranked in the summary (with the longest span)."""
+    import csv
+
+    from bridgecheck.cli import main
+
+    header = HEADER + ",speeds_kmh,speed_step_kmh,n_modes,model,standards"
+    inv = _csv(
+        tmp_path,
+        "C1,,40+56+40,,3.1e11,22000,0.01,ballasted,250,HSLM-A1,250..290,40,2,moving_load,EN1991-2",
+        "V1,,32+32+32,simple,3.9e11,20000,0.02,ballasted,250,HSLM-A1,250..290,40,2,moving_load,"
+        "EN1991-2",
+        header=header,
+    )
+    out = tmp_path / "line"
+    argv = ["batch", str(inv), "-o", str(out), "--serial", "-q", "--no-summary-pdf", "--no-report"]
+    code = main(argv)
+    assert code in (0, 1), capsys.readouterr().err
+    rows = list(csv.DictReader((out / "summary.csv").open(encoding="utf-8")))
+    assert {r["id"]: r["state"] for r in rows} == {"C1": "ok", "V1": "ok"}
+    spans = {r["id"]: float(r["span_m"]) for r in rows}
+    assert spans == {"C1": 56.0, "V1": 32.0}  # the longest span
