@@ -106,3 +106,24 @@ def test_viaduct_report_shows_the_car_body_convergence(tmp_path):
     text = _text(out)
     assert "Car-body acceleration against the number of spans" in text
     assert "ran once, on one deck" in text
+
+
+@pytest.mark.parametrize(
+    "name, spans, continuous",
+    [
+        ("continuous_40_56_40.toml", (40.0, 56.0, 40.0), True),
+        ("viaduct_5x32.toml", (32.0,) * 5, False),
+    ],
+)
+def test_multi_span_examples_load(name, spans, continuous):
+    """The two examples (their full checks are timed by benchmarks/bench_spans.py)."""
+    from pathlib import Path
+
+    from bridgecheck.model.project import load_project
+
+    root = Path(__file__).resolve().parents[2]
+    p = load_project(root / "examples" / name)
+    assert p.bridge.spans == spans and p.bridge.is_continuous is continuous
+    assert name in (root / "README.md").read_text(encoding="utf-8")
+    if continuous:
+        assert [t.name for t in p.trains] == [f"HSLM-A{i}" for i in range(1, 11)]
