@@ -60,7 +60,8 @@ def test_html_chapter_has_three_figures_and_the_mode_table(girder_report):
     html = render_html(girder_report)
     chapter = html[html.index('id="spans"') :]
     chapter = chapter[: chapter.index("</section>")]
-    assert chapter.count("<svg ") == 2  # girder, mode shapes (no car-body study: HSLM)
+    # girder, mode shapes, envelopes along the girder (no car-body study: HSLM has no vehicle)
+    assert chapter.count("<svg ") == 3
     assert "significant" in chapter and "Results per pier" in chapter
 
 

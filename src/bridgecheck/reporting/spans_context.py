@@ -9,8 +9,9 @@ template context built from a :class:`~bridgecheck.analysis.report.CheckReport`;
 - per span: the design maxima over every train and speed of the analysis model (deflection,
   deflection DAF, deck acceleration, sagging moment and its DAF, each with its train and speed;
   the DAFs against the exact static value of the same train over the same points); per pier:
-  the hogging moment and its DAF. A viaduct of identical simple spans is checked on one deck:
-  one row stands for every span;
+  the hogging moment and its DAF; the deflection and deck-acceleration envelopes along the
+  girder at each train's governing speed (every span point). A viaduct of identical simple
+  spans is checked on one deck: one row stands for every span;
 - a viaduct: the car-body maximum against the number of spans crossed (its convergence).
 """
 
@@ -193,6 +194,23 @@ def _modes(report: CheckReport, figures: bool) -> dict[str, Any]:
     }
 
 
+def _envelopes(report: CheckReport, figures: bool) -> str:
+    """Envelope figure from the time histories that carry per-point maxima (the swept model at
+    each train's governing speed); "" when there are none."""
+    curves = []
+    for label, r in dict(report.histories).items():
+        spans = getattr(r, "spans", ())
+        if not spans or "(vbi)" in label:
+            continue
+        x = [float(v) for s in spans for v in s.x_m]
+        w = [1e3 * float(v) for s in spans for v in s.point_max_displacement_m]
+        a = [float(v) for s in spans for v in s.point_max_acceleration_m_s2]
+        curves.append((label, x, w, a))
+    if not figures or not curves:
+        return ""
+    return sfigs.envelope_figure(curves, report.project.bridge.support_x_m.tolist())
+
+
 def _study(report: CheckReport, figures: bool) -> dict[str, Any]:
     s = report.span_study
     if s is None:
@@ -246,6 +264,7 @@ def spans_section(report: CheckReport, figures: bool = True) -> dict[str, Any]:
         else "",
         "modes": _modes(report, figures),
         "span_rows": _span_rows(report, rows),
+        "envelope_figure": _envelopes(report, figures),
         "pier_rows": _pier_rows(report, rows),
         "model": report.project.analysis.model.replace("_", " "),
         "study": _study(report, figures),

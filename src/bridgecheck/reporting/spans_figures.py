@@ -7,6 +7,8 @@
 - :func:`mode_shapes_figure` — the lowest mode shapes along the girder (each scaled to a peak
   of 1), with their frequencies; the significant modes (the ones whose resonance speeds count)
   drawn bold.
+- :func:`envelope_figure` — the deflection and deck-acceleration maxima at every span point
+  along the girder, one line per time history (each train at its governing speed);
 - :func:`span_count_figure` — the car-body maximum of a viaduct against the number of spans it
   crosses (its convergence), with the viaduct's own count marked.
 """
@@ -27,7 +29,7 @@ from bridgecheck.reporting.figures import (
     _to_svg,
 )
 
-__all__ = ["girder_figure", "mode_shapes_figure", "span_count_figure"]
+__all__ = ["envelope_figure", "girder_figure", "mode_shapes_figure", "span_count_figure"]
 
 
 def girder_figure(
@@ -130,3 +132,27 @@ def span_count_figure(
         _style_axes(ax)
         ax.legend(loc="lower right", frameon=False)
         return _to_svg(fig, "car-body acceleration against the number of spans")
+
+
+def envelope_figure(
+    curves: Sequence[tuple[str, Sequence[float], Sequence[float], Sequence[float]]],
+    supports_m: Sequence[float],
+) -> str:
+    """Deflection and deck-acceleration envelopes along the girder: per curve (label, x [m],
+    max |w| [mm], max |a| [m/s²]) at the span points, one panel each."""
+    with matplotlib.rc_context(_RC):
+        fig = _new_figure(3.6)
+        top, bottom = fig.subplots(2, 1, sharex=True)
+        for n, (label, x, w, a) in enumerate(curves):
+            style = dict(color=_PALETTE[n % len(_PALETTE)], lw=1.0, marker="o", ms=2.0)
+            top.plot(x, w, label=_mpl_text(label), **style)
+            bottom.plot(x, a, **style)
+        for ax in (top, bottom):
+            for s in supports_m:
+                ax.axvline(float(s), color="#808080", lw=0.5)
+            _style_axes(ax)
+        top.set_ylabel("max deflection [mm]")
+        bottom.set_ylabel("max deck acc. [m/s²]")
+        bottom.set_xlabel("x from the entry support [m]")
+        top.legend(loc="center left", bbox_to_anchor=(1.01, 0.5), frameon=False, fontsize=6.0)
+        return _to_svg(fig, "deflection and deck-acceleration envelopes along the girder")
