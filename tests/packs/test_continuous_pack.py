@@ -237,3 +237,19 @@ def test_simple_span_tables_of_other_packs_are_not_applied_to_a_continuous_girde
     ):
         r = run(pack, rid, ctx)
         assert r.status is Status.NOT_APPLICABLE and "continuous" in r.note, rid
+
+
+def test_annex_c_per_effect_on_a_continuous_girder():
+    """A real train on 40+56+40 m: one sub-result per effect, each demand = (1 + φ)·the exact
+    static effect of the train (1e-9), with LΦ of Table 6.2 case 5.2 in K = v/(2·LΦ·n0)."""
+    b = _girder([40.0, 56.0, 40.0])
+    t = get_train("CRH3", cars=8)
+    ctx = make_context(bridge=b, trains=(t,), max_line_speed_kmh=250.0)
+    r = run(EN1991, "en1991-2:annexC", ctx)
+    assert len(r.sub_results) == 5
+    one_plus = r.inputs["one_plus_phi"]
+    k = (250 / 3.6) / (2 * (1.3 * 136 / 3) * b.first_frequency_hz)
+    assert r.inputs["K"] == pytest.approx(k, rel=1e-12)
+    pier = next(s for s in r.sub_results if s.inputs["effect"] == "pier 1 hogging")
+    hog, _ = b.max_static_hogging(t, 40.0)
+    assert pier.demand == pytest.approx(one_plus * hog / 1e3, rel=1e-9)
