@@ -344,3 +344,38 @@ def test_cross_check_compare_assigns_each_speed_to_the_nearest_mode():
     assert {("mode 1" in n) for n in tab["note"]} == {True, False}
     assert tab["deviation_rate"].to_numpy() == pytest.approx((1.2 - 1.1) / 1.1)
     assert v1[0] < v1[1]
+
+
+def test_vbi_governs_each_span_and_pier_column_where_larger():
+    """The design rows take VBI's per-span / per-pier dynamic value where VBI ran and is
+    larger, column by column; static values stay; speeds without VBI keep the model's."""
+    import pandas as pd
+
+    from bridgecheck.analysis.pipeline import _design
+
+    model = pd.DataFrame(
+        {
+            "train": "t",
+            "model": "corrected_moving_load",
+            "speed_kmh": [200.0, 250.0],
+            "daf": [1.2, 1.3],
+            "max_displacement_mm": [5.0, 6.0],
+            "static_displacement_mm": [4.0, 4.0],
+            "max_acceleration_ms2": [1.0, 2.0],
+            "span_1_daf": [1.2, 1.3],
+            "pier_1_daf": [1.1, 1.5],
+            "pier_1_static_moment_knm": [100.0, 100.0],
+        }
+    )
+    vbi = model.assign(
+        model="vbi",
+        daf=[1.0, 1.25],
+        span_1_daf=[1.5, 1.0],
+        pier_1_daf=[1.0, 1.7],
+        pier_1_static_moment_knm=[999.0, 999.0],
+    ).iloc[[1]]
+    d = _design(model, vbi, "corrected_moving_load")
+    assert d["span_1_daf"].tolist() == [1.2, 1.3]  # VBI ran at 250 only, and is smaller there
+    assert d["pier_1_daf"].tolist() == [1.1, 1.7]
+    assert d["pier_1_static_moment_knm"].tolist() == [100.0, 100.0]
+    assert d["daf"].tolist() == [1.2, 1.3]

@@ -38,6 +38,7 @@ from __future__ import annotations
 
 import contextlib
 import platform
+import re
 import time
 from collections.abc import Callable, Iterator, Mapping
 from concurrent.futures import Executor
@@ -688,9 +689,12 @@ def _design(model_rows: pd.DataFrame, vbi: pd.DataFrame | None, model: str) -> p
 
 
 def _vbi_governs_where_larger(d: pd.DataFrame, vbi: pd.DataFrame) -> pd.DataFrame:
-    """Replace DAF (with its displacement) and deck acceleration by VBI's where VBI is larger."""
+    """Replace DAF (with its displacement) and deck acceleration by VBI's where VBI is larger;
+    on several spans each per-span / per-pier DAF and maximum likewise, column by column
+    (:func:`_span_columns_where_larger`)."""
+    spans = _shared_span_columns(d, vbi)
     w = vbi[vbi["model"] == "vbi"][
-        ["train", "speed_kmh", "daf", "max_displacement_mm", "max_acceleration_ms2"]
+        ["train", "speed_kmh", "daf", "max_displacement_mm", "max_acceleration_ms2", *spans]
     ]
     d["_k"] = np.round(d["speed_kmh"].to_numpy(dtype=float), SPEED_DECIMALS)
     w = w.assign(_k=np.round(w["speed_kmh"].to_numpy(dtype=float), SPEED_DECIMALS)).drop(
@@ -705,7 +709,32 @@ def _vbi_governs_where_larger(d: pd.DataFrame, vbi: pd.DataFrame) -> pd.DataFram
     over_a = has & (j["max_acceleration_ms2_vbi"] > j["max_acceleration_ms2"])
     j.loc[over_a, "max_acceleration_ms2"] = j.loc[over_a, "max_acceleration_ms2_vbi"]
     j.loc[over_a, "acceleration_source"] = "vbi"
-    return j.drop(columns=["_k", "daf_vbi", "max_displacement_mm_vbi", "max_acceleration_ms2_vbi"])
+    _span_columns_where_larger(j, spans)
+    return j.drop(
+        columns=["_k", "daf_vbi", "max_displacement_mm_vbi", "max_acceleration_ms2_vbi"]
+        + [f"{c}_vbi" for c in spans]
+    )
+
+
+#: Per-span / per-pier quantities VBI replaces where larger (its dynamic values; the static
+#: values are the same train's exact statics in both models).
+_SPAN_DYNAMIC = re.compile(
+    r"^(span_\d+_(daf|moment_daf|max_displacement_mm|max_acceleration_ms2|max_sagging_moment_knm)"
+    r"|pier_\d+_(daf|max_moment_knm))$"
+)
+
+
+def _shared_span_columns(d: pd.DataFrame, vbi: pd.DataFrame) -> list[str]:
+    """Dynamic per-span / per-pier columns both the design rows and VBI have."""
+    return [c for c in d.columns if _SPAN_DYNAMIC.match(str(c)) and c in vbi.columns]
+
+
+def _span_columns_where_larger(j: pd.DataFrame, spans: list[str]) -> None:
+    """In place: each per-span / per-pier dynamic value is VBI's where VBI ran and is larger."""
+    for c in spans:
+        other = j[f"{c}_vbi"]
+        over = other.notna() & (other > j[c])
+        j.loc[over, c] = other[over]
 
 
 def _require_finite(design: pd.DataFrame) -> None:
