@@ -53,6 +53,10 @@ class CheckReport:
             :class:`~bridgecheck.analysis.irregular_track.IrregularTrack` (the samples × speeds
             on the bridge and on plain track, with their statistics; the nominal bridge's
             with bounds); None without.
+        span_study: on a viaduct of simple spans with a train that has vehicle data, the
+            car-body maximum against the number of spans
+            (:class:`~bridgecheck.solvers.viaduct.SpanCountStudy`, from
+            :func:`bridgecheck.analysis.multispan.span_count_study`); None otherwise.
     """
 
     project: Any
@@ -70,6 +74,7 @@ class CheckReport:
     timings: Mapping[str, float] = field(default_factory=dict)
     bounds: Any | None = None
     irregular: Any | None = None
+    span_study: Any | None = None
 
     def summary(self) -> Any:
         """Every result (sub-results indented in ``rule_id``) as a pandas DataFrame."""

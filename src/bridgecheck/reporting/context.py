@@ -269,6 +269,14 @@ def _bridge(project: Any) -> list[dict[str, str]]:
         ("Modes retained", "n", str(b.n_modes), ""),
         ("Acceleration cut-off frequency", "f_cut", fmt_num(b.acceleration_cutoff_hz()), "Hz"),
     ]
+    if not b.is_single_span:  # several spans: the spans, and what "span", EI and m̄ are
+        kind = "continuous girder" if b.is_continuous else "viaduct of simple spans"
+        spans = " + ".join(fmt_num(x) for x in b.spans)
+        rows[1:2] = [
+            ("Spans", "L₁ … Lₙ", f"{spans} ({kind})", "m"),
+            ("Longest span (EI, m̄ below are its)", "L", fmt_num(b.span_m), "m"),
+        ]
+        rows[-2] = ("Modes retained (per span)", "n", f"{b.n_modes} × {b.n_spans}", "")
     return [dict(quantity=q, symbol=s, value=v, unit=u) for q, s, v, u in rows]
 
 
@@ -1009,6 +1017,7 @@ def build_context(report: CheckReport, *, figures: bool = True) -> dict[str, Any
         "appendix": _appendix(report),
         "bounds": _bounds(report, figures),
         "irregular": _irregular(report, figures),
+        "spans": _spans(report, figures),
     }
 
 
@@ -1026,3 +1035,11 @@ def _bounds(report: CheckReport, figures: bool) -> dict[str, Any]:
     from bridgecheck.reporting.bounds_context import bounds_section
 
     return bounds_section(report, figures)
+
+
+def _spans(report: CheckReport, figures: bool) -> dict[str, Any]:
+    """The chapter on a bridge of several spans (:mod:`bridgecheck.reporting.spans_context`);
+    ``{"ran": False}`` for one span."""
+    from bridgecheck.reporting.spans_context import spans_section
+
+    return spans_section(report, figures)
