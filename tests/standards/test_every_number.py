@@ -50,6 +50,7 @@ import pytest
 from bridgecheck.analysis.pipeline import check
 from bridgecheck.errors import BridgecheckError
 from bridgecheck.model.bounds import DATA_KEYS as BOUNDS_DATA_KEYS
+from bridgecheck.model.bridge import Bridge
 from bridgecheck.model.project import project_from_mapping
 from bridgecheck.model.train_library import get_train, hslm_b, list_trains
 from bridgecheck.packs.en1990_a2 import PACK as EN1990
@@ -62,11 +63,14 @@ from bridgecheck.rules.engine import run_packs
 from bridgecheck.rules.registry import registry_from_packs
 from bridgecheck.rules.testing import (
     design_frame,
+    irregular_frame,
     make_context,
     pack_data,
     paper_bridge,
     vbi_frame,
 )
+
+from _support.projects import variant
 
 ROOT = Path(__file__).resolve().parents[2]
 SOURCE = ROOT / "standards"
@@ -268,6 +272,45 @@ def _ctx(span: float, f1: float, v: float, **kw: Any) -> Any:
     )
 
 
+def _irregular(v: float) -> Any:
+    """Irregular-track statistics (3 samples × 3 speeds) whose mean, p95 and max differ."""
+    speeds = [0.6 * v, 0.9 * v, 1.2 * v]
+    spread = [[0.8, 0.9, 1.0], [1.0, 1.1, 1.3], [0.9, 1.0, 1.1]]
+
+    def scaled(base: float) -> list[list[float]]:
+        return [[base * x for x in row] for row in spread]
+
+    return irregular_frame(
+        "T",
+        speeds,
+        {
+            "body_acceleration_m_s2": scaled(0.6),
+            "sperling": scaled(2.3),
+            "wheel_unloading": scaled(0.3),
+            "contact_loss": [[0.0] * 3] * 3,
+        },
+    )
+
+
+def _girder_ctx(spans: list[float], continuity: str) -> Any:
+    """A bridge of several spans (LΦ of continuous decks, the comfort span factors)."""
+    bridge = Bridge.from_parameters(
+        spans_m=spans,
+        EI_Nm2=2.5e11,
+        mass_kg_per_m=20000.0,
+        damping_ratio=0.01,
+        continuity=continuity,
+        n_modes=3,
+    )
+    speeds = [150.0, 250.0, 300.0]
+    return make_context(
+        bridge=bridge,
+        max_line_speed_kmh=250.0,
+        design=design_frame("T", speeds, [1.1, 1.4, 1.2], [0.8, 2.1, 1.5]),
+        bridge_type="prestressed_concrete",
+    )
+
+
 @cache
 def rule_contexts() -> tuple[Any, ...]:
     """Inputs chosen so that every value of every pack document takes part in some result."""
@@ -292,6 +335,10 @@ def rule_contexts() -> tuple[Any, ...]:
         _ctx(32.51, 4.898, 350.0),  # TB 10621 frequency table: span tolerance
         _ctx(32.0, 4.898, 360.0),  # speeds just above the TB 10621 tables
     ]
+    out.append(_ctx(32.0, 4.898, 350.0, irregular=_irregular(350.0)))  # the vehicle checks
+    for spans in ([30.0, 30.0], [30.0, 40.0, 30.0], [25.0] * 4, [25.0] * 5):  # Table 6.2 case 5.2
+        out.append(_girder_ctx(spans, "continuous"))
+    out.append(_girder_ctx([30.0] * 3, "simple"))  # a viaduct: the A2.4.4.3.2 span factor
     for v in (250.0, 251.0, 300.0, 301.0, 350.0):  # every row of the TB 10621 deflection table
         for span, f1 in ((32.0, 4.898), (41.0, 3.5), (60.0, 2.8), (82.0, 2.2), (90.0, 2.0)):
             out.append(_ctx(span, f1, v))
@@ -314,26 +361,14 @@ def rules_observation(doc_id: str, i: int) -> str:
 
 
 # ------------------------------------------------------------------------- pipeline probes
-SMALL = {
-    "bridge": {
-        "name": "b",
-        "span_m": 20.0,
-        "E_Pa": 3.45e10,
-        "I_m4": 0.80,
-        "mass_kg_per_m": 17000.0,
-        "damping_ratio": 0.01,
-        "track": "ballasted",
-        "type": "prestressed_concrete",
-    },
-    "trains": [{"name": "HSLM-A1"}],
-    "analysis": {
+SMALL = variant(
+    bridge={"type": "prestressed_concrete"},
+    analysis={
         "speeds_kmh": {"from": 300, "to": 340, "step": 20},
         "max_line_speed_kmh": 300,
-        "model": "moving_load",
         "standards": ["UIC776-2"],
     },
-    "solver": {"serial": True},
-}
+)
 
 
 def _project(**analysis: Any) -> Any:
@@ -513,6 +548,50 @@ def test_changing_the_number_changes_its_consumer(
         f"{_label(rel, path)}: changed {old!r} → {new!r} in {rel}, but the {probe!r} consumer "
         "gave the same output: the value is not read (orphan) or a copy of it lives in code"
     )
+
+
+# --------------------------------------------------------------------------- text values
+#: Every text value of the standards documents (the statistic over the rail samples that a
+#: vehicle check uses) and another allowed value: the rules' results must change with it.
+TEXT_SWAPS: dict[str, str] = {
+    "en1990-a2/irregular_track.statistic": "p95",
+    "tb10621/irregular_track.comfort_statistic": "max",
+    "tb10621/irregular_track.safety_statistic": "mean",
+}
+
+
+def text_cases() -> list[tuple[str, Path_]]:
+    """Every ``unit = "text"`` value of the standards documents."""
+    out = []
+    for rel in DOC_FILES:
+        for group, body in _read(rel).items():
+            if not isinstance(body, dict):
+                continue
+            for name, v in body.items():
+                if isinstance(v, dict) and v.get("unit") == "text":
+                    out.append((rel, (group, name, "value")))
+    return out
+
+
+def test_every_text_value_is_registered() -> None:
+    labels = {_label(rel, path) for rel, path in text_cases()}
+    assert labels == set(TEXT_SWAPS), labels ^ set(TEXT_SWAPS)
+
+
+@pytest.mark.parametrize("rel, path", text_cases(), ids=lambda x: str(x))
+def test_changing_a_text_value_changes_the_rules(
+    standards_copy: Path, rel: str, path: Path_
+) -> None:
+    doc_id = str(_read(rel)["document"]["id"])
+    base = _baseline("rules", doc_id)
+    data = copy.deepcopy(_read(rel))
+    old = _get(data, path)
+    _get(data, path[:-1])[path[-1]] = TEXT_SWAPS[_label(rel, path)]
+    with Swap(standards_copy, rel, data):
+        for i, obs in enumerate(_observe("rules", doc_id)):
+            if obs != base[i]:
+                return
+    pytest.fail(f"{_label(rel, path)}: changed {old!r} in {rel}, but no rule result changed")
 
 
 # ------------------------------------------------------------------------ the test's own parts

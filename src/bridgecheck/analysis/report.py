@@ -49,6 +49,14 @@ class CheckReport:
             ``acceleration_case``, …), ``histories`` the governing case's; ``sweeps``,
             ``resonance`` and ``cross_check`` are the nominal bridge's (every case's are in
             ``bounds``).
+        irregular: with ``[irregularity]``, the
+            :class:`~bridgecheck.analysis.irregular_track.IrregularTrack` (the samples × speeds
+            on the bridge and on plain track, with their statistics; the nominal bridge's
+            with bounds); None without.
+        span_study: on a viaduct of simple spans with a train that has vehicle data, the
+            car-body maximum against the number of spans
+            (:class:`~bridgecheck.solvers.viaduct.SpanCountStudy`, from
+            :func:`bridgecheck.analysis.multispan.span_count_study`); None otherwise.
     """
 
     project: Any
@@ -65,6 +73,8 @@ class CheckReport:
     created: str = ""
     timings: Mapping[str, float] = field(default_factory=dict)
     bounds: Any | None = None
+    irregular: Any | None = None
+    span_study: Any | None = None
 
     def summary(self) -> Any:
         """Every result (sub-results indented in ``rule_id``) as a pandas DataFrame."""

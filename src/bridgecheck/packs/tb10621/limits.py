@@ -6,20 +6,26 @@ import bisect
 import math
 from dataclasses import replace
 
+from bridgecheck.errors import InputError
+from bridgecheck.model.decks import deck_for_checks
 from bridgecheck.packs.en1991_2 import formulas as F
 from bridgecheck.rules import quantities as Q
-from bridgecheck.rules.checks import (
-    deck_acceleration_check,
-    frequency_band_check,
-    vbi_maximum_check,
-)
+from bridgecheck.rules.checks import deck_acceleration_check, frequency_band_check
 from bridgecheck.rules.context import CheckContext, Params
 from bridgecheck.rules.data import to_unit
 from bridgecheck.rules.registry import rule
 from bridgecheck.rules.results import CheckResult, ClauseRef
+from bridgecheck.rules.vehicle_checks import vehicle_check
 from bridgecheck.units import ms_to_kmh
 
 DOC = "tb10621"
+
+
+#: Why the span tables of this pack give n/a on a continuous girder or unequal viaduct decks.
+_SIMPLE_ONLY = (
+    "the recalled TB 10621 tables are for simple spans; a continuous girder (or a viaduct of "
+    "unequal decks) is not covered by this pack"
+)
 
 
 def _c(clause: str = "") -> ClauseRef:
@@ -66,19 +72,24 @@ def deck_acceleration(ctx: CheckContext, p: Params) -> CheckResult:
     id="tb10621:car-body-acceleration",
     clause=_c(),
     title="Car-body vertical acceleration (TB 10621, VBI)",
-    data=_k("car_body", "vertical_acceleration"),
+    data=_k("car_body", "vertical_acceleration") + _k("irregular_track", "comfort_statistic"),
     confidence="L",
     quantity=Q.CAR_BODY_ACCELERATION,
 )
 def car_body_acceleration(ctx: CheckContext, p: Params) -> CheckResult:
-    """max vertical car-body acceleration from the VBI model ≤ the limit (L)."""
-    return vbi_maximum_check(
+    """max vertical car-body acceleration (body centre and above each bogie, unfiltered) from
+    the VBI model ≤ the limit (L); on the irregular track the statistic
+    ``irregular_track.comfort_statistic`` over the samples, on a smooth track a lower bound
+    (WARN)."""
+    return vehicle_check(
         ctx,
         p,
-        "max_body_acceleration_ms2",
-        "car_body.vertical_acceleration",
-        "m/s2",
-        "car-body acceleration",
+        quantity="body_acceleration_m_s2",
+        smooth_column="max_body_acceleration_ms2",
+        limit_key="car_body.vertical_acceleration",
+        statistic_key="irregular_track.comfort_statistic",
+        unit="m/s2",
+        what="car-body acceleration",
     )
 
 
@@ -86,15 +97,69 @@ def car_body_acceleration(ctx: CheckContext, p: Params) -> CheckResult:
     id="tb10621:wheel-unloading",
     clause=_c(),
     title="Wheel-load reduction rate ΔP/P (TB 10621, VBI)",
-    data=_k("wheel_unloading", "ratio_limit"),
+    data=_k("wheel_unloading", "ratio_limit") + _k("irregular_track", "safety_statistic"),
     confidence="L",
     quantity=Q.WHEEL_UNLOADING,
 )
 def wheel_unloading(ctx: CheckContext, p: Params) -> CheckResult:
-    """max ΔP/P = (P_static − P_min)/P_static over axles, from the VBI contact forces ≤ the
-    limit (L)."""
-    return vbi_maximum_check(
-        ctx, p, "max_wheel_unloading", "wheel_unloading.ratio_limit", "-", "wheel unloading ΔP/P"
+    """max ΔP/P = (P_static − P_min)/P_static over axles, from the VBI contact forces (the
+    wheel's inertia on the profile included) ≤ the limit (L); on the irregular track the
+    statistic ``irregular_track.safety_statistic`` over the samples, and a loss of contact on
+    the bridge FAILs; on a smooth track a lower bound (WARN)."""
+    return vehicle_check(
+        ctx,
+        p,
+        quantity="wheel_unloading",
+        smooth_column="max_wheel_unloading",
+        limit_key="wheel_unloading.ratio_limit",
+        statistic_key="irregular_track.safety_statistic",
+        unit="-",
+        what="wheel unloading ΔP/P",
+        contact_loss=True,
+    )
+
+
+SPERLING_GRADES = ("excellent", "good", "acceptable")
+
+
+@rule(
+    id="tb10621:sperling",
+    clause=_c(),
+    title="Vertical Sperling ride index Wz (TB 10621 / GB 5599 scale, VBI)",
+    data=_k("sperling", *SPERLING_GRADES) + _k("irregular_track", "comfort_statistic"),
+    confidence="L",
+    quantity=Q.RIDE_INDEX,
+)
+def sperling(ctx: CheckContext, p: Params) -> CheckResult:
+    """Wz (continuous B_v weighting, :mod:`bridgecheck.irregularity.comfort`) of every car at
+    the body centre and above each bogie ≤ the grade's limit (L; GB 5599 scale: excellent,
+    good, acceptable). Target: ``ctx.extra["sperling_grade"]``, default ``acceptable`` (the
+    pass mark of the scale); the note states the grade reached. Needs the irregular-track VBI:
+    the smooth-track VBI gives no ride index (WARN)."""
+    grade = str(ctx.extra.get("sperling_grade", "acceptable"))
+    if grade not in SPERLING_GRADES:
+        raise InputError("sperling_grade", grade, "one of " + ", ".join(SPERLING_GRADES))
+    res = vehicle_check(
+        ctx,
+        p,
+        quantity="sperling",
+        smooth_column=None,
+        limit_key=f"sperling.{grade}",
+        statistic_key="irregular_track.comfort_statistic",
+        unit="-",
+        what="Sperling ride index Wz",
+    )
+    if res.demand is None:
+        return res
+    limits = {g: p.value(f"sperling.{g}") for g in SPERLING_GRADES}
+    reached = next((g for g in SPERLING_GRADES if res.demand <= limits[g] + 1e-12), "below")
+    return replace(
+        res,
+        inputs={**res.inputs, "target_grade": grade, "grade_reached": reached},
+        note=res.note
+        + f"; target {grade}, reached {reached} ("
+        + ", ".join(f"{g} ≤ {limits[g]:.4g}" for g in SPERLING_GRADES)
+        + ")",
     )
 
 
@@ -112,10 +177,13 @@ def vertical_deflection(ctx: CheckContext, p: Params) -> CheckResult:
     design speed (= maximum line speed) and span (L). The table is for several simple
     double-track spans; the span-arrangement multipliers are not applied (stated).
     """
+    bridge = deck_for_checks(ctx.bridge)
+    if not bridge.is_single_span:
+        return p.na(_SIMPLE_ONLY)
     speeds = tuple(float(ms_to_kmh(s)) for s in p.value("deflection.design_speeds"))
     n = deflection_ratio(
         ctx.max_line_speed_kmh,
-        ctx.bridge.span_m,
+        bridge.span_m,
         speeds,
         p.value("deflection.span_breaks"),
         p.value("deflection.span_ratios"),
@@ -126,14 +194,14 @@ def vertical_deflection(ctx: CheckContext, p: Params) -> CheckResult:
             f"({speeds[0]:.0f}–{speeds[-1]:.0f} km/h)"
         )
     zk = F.load_model_effects(
-        ctx.bridge,
+        bridge,
         p.value("zk_load.axle_load"),
         int(p.value("zk_load.axle_count")),
         p.value("zk_load.axle_spacing"),
         p.value("zk_load.distributed_load"),
         p.value("zk_load.clear_gap"),
     )
-    L = ctx.bridge.span_m
+    L = bridge.span_m
     limit_mm = to_unit(L / n, "mm")
     res = p.check(
         demand=to_unit(zk["deflection_m"], "mm"),
@@ -161,6 +229,8 @@ def first_frequency(ctx: CheckContext, p: Params) -> CheckResult:
     """n0 ≥ C/L for the common spans of the recalled table (L). Below the limit → WARN: a
     train–bridge coupling analysis is needed (bridgecheck runs one).
     """
+    if not deck_for_checks(ctx.bridge).is_single_span:
+        return p.na(_SIMPLE_ONLY)
     speeds = [float(ms_to_kmh(s)) for s in p.value("frequency.design_speeds")]
     spans = list(p.value("frequency.spans"))
     tol = p.value("frequency.span_tolerance")
