@@ -9,9 +9,10 @@ Usage::
 Inventory: N simply supported spans from 10 to 40 m, first frequency halfway between the
 EN 1991-2 Figure 6.10 limits, damping from Table 6.6 (prestressed concrete), ballasted, max line
 speed 300 km/h → 144 … 360 km/h at 1 km/h (217 speeds) × 10 HSLM-A trains = 2170 passages per
-bridge, default model (corrected moving load), no per-bridge PDF (reports are timed separately:
-see BENCHMARKS.md). Each backend writes to a fresh folder; the result files of every backend are
-compared byte for byte with the first one.
+bridge, default model (corrected moving load), no per-bridge PDF unless ``--reports pdf`` (then
+each worker renders its bridges' reports, as ``bridgecheck batch`` does, and the wall time is
+also given per bridge and extrapolated to 200 bridges). Each backend writes to a fresh folder;
+the result files of every backend are compared byte for byte with the first one.
 
 Backends: ``pool1``/``pool2`` (the local process pool of every command), ``dask1``/``dask2``
 (Dask LocalCluster of single-threaded worker processes), ``serial``. The load average
@@ -67,11 +68,34 @@ def _code_digest() -> str:
     return h.hexdigest()
 
 
+def _cpu_s() -> float:
+    """User + system CPU seconds of this process and of its children that have ended."""
+    import resource
+
+    me, kids = (
+        resource.getrusage(resource.RUSAGE_SELF),
+        resource.getrusage(resource.RUSAGE_CHILDREN),
+    )
+    return me.ru_utime + me.ru_stime + kids.ru_utime + kids.ru_stime
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--bridges", type=int, default=200)
     ap.add_argument("--backends", default="pool1,pool2,dask1,dask2")
     ap.add_argument("--keep", action="store_true", help="keep the output folders")
+    ap.add_argument(
+        "--reports",
+        choices=("pdf", "html"),
+        default=None,
+        help="also write each bridge's report (rendered in the workers, as `bridgecheck batch`)",
+    )
+    ap.add_argument(
+        "--previous-rendering",
+        action="store_true",
+        help="render the reports with the previous settings (bridgecheck.reporting.speed."
+        "PREVIOUS; inherited by forked pool workers, so Linux process pools only)",
+    )
     args = ap.parse_args()
 
     from bridgecheck.batch.inventory import load_inventory
@@ -93,26 +117,37 @@ def main() -> int:
     )
     ref = None
     code0 = _code_digest()
+    from bridgecheck.reporting import speed
+
+    settings = speed.PREVIOUS if args.previous_rendering else speed.CURRENT
+    if args.reports:
+        print(f"report rendering: {'previous' if args.previous_rendering else 'current'}")
     for name in args.backends.split(","):
         kind = {"pool": "process", "dask": "dask", "serial": "serial"}[name.rstrip("0123456789")]
         workers = int(name[len(name.rstrip("0123456789")) :] or 1)
         spec = ExecutorSpec(kind, workers=workers if kind != "serial" else None)
+        rendering = speed.using(settings)
         out = work / name
         load0 = os.getloadavg()[0]
+        cpu0 = _cpu_s()
         t0 = time.perf_counter()
-        with open_executor(spec) as ex:  # start-up of workers/cluster is included
+        with rendering, open_executor(spec) as ex:  # start-up of workers/cluster is included
             s = run_batch(
                 inv,
                 out,
                 executor=ex,
-                report_format=None,
+                report_format=args.reports,
                 summary_pdf=False,
                 backend=spec.describe(),
             )
         wall = time.perf_counter() - t0
+        cpu = _cpu_s() - cpu0  # this process and its finished workers
         load1 = os.getloadavg()[0]
         bad = [o for o in s.outcomes if o.state != "checked"]
         assert not bad, bad[:2]
+        if args.reports:
+            n_reports = len(list(out.rglob(f"report.{args.reports}")))
+            assert n_reports == args.bridges, (n_reports, args.bridges)
         d = _digest(out)
         ref = ref or d
         same = "identical" if d == ref else "DIFFERENT"
@@ -121,6 +156,18 @@ def main() -> int:
         print(
             f"{name:<8} {workers:>7} {wall:8.1f} {inv.passages / wall:11.1f} {load0:12.2f} "
             f"{load1:11.2f}  {same}",
+            flush=True,
+        )
+        per, per_cpu = wall / args.bridges, cpu / args.bridges
+        print(
+            f"{'':<8} per bridge: {per:.2f} s wall, {per_cpu:.2f} s CPU (all processes); "
+            f"200 bridges ≈ {200 * per / 60:.1f} min at this load, "
+            f"≈ {200 * per_cpu / max(workers, 1) / 60:.1f} min if every worker had its core"
+            + (
+                f" (with {args.reports} reports; target with PDFs, 2 workers: ≤ 4 min)"
+                if args.reports
+                else ""
+            ),
             flush=True,
         )
     if not args.keep:
