@@ -80,7 +80,10 @@ def test_sweep_vbi_stops_on_a_ctrl_c_of_the_whole_group(example: Path) -> None:
 def test_serial_vbi_sweep_stops_although_compiled_loops_run_in_threads(example: Path) -> None:
     """No pool: the parent itself runs the compiled kernel in a thread pool, whose shutdown
     waits for loops that never return to the interpreter; the stop ends the process anyway."""
-    args = ["sweep", "p.toml", "--model", "vbi", "--speeds", "50:500:1", "--out", "s.csv"]
+    # 4,501 speeds: ≈ 10 s of integration on an idle 2-core machine, ≈ 30 s loaded, so the
+    # signal 4 s after the start always falls inside the integration (1 km/h steps finished
+    # within the 4 s on an idle machine once the kernel got faster).
+    args = ["sweep", "p.toml", "--model", "vbi", "--speeds", "50:500:0.1", "--out", "s.csv"]
     run = start([*args, "--serial", "--quiet"], example)
     time.sleep(4.0)  # imports done, integrating
     assert run.proc.poll() is None
