@@ -305,54 +305,86 @@ def sweep_many(
         chunk_size: speeds per task (default by model); part of the plan, so results never
             depend on the executor.
     """
+    trains = _check_inputs(bridge, trains, model)
+    st = _sweep_settings(settings)
+    solver_module(model, st)  # fail early on an unknown combination
+    tasks = _plan(bridge, trains, _check_speeds(speeds_kmh), model, st, chunk_size)
+    ex = _executor_argument(executor, serial)
+    if ex is None and len(tasks) == 1:
+        ex = "serial"
+    results = _run_tasks(tasks, ex, max_workers, progress)
+    return _assemble(tasks, results, model)
+
+
+def _check_inputs(bridge: Bridge, trains: Sequence[Train], model: str) -> list[Train]:
+    """The bridge, the trains (at least one) and the model name, each checked; the trains as a
+    list."""
     if not isinstance(bridge, Bridge):
         raise InputError("bridge", type(bridge).__name__, "a bridgecheck.Bridge")
-    trains = list(trains)
-    if not trains:
+    out = list(trains)
+    if not out:
         raise InputError("trains", "[]", "at least one train")
-    for i, tr in enumerate(trains):
+    for i, tr in enumerate(out):
         if not isinstance(tr, Train):
             raise InputError(f"trains[{i}]", type(tr).__name__, "a bridgecheck Train")
     v.string("model", model, choices=MODELS)
+    return out
+
+
+def _sweep_settings(settings: SolverSettings | None) -> SolverSettings:
+    """The solver settings of a sweep: maxima only (histories are never kept)."""
     st = SolverSettings(keep_histories=False) if settings is None else settings
     if not isinstance(st, SolverSettings):
         raise InputError("settings", type(st).__name__, "a SolverSettings instance")
-    if st.keep_histories:
-        st = replace(st, keep_histories=False)  # a sweep keeps maxima only
-    solver_module(model, st)  # fail early on an unknown combination
-    speeds = _check_speeds(speeds_kmh)
-    tasks = _plan(bridge, trains, speeds, model, st, chunk_size)
-    total = len(tasks)
-    results: list[dict[str, Any] | None] = [None] * total
+    return replace(st, keep_histories=False) if st.keep_histories else st
+
+
+def _executor_argument(executor: Executor | str | None, serial: bool) -> Executor | str | None:
+    """``"serial"``, an Executor, or None (a pool made here); anything else is refused."""
+    allowed = "'serial', None or a concurrent.futures.Executor"
     if isinstance(executor, str):
         if executor != "serial":
-            raise InputError(
-                "executor", executor, "'serial', None or a concurrent.futures.Executor"
-            )
-        serial = True
-        executor = None
+            raise InputError("executor", executor, allowed)
+        return "serial"
     if executor is not None and not isinstance(executor, Executor):
-        raise InputError(
-            "executor", type(executor).__name__, "'serial', None or a concurrent.futures.Executor"
-        )
-    if serial or (executor is None and total == 1):
+        raise InputError("executor", type(executor).__name__, allowed)
+    return "serial" if serial else executor
+
+
+def _run_tasks(
+    tasks: list[_Task],
+    executor: Executor | str | None,
+    max_workers: int | None,
+    progress: Callable[[int, int], None] | None,
+) -> list[dict[str, Any]]:
+    """The columns of every task, in plan order, in this process (``"serial"``) or on the
+    executor (None: a process pool of ``max_workers``)."""
+    total = len(tasks)
+    if executor == "serial":
+        out = []
         for k, task in enumerate(tasks):
-            results[k] = _run_task(task)
+            out.append(_run_task(task))
             if progress is not None:
                 progress(k + 1, total)
-    else:
-        if max_workers is not None and executor is None:
-            v.integer("max_workers", max_workers, 1, 1024)
-        with use_executor(executor, max_workers) as ex:
-            assert isinstance(ex, Executor)  # a string executor was turned into serial above
-            futs = {ex.submit(_run_task, task): task.order for task in tasks}
-            for done, fut in enumerate(as_completed(futs), start=1):
-                results[futs[fut]] = fut.result()
-                if progress is not None:
-                    progress(done, total)
+        return out
+    if max_workers is not None and executor is None:
+        v.integer("max_workers", max_workers, 1, 1024)
+    results: list[dict[str, Any] | None] = [None] * total
+    with use_executor(executor, max_workers) as ex:
+        assert isinstance(ex, Executor)  # "serial" was handled above
+        futs = {ex.submit(_run_task, task): task.order for task in tasks}
+        for done, fut in enumerate(as_completed(futs), start=1):
+            results[futs[fut]] = fut.result()
+            if progress is not None:
+                progress(done, total)
+    assert all(r is not None for r in results)
+    return [r for r in results if r is not None]
+
+
+def _assemble(tasks: list[_Task], results: list[dict[str, Any]], model: str) -> pd.DataFrame:
+    """One DataFrame: a row per train and speed, the sweep columns first."""
     frames = []
     for task, cols in zip(tasks, results, strict=True):
-        assert cols is not None
         df = pd.DataFrame(cols)
         df.insert(0, "model", model)
         df.insert(0, "train", task.train.name)
