@@ -53,7 +53,13 @@ def _cli(src: Path) -> tuple[list[str], dict[str, str]]:
 
 def _parser_imports(src: Path, top: int) -> list[str]:
     """The heaviest modules (cumulative µs) imported to build the parser."""
-    code = "import bridgecheck.cli.app as a; a.build_parser()"
+    # the parser's module: bridgecheck/cli/app.py now, bridgecheck/cli.py before the layout change
+    module = (
+        "bridgecheck.cli.app"
+        if (src / "bridgecheck" / "cli" / "app.py").exists()
+        else "bridgecheck.cli"
+    )
+    code = f"import {module} as a; a.build_parser()"
     err = subprocess.run(
         [sys.executable, "-X", "importtime", "-c", code],
         env=_env(src),
