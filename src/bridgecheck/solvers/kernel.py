@@ -29,9 +29,17 @@ peak (round-off that walks with the number of steps); velocities and acceleratio
 as ``a₁(x_{n+1} − x_n) − ẋ_n`` and ``a₀(x_{n+1} − x_n) − a₂ẋ_n − ẍ_n`` and carry the round-off
 of x amplified by ≈ 1/(ωΔt) and 1/(ωΔt)²: 1e-10 and 5e-10 (docs/validation.md, section 7).
 
+Layout: :func:`_run_speed` integrates one speed and reads as the step of the numpy path, block
+by block; each block is a small helper (shape rows, unit predictors, wheel loads, the condensed
+matrix, unit recovery, Newmark update, contact forces, maxima, histories) that numba inlines
+into the loop (see "arguments" below for why some loops are written out). :func:`run_batch`
+packs the arguments and shares the speeds between threads.
+
 ``cache=True``: the compiled code is written next to this file (or numba's user cache) on the
-first call (≈ 20–25 s of JIT on the 2-core machine) and loaded by later processes (≈ 0.3 s);
-:func:`warm_up` does that once.
+first call (≈ 40–60 s of JIT on the shared 2-core machine) and loaded by later processes
+(≈ 0.3 s); :func:`warm_up` does that once. All compiled functions live in this one file on
+purpose: numba checks a cached function against its own source file only, so an inlined
+helper edited in another module would leave a stale cache behind.
 """
 
 from __future__ import annotations
@@ -313,668 +321,631 @@ def _rdot(A: NDArray[np.float64], r: int, b: NDArray[np.float64]) -> float:
     return s
 
 
-# --------------------------------------------------------------------------- one speed
-@_njit()
-def _run_speed(  # type: ignore[no-untyped-def]  # numba infers the argument types
-    i,
-    v,
-    N,
-    x_start,
-    dt,
-    a0,
-    a1,
-    a2,
-    kind,
-    span,
-    length,
-    wave,
-    element,
-    nodes,
-    phi_w,
-    phi_t,
-    nodal,
-    edges,
-    seg_ptr,
-    seg_coord,
-    seg_terms,
-    mb,
-    cb,
-    kb,
-    k_hat,
-    phi_out,
-    phi_out_acc,
-    phi_mid,
-    phi_mid_acc,
-    P,
-    mw,
-    nun,
-    nw,
-    nu,
-    E,
-    E1,
-    cww,
-    kww,
-    muu,
-    cuu,
-    kuu,
-    cuw,
-    kuw,
-    Ainv,
-    Bw,
-    AinvBu,
-    AinvCuw,
-    cwu,
-    kwu,
-    minv,
-    follow,
-    Pu,
-    Pud,
-    Pudd,
-    body_dof,
-    pitch_dof,
-    conv,
-    lti,
-    springs,
-    rec_veh,
-    keep_h,
-    keep_s,
-    has_track,
-    track,
-    q0,
-    qd0,
-    maxd,
-    tmaxd,
-    maxa,
-    tmaxa,
-    fmin,
-    fmax,
-    bmax,
-    pmax,
-    hd,
-    hv,
-    ha,
-    hf,
-    hb,
-    hp,
-    hq,
-    hqd,
-    hu,
-    hud,
-    fail,
-):
-    nb = mb.size
-    n_ax = P.size
-    geom = (
-        kind,
-        span,
-        length,
-        wave,
-        element,
-        nodes,
-        phi_w,
-        phi_t,
-        nodal,
-        edges,
-        seg_ptr,
-        seg_coord,
-        seg_terms,
-    )
-    q = q0.copy()
-    qd = qd0.copy()
-    sin_a = np.zeros(P.size)
-    cos_a = np.ones(P.size)
-    s_step = 0.0
-    c_step = 1.0
-    if kind == MODAL:
-        s_step = math.sin(v * dt * (math.pi / span))
-        c_step = math.cos(v * dt * (math.pi / span))
-    qdd = np.empty(nb)
-    for m in range(nb):
+# --------------------------------------------------------------------------- arguments
+# run_batch passes the kernel's arrays in tuples, unpacked once per speed by _run_speed:
+#   run      x_start (n_ax,), dt, a0, a1, a2             axle offsets, Newmark coefficients
+#   geom     kind, span, length, wave, element, nodes, phi_w, phi_t, nodal, edges, seg_ptr,
+#            seg_coord, seg_terms                         the basis (_shape_row, _geometry)
+#   deck     mb, cb, kb, k_hat, phi_out, phi_out_acc, phi_mid, phi_mid_acc
+#   vehicle  P, mw, nun, nw, nu, body_dof, pitch_dof     axle loads, wheel masses, sizes
+#   units    E, E1, cww, kww, muu, cuu, kuu, cuw, kuw, Ainv, Bw, AinvBu, AinvCuw, cwu, kwu,
+#            minv, follow, Pu, Pud, Pudd                  per-unit blocks (_matrices)
+#   flags    conv, lti, springs, rec_veh, keep_h, keep_s, has_track
+#   maxima   maxd, tmaxd, maxa, tmaxa, fmin, fmax, bmax, pmax, fail   (written per speed)
+#   hist     hd, hv, ha, hf, hb, hp, hq, hqd, hu, hud                (written per speed, row)
+# Inside the step loop every helper is inlined (inline="always": the loop compiles to one
+# function, as fast as the single loop it replaced) and takes its arrays one by one. Each
+# array argument of an inlined helper is an assignment that numba reference-counts; most of
+# these are pruned again, but not all: tuples of arrays unpacked inside the loop, helpers
+# around a call of a compiled (non-inlined) function and helpers called once per unit in a
+# branch of the unit loop kept atomic reference counts (measured: 1.15–1.7× the time of the
+# loop). Hence the helpers that loop over the units themselves (_ground_units_step,
+# _ground_contacts) and the calls of _shape_row and the solvers written out in _run_speed.
+Array = NDArray[np.float64]
+IntArray = NDArray[np.int64]
+BoolArray = NDArray[np.bool_]
+
+
+# --------------------------------------------------------------------------- start (t = 0)
+@_njit(inline="always")
+def _bridge_start_acceleration(mb: Array, cb: Array, kb: Array, q: Array, qd: Array) -> Array:
+    """q̈(0) = −(K_b q + C_b q̇)/M_b: free vibration from (q0, q̇0), no axle on the deck."""
+    qdd = np.empty(mb.size)
+    for m in range(mb.size):
         qdd[m] = (-kb[m] * q[m] - cb[m] * qd[m]) / mb[m]
-    u = np.zeros((nun, nu))
-    ud = np.zeros((nun, nu))
-    udd = np.zeros((nun, nu))
-    un = np.zeros((nun, nu))
-    G = np.zeros((n_ax, nb))
-    G1 = np.zeros((n_ax, nb))
-    G2 = np.zeros((n_ax, nb))
-    on = np.zeros(n_ax, dtype=np.bool_)
-    moving = np.zeros(nun, dtype=np.bool_)
-    coupled = np.zeros(nun, dtype=np.bool_)
-    y = np.zeros((nun, nu))
-    uh_all = np.zeros((nun, nu))
-    wqt = np.zeros(nw)
-    wqh = np.zeros(nw)
-    rw = np.zeros(nw)
-    hrow = np.zeros((nw, nb))
-    idx = np.zeros(nw, dtype=np.int64)
-    z = np.zeros(nw)
-    z1 = np.zeros(nw)
-    ut = np.zeros(nu)
-    Ru = np.zeros(nu)
-    S = np.zeros((nb, nb))
-    Rq = np.zeros(nb)
-    qn = np.zeros(nb)
-    qdn = np.zeros(nb)
-    qddn = np.zeros(nb)
-    qt = np.zeros(nb)
-    qh = np.zeros(nb)
-    F = np.empty(n_ax)
-    # ---------------------------------------------------------------- start (t = 0)
-    if has_track:
-        for a in range(n_ax):
-            x = x_start[a]
-            on[a] = (x >= 0.0) and (x <= length)
-            if on[a]:
-                _shape_row(geom, x, 0, G, a)
-                if conv:
-                    _shape_row(geom, x, 1, G1, a)
-                    _shape_row(geom, x, 2, G2, a)
-        for k in range(nun):
-            moving[k] = True
-            if nu == 0:
-                continue
-            for j in range(nw):
-                a = k * nw + j
-                gq = _rdot(G, a, q) if on[a] else 0.0
-                gqd = _rdot(G, a, qd) if on[a] else 0.0
-                z[j] = gq - track[i, 0, a, 0]
-                z1[j] = gqd - v * track[i, 0, a, 1]
-            for p in range(nu):
-                s0 = 0.0
-                s1 = 0.0
-                for j in range(nw):
-                    s0 += follow[k, p, j] * z[j]
-                    s1 += follow[k, p, j] * z1[j]
-                u[k, p] = s0
-                ud[k, p] = s1
-            for p in range(nu):
-                s = 0.0
-                for m in range(nu):
-                    s += cuu[k, p, m] * ud[k, m]
-                for m in range(nu):
-                    s += kuu[k, p, m] * u[k, m]
-                for j in range(nw):
-                    s += cuw[k, p, j] * z1[j]
-                for j in range(nw):
-                    s += kuw[k, p, j] * z[j]
-                Ru[p] = s
-            for p in range(nu):
-                s = 0.0
-                for m in range(nu):
-                    s += minv[k, p, m] * Ru[m]
-                udd[k, p] = -s
-    if rec_veh:
-        for a in range(n_ax):
-            F[a] = P[a]
-        if has_track:
-            _contact(
-                z,
-                z1,
-                F,
-                0,
-                i,
-                v,
-                q,
-                qd,
-                qdd,
-                u,
-                ud,
-                G,
-                G1,
-                G2,
-                on,
-                moving,
-                coupled,
-                P,
-                mw,
-                nun,
-                nw,
-                nu,
-                cww,
-                kww,
-                cwu,
-                kwu,
-                conv,
-                springs,
-                has_track,
-                track,
-            )
-        for a in range(n_ax):
-            fmin[i, a] = F[a]
-            fmax[i, a] = F[a]
-        for k in range(nun):
-            if body_dof >= 0:
-                bmax[i, k] = abs(udd[k, body_dof])
-            if pitch_dof >= 0:
-                pmax[i, k] = abs(udd[k, pitch_dof])
-    maxd[i] = abs(_dot(q, phi_mid))
-    maxa[i] = abs(_dot(qdd, phi_mid_acc))
-    tmaxd[i] = 0.0
-    tmaxa[i] = 0.0
-    _record(
-        0,
-        i,
-        q,
-        qd,
-        qdd,
-        u,
-        ud,
-        udd,
-        F,
-        phi_out,
-        phi_out_acc,
-        nun,
-        nu,
-        body_dof,
-        pitch_dof,
-        rec_veh,
-        keep_h,
-        keep_s,
-        hd,
-        hv,
-        ha,
-        hf,
-        hb,
-        hp,
-        hq,
-        hqd,
-        hu,
-        hud,
-    )
-    # ---------------------------------------------------------------- steps
-    # One step mirrors time_stepping._newmark_step (eq. (1)–(5)), block by block; the kernel is
-    # one compiled loop on purpose: helpers fed with tuples of arrays pay two atomic reference
-    # counts per array and call (measured 3.5 instead of 1.9 µs per step).
-    for n in range(N):
-        t = (n + 1) * dt
-        row = n + 1
-        # axle positions and shape rows of the axles on the deck (numpy: basis.shape)
-        for a in range(n_ax):
-            x = v * t + x_start[a]
-            was_on = on[a]
-            on[a] = (x >= 0.0) and (x <= length)
-            if on[a] and kind == MODAL:
-                # sin θ, cos θ of θ = πx/L advanced by the constant step rotation (exactly
-                # re-evaluated when the axle enters and every RESEED steps: drift ≤ 2·RESEED·ε)
-                if was_on and n % RESEED != 0:
-                    s_new = sin_a[a] * c_step + cos_a[a] * s_step
-                    cos_a[a] = cos_a[a] * c_step - sin_a[a] * s_step
-                    sin_a[a] = s_new
-                else:
-                    th = x * (math.pi / span)
-                    sin_a[a] = math.sin(th)
-                    cos_a[a] = math.cos(th)
-                _sine_rows(sin_a[a], cos_a[a], 0, G, a, wave)
-                if conv and not lti:
-                    _sine_rows(sin_a[a], cos_a[a], 1, G1, a, wave)
-                    _sine_rows(sin_a[a], cos_a[a], 2, G2, a, wave)
-            elif on[a]:
-                _shape_row(geom, x, 0, G, a)
-                if conv and not lti:
-                    _shape_row(geom, x, 1, G1, a)
-                    _shape_row(geom, x, 2, G2, a)
-        # units with a wheel on the deck (coupled) and units in motion
-        any_coupled = False
-        for k in range(nun):
-            c = False
-            for j in range(nw):
-                if on[k * nw + j]:
-                    c = True
-            coupled[k] = c
-            if c:
-                moving[k] = True
-                any_coupled = True
-            elif nu == 0 and not has_track:
-                moving[k] = False  # a bare wheel off the deck on smooth ground: F = P exactly
-        # predictors q̃ = a₀q + a₂q̇ + q̈, q̂ = a₁q + q̇ and M_b q̃ + C_b q̂ of eq. (5)
-        for m in range(nb):
-            qt[m] = a0 * q[m] + a2 * qd[m] + qdd[m]
-            qh[m] = a1 * q[m] + qd[m]
-            Rq[m] = mb[m] * qt[m] + cb[m] * qh[m]
-        if lti:
-            for a in range(n_ax):
-                if on[a]:
-                    for m in range(nb):
-                        Rq[m] += P[a] * G[a, m]
-            for m in range(nb):
-                qn[m] = Rq[m] / k_hat[m]
-        else:
-            if any_coupled:
-                for p in range(nb):
-                    for m in range(nb):
-                        S[p, m] = 0.0
-                    S[p, p] = k_hat[p]
-            for k in range(nun):
-                if not moving[k]:
-                    continue
-                if not coupled[k] and not has_track and nu > 0:
-                    # on rigid smooth ground: u_{n+1} = A⁻¹(M ũ + C û) = Pu u + Pud u̇ + Pudd ü
-                    for p in range(nu):
-                        s = 0.0
-                        for m in range(nu):
-                            s += Pu[k, p, m] * u[k, m] + Pud[k, p, m] * ud[k, m]
-                        for m in range(nu):
-                            s += Pudd[k, p, m] * udd[k, m]
-                        un[k, p] = s
-                    continue
-                # known parts z̃, ẑ of the wheel motion and y = A⁻¹R_u (numpy: _wheel_loads)
-                for j in range(nw):
-                    a = k * nw + j
-                    if on[a]:
-                        wqt[j] = _rdot(G, a, qt)
-                        wqh[j] = _rdot(G, a, qh)
-                    else:
-                        wqt[j] = 0.0
-                        wqh[j] = 0.0
-                    if has_track:
-                        wqt[j] = wqt[j] + v * v * track[i, row, a, 2]
-                        wqh[j] = wqh[j] + v * track[i, row, a, 1]
-                if nu > 0:
-                    for p in range(nu):
-                        ut[p] = a0 * u[k, p] + a2 * ud[k, p] + udd[k, p]
-                        uh_all[k, p] = a1 * u[k, p] + ud[k, p]
-                    for p in range(nu):
-                        s = 0.0
-                        for m in range(nu):
-                            s += muu[k, p, m] * ut[m]
-                        s2 = 0.0
-                        for m in range(nu):
-                            s2 += cuu[k, p, m] * uh_all[k, m]
-                        s3 = 0.0
-                        for j in range(nw):
-                            s3 += cuw[k, p, j] * wqh[j]
-                        Ru[p] = s + s2 + s3
-                        if has_track:
-                            s4 = 0.0
-                            for j in range(nw):
-                                s4 += kuw[k, p, j] * track[i, row, k * nw + j, 0]
-                            Ru[p] += s4
-                    for p in range(nu):
-                        s = 0.0
-                        for m in range(nu):
-                            s += Ainv[k, p, m] * Ru[m]
-                        y[k, p] = s
-                if not coupled[k]:
-                    continue
-                # r_w into the right-hand side, Gᵀ E G (+ convective terms) into S
-                # (numpy: _wheel_loads, _condensed_matrix)
-                n_on = 0  # the unit's wheels on the deck (only their rows of G are non-zero)
-                for j in range(nw):
-                    if on[k * nw + j]:
-                        idx[n_on] = j
-                        n_on += 1
-                for jj in range(n_on):
-                    j = idx[jj]
-                    a = k * nw + j
-                    r = P[a] + mw[a] * wqt[j]
-                    if springs:
-                        s = 0.0
-                        for jl in range(nw):
-                            s += cww[k, j, jl] * wqh[jl]
-                        r += s
-                        if has_track:
-                            s = 0.0
-                            for jl in range(nw):
-                                s += kww[k, j, jl] * track[i, row, k * nw + jl, 0]
-                            r += s
-                    if conv and on[a]:
-                        r += 2.0 * v * mw[a] * _rdot(G1, a, qh)
-                    if nu > 0:
-                        s = 0.0
-                        for m in range(nu):
-                            s += cwu[k, j, m] * uh_all[k, m]
-                        s2 = 0.0
-                        for m in range(nu):
-                            s2 += Bw[k, j, m] * y[k, m]
-                        r += s - s2
-                    rw[j] = r
-                for jj in range(n_on):
-                    j = idx[jj]
-                    a = k * nw + j
-                    for m in range(nb):
-                        Rq[m] += rw[j] * G[a, m]
-                    for m in range(nb):
-                        s = 0.0
-                        for ll in range(n_on):
-                            b_ = k * nw + idx[ll]
-                            s += E[k, j, idx[ll]] * G[b_, m]
-                        hrow[jj, m] = s
-                    for p in range(nb):
-                        g = G[a, p]
-                        for m in range(nb if conv else p + 1):  # Cholesky reads the lower half
-                            S[p, m] += g * hrow[jj, m]
-                if conv:
-                    for j in range(nw):
-                        a = k * nw + j
-                        if not on[a]:
-                            continue
-                        for m in range(nb):
-                            s = 0.0
-                            for jl in range(nw):
-                                if on[k * nw + jl]:
-                                    s += E1[k, j, jl] * G1[k * nw + jl, m]
-                            hrow[j, m] = s
-                        for p in range(nb):
-                            g = G[a, p]
-                            for m in range(nb):
-                                S[p, m] += v * (g * hrow[j, m]) + (v * v) * (g * (mw[a] * G2[a, m]))
-            # solve eq. (5), then u_{n+1} = y − A⁻¹B_u G q_{n+1} (numpy: _recover_units)
-            if any_coupled:
-                ok = _lu_solve(S, Rq, qn) if conv else _cholesky_solve(S, Rq, qn)
-                if not ok:
-                    fail[i] = n
-                    return
-            else:
-                for m in range(nb):
-                    qn[m] = Rq[m] / k_hat[m]
-            for k in range(nun):
-                if not moving[k] or nu == 0 or (not coupled[k] and not has_track):
-                    continue
-                for j in range(nw):
-                    a = k * nw + j
-                    z[j] = _rdot(G, a, qn) if on[a] else 0.0
-                    if conv:
-                        z1[j] = _rdot(G1, a, qn) if on[a] else 0.0
-                for p in range(nu):
-                    s = 0.0
-                    for j in range(nw):
-                        s += AinvBu[k, p, j] * z[j]
-                    val = y[k, p] - s
-                    if conv:
-                        s = 0.0
-                        for j in range(nw):
-                            s += AinvCuw[k, p, j] * z1[j]
-                        val -= v * s
-                    un[k, p] = val
-        # Newmark update of the bridge and of the units in motion
-        for m in range(nb):
-            qddn[m] = a0 * (qn[m] - q[m]) - a2 * qd[m] - qdd[m]
-            qdn[m] = qd[m] + (0.5 * dt) * (qdd[m] + qddn[m])
-        for m in range(nb):
-            q[m] = qn[m]
-            qd[m] = qdn[m]
-            qdd[m] = qddn[m]
-        if nu > 0:
-            for k in range(nun):
-                if not moving[k]:
-                    continue
-                for p in range(nu):
-                    uddn = a0 * (un[k, p] - u[k, p]) - a2 * ud[k, p] - udd[k, p]
-                    udn = ud[k, p] + (0.5 * dt) * (udd[k, p] + uddn)
-                    u[k, p] = un[k, p]
-                    ud[k, p] = udn
-                    udd[k, p] = uddn
-        # ------------------------------------ records (numpy: _contact_forces, _update_extremes,
-        # _record_histories)
-        dm = abs(_dot(q, phi_mid))
-        am = abs(_dot(qdd, phi_mid_acc))
-        if dm > maxd[i]:
-            maxd[i] = dm
-            tmaxd[i] = t
-        if am > maxa[i]:
-            maxa[i] = am
-            tmaxa[i] = t
-        if rec_veh:
-            for a in range(n_ax):
-                F[a] = P[a]
-            _contact(
-                z,
-                z1,
-                F,
-                row,
-                i,
-                v,
-                q,
-                qd,
-                qdd,
-                u,
-                ud,
-                G,
-                G1,
-                G2,
-                on,
-                moving,
-                coupled,
-                P,
-                mw,
-                nun,
-                nw,
-                nu,
-                cww,
-                kww,
-                cwu,
-                kwu,
-                conv,
-                springs,
-                has_track,
-                track,
-            )
-            for a in range(n_ax):
-                if F[a] < fmin[i, a]:
-                    fmin[i, a] = F[a]
-                if F[a] > fmax[i, a]:
-                    fmax[i, a] = F[a]
-            for k in range(nun):
-                if body_dof >= 0 and abs(udd[k, body_dof]) > bmax[i, k]:
-                    bmax[i, k] = abs(udd[k, body_dof])
-                if pitch_dof >= 0 and abs(udd[k, pitch_dof]) > pmax[i, k]:
-                    pmax[i, k] = abs(udd[k, pitch_dof])
-        _record(
-            row,
-            i,
-            q,
-            qd,
-            qdd,
-            u,
-            ud,
-            udd,
-            F,
-            phi_out,
-            phi_out_acc,
-            nun,
-            nu,
-            body_dof,
-            pitch_dof,
-            rec_veh,
-            keep_h,
-            keep_s,
-            hd,
-            hv,
-            ha,
-            hf,
-            hb,
-            hp,
-            hq,
-            hqd,
-            hu,
-            hud,
-        )
-        for m in range(nb):
-            if not math.isfinite(q[m]):
-                fail[i] = n
-                return
+    return qdd
 
 
 @_njit(inline="always")
-def _contact(  # type: ignore[no-untyped-def]  # numba infers the argument types
-    w,
-    wd,
-    F,
-    row,
-    i,
-    v,
-    q,
-    qd,
-    qdd,
-    u,
-    ud,
-    G,
-    G1,
-    G2,
-    on,
-    moving,
-    coupled,
-    P,
-    mw,
-    nun,
-    nw,
-    nu,
-    cww,
-    kww,
-    cwu,
-    kwu,
-    conv,
-    springs,
-    has_track,
-    track,
-):
-    """Eq. (2) for the moving units (F = P for the others, set by the caller)."""
-    for k in range(nun):
+def _start_rows(
+    x_start: Array, geom: tuple[Any, ...], conv: bool, on: BoolArray, G: Array, G1: Array, G2: Array
+) -> None:
+    """On/off-deck flags and shape rows of the axles at t = 0."""
+    length = geom[2]
+    for a in range(x_start.size):
+        x = x_start[a]
+        on[a] = (x >= 0.0) and (x <= length)
+        if on[a]:
+            _shape_row(geom, x, 0, G, a)
+            if conv:
+                _shape_row(geom, x, 1, G1, a)
+                _shape_row(geom, x, 2, G2, a)
+
+
+@_njit(inline="always")
+def _start_wheels(
+    k: int,
+    nw: int,
+    v: float,
+    track: Array,
+    i: int,
+    row: int,
+    G: Array,
+    on: BoolArray,
+    q: Array,
+    qd: Array,
+    z: Array,
+    z1: Array,
+) -> None:
+    """z(0) = G q − r, ż(0) = G q̇ − v r′ of the wheels of unit k (eq. (1); ``track``: r, r′,
+    r″ of every axle at each row; row 0 here)."""
+    for j in range(nw):
+        a = k * nw + j
+        gq = _rdot(G, a, q) if on[a] else 0.0
+        gqd = _rdot(G, a, qd) if on[a] else 0.0
+        z[j] = gq - track[i, row, a, 0]
+        z1[j] = gqd - v * track[i, row, a, 1]
+
+
+@_njit(inline="always")
+def _start_unit(
+    k: int,
+    follow: Array,
+    cuu: Array,
+    kuu: Array,
+    cuw: Array,
+    kuw: Array,
+    minv: Array,
+    z: Array,
+    z1: Array,
+    Ru: Array,
+    u: Array,
+    ud: Array,
+    udd: Array,
+) -> None:
+    """Unit k at t = 0 on the rail profile (time_stepping docstring, "Start"): u = F z,
+    u̇ = F ż with F = −K_uu⁻¹K_uw (``follow``) and ü(0) from eq. (4)."""
+    nu, nw = u.shape[1], z.size
+    for p in range(nu):
+        s0 = 0.0
+        s1 = 0.0
+        for j in range(nw):
+            s0 += follow[k, p, j] * z[j]
+            s1 += follow[k, p, j] * z1[j]
+        u[k, p] = s0
+        ud[k, p] = s1
+    for p in range(nu):
+        s = 0.0
+        for m in range(nu):
+            s += cuu[k, p, m] * ud[k, m]
+        for m in range(nu):
+            s += kuu[k, p, m] * u[k, m]
+        for j in range(nw):
+            s += cuw[k, p, j] * z1[j]
+        for j in range(nw):
+            s += kuw[k, p, j] * z[j]
+        Ru[p] = s
+    for p in range(nu):
+        s = 0.0
+        for m in range(nu):
+            s += minv[k, p, m] * Ru[m]
+        udd[k, p] = -s
+
+
+# --------------------------------------------------------------------------- one step
+@_njit(inline="always")
+def _rotate_axle_angle(
+    a: int,
+    n: int,
+    x: float,
+    was_on: bool,
+    span: float,
+    s_step: float,
+    c_step: float,
+    sin_a: Array,
+    cos_a: Array,
+) -> None:
+    """sin θ, cos θ of θ = πx/L of axle a: advanced by the constant step rotation, evaluated
+    exactly when the axle enters the deck and every RESEED steps (drift ≤ 2·RESEED·ε)."""
+    if was_on and n % RESEED != 0:
+        s_new = sin_a[a] * c_step + cos_a[a] * s_step
+        cos_a[a] = cos_a[a] * c_step - sin_a[a] * s_step
+        sin_a[a] = s_new
+    else:
+        th = x * (math.pi / span)
+        sin_a[a] = math.sin(th)
+        cos_a[a] = math.cos(th)
+
+
+@_njit(inline="always")
+def _advance_modal_axles(
+    n: int,
+    t: float,
+    v: float,
+    x_start: Array,
+    length: float,
+    span: float,
+    wave: Array,
+    derivatives: bool,
+    s_step: float,
+    c_step: float,
+    sin_a: Array,
+    cos_a: Array,
+    on: BoolArray,
+    G: Array,
+    G1: Array,
+    G2: Array,
+) -> None:
+    """Modal basis: axle positions x = v t + x₀ at t_{n+1}, which axles are on the deck and
+    their rows sin(nπx/L) of G (and of G′, G″ with ``derivatives``; eq. (1): w = G q)."""
+    for a in range(x_start.size):
+        x = v * t + x_start[a]
+        was_on = on[a]
+        on[a] = (x >= 0.0) and (x <= length)
+        if on[a]:
+            _rotate_axle_angle(a, n, x, was_on, span, s_step, c_step, sin_a, cos_a)
+            _sine_rows(sin_a[a], cos_a[a], 0, G, a, wave)
+            if derivatives:
+                _sine_rows(sin_a[a], cos_a[a], 1, G1, a, wave)
+                _sine_rows(sin_a[a], cos_a[a], 2, G2, a, wave)
+
+
+@_njit(inline="always")
+def _mark_units(
+    on: BoolArray, nw: int, nu: int, has_track: bool, moving: BoolArray, coupled: BoolArray
+) -> bool:
+    """Units with a wheel on the deck (coupled; they start moving); returns whether any is.
+    A bare wheel (no unit DOFs) off the deck on smooth ground stops: its F = P exactly."""
+    any_coupled = False
+    for k in range(coupled.size):
+        c = False
+        for j in range(nw):
+            if on[k * nw + j]:
+                c = True
+        coupled[k] = c
+        if c:
+            moving[k] = True
+            any_coupled = True
+        elif nu == 0 and not has_track:
+            moving[k] = False
+    return any_coupled
+
+
+@_njit(inline="always")
+def _bridge_predictors(
+    a0: float,
+    a1: float,
+    a2: float,
+    mb: Array,
+    cb: Array,
+    q: Array,
+    qd: Array,
+    qdd: Array,
+    qt: Array,
+    qh: Array,
+    Rq: Array,
+) -> None:
+    """q̃ = a₀q + a₂q̇ + q̈, q̂ = a₁q + q̇ and the right-hand side M_b q̃ + C_b q̂ of eq. (5)."""
+    for m in range(q.size):
+        qt[m] = a0 * q[m] + a2 * qd[m] + qdd[m]
+        qh[m] = a1 * q[m] + qd[m]
+        Rq[m] = mb[m] * qt[m] + cb[m] * qh[m]
+
+
+@_njit(inline="always")
+def _moving_load_step(
+    on: BoolArray, P: Array, G: Array, k_hat: Array, Rq: Array, qn: Array
+) -> None:
+    """Loads only (no wheel mass, no unit): Gᵀ P into the right-hand side and the diagonal
+    solve q_{n+1} = R / K̂_b of eq. (5)."""
+    for a in range(P.size):
+        if on[a]:
+            for m in range(Rq.size):
+                Rq[m] += P[a] * G[a, m]
+    for m in range(Rq.size):
+        qn[m] = Rq[m] / k_hat[m]
+
+
+@_njit(inline="always")
+def _reset_condensed(S: Array, k_hat: Array) -> None:
+    """S = K̂_b (diagonal), before the coupled units add their terms."""
+    nb = k_hat.size
+    for p in range(nb):
+        for m in range(nb):
+            S[p, m] = 0.0
+        S[p, p] = k_hat[p]
+
+
+@_njit(inline="always")
+def _ground_units_step(
+    moving: BoolArray,
+    coupled: BoolArray,
+    has_track: bool,
+    Pu: Array,
+    Pud: Array,
+    Pudd: Array,
+    u: Array,
+    ud: Array,
+    udd: Array,
+    un: Array,
+) -> None:
+    """Units in motion off the deck on rigid smooth ground (z = 0): u_{n+1} = A⁻¹(M ũ + C û)
+    = Pu u + Pud u̇ + Pudd ü (the products formed once, :func:`_ground_step`)."""
+    nu = u.shape[1]
+    for k in range(moving.size):
+        if not moving[k] or coupled[k] or has_track:
+            continue
+        for p in range(nu):
+            s = 0.0
+            for m in range(nu):
+                s += Pu[k, p, m] * u[k, m] + Pud[k, p, m] * ud[k, m]
+            for m in range(nu):
+                s += Pudd[k, p, m] * udd[k, m]
+            un[k, p] = s
+
+
+@_njit(inline="always")
+def _wheel_predictors(
+    k: int,
+    nw: int,
+    v: float,
+    on: BoolArray,
+    G: Array,
+    qt: Array,
+    qh: Array,
+    has_track: bool,
+    track: Array,
+    i: int,
+    row: int,
+    wqt: Array,
+    wqh: Array,
+) -> None:
+    """Known parts of the wheel motion of unit k (eq. (1)): z̃ = G q̃ + v² r″, ẑ = G q̂ + v r′,
+    so that z̈ = a₀G q_{n+1} − z̃ and ż = a₁G q_{n+1} − ẑ (numpy: ``_wheel_loads``; ``track``:
+    r, r′, r″ of speed i, every row and axle)."""
+    for j in range(nw):
+        a = k * nw + j
+        if on[a]:
+            wqt[j] = _rdot(G, a, qt)
+            wqh[j] = _rdot(G, a, qh)
+        else:
+            wqt[j] = 0.0
+            wqh[j] = 0.0
+        if has_track:
+            wqt[j] = wqt[j] + v * v * track[i, row, a, 2]
+            wqh[j] = wqh[j] + v * track[i, row, a, 1]
+
+
+@_njit(inline="always")
+def _unit_predictors(
+    k: int,
+    a0: float,
+    a1: float,
+    a2: float,
+    u: Array,
+    ud: Array,
+    udd: Array,
+    ut: Array,
+    uh: Array,
+) -> None:
+    """ũ = a₀u + a₂u̇ + ü and û = a₁u + u̇ of unit k."""
+    for p in range(u.shape[1]):
+        ut[p] = a0 * u[k, p] + a2 * ud[k, p] + udd[k, p]
+        uh[k, p] = a1 * u[k, p] + ud[k, p]
+
+
+@_njit(inline="always")
+def _unit_known_part(
+    k: int,
+    nw: int,
+    muu: Array,
+    cuu: Array,
+    cuw: Array,
+    kuw: Array,
+    Ainv: Array,
+    has_track: bool,
+    track: Array,
+    i: int,
+    row: int,
+    ut: Array,
+    uh: Array,
+    wqh: Array,
+    Ru: Array,
+    y: Array,
+) -> None:
+    """The known part of eq. (4) for unit k, R_u = M_uu ũ + C_uu û + C_uw ẑ + K_uw r, and
+    y = A⁻¹R_u (numpy: ``_wheel_loads``)."""
+    nu = y.shape[1]
+    for p in range(nu):
+        s = 0.0
+        for m in range(nu):
+            s += muu[k, p, m] * ut[m]
+        s2 = 0.0
+        for m in range(nu):
+            s2 += cuu[k, p, m] * uh[k, m]
+        s3 = 0.0
+        for j in range(nw):
+            s3 += cuw[k, p, j] * wqh[j]
+        Ru[p] = s + s2 + s3
+        if has_track:
+            s4 = 0.0
+            for j in range(nw):
+                s4 += kuw[k, p, j] * track[i, row, k * nw + j, 0]
+            Ru[p] += s4
+    for p in range(nu):
+        s = 0.0
+        for m in range(nu):
+            s += Ainv[k, p, m] * Ru[m]
+        y[k, p] = s
+
+
+@_njit(inline="always")
+def _wheels_on_deck(k: int, nw: int, on: BoolArray, idx: IntArray) -> int:
+    """The wheels j of unit k on the deck into idx[:n]; returns n (only their rows of G are
+    non-zero)."""
+    n_on = 0
+    for j in range(nw):
+        if on[k * nw + j]:
+            idx[n_on] = j
+            n_on += 1
+    return n_on
+
+
+@_njit(inline="always")
+def _wheel_rhs(
+    k: int,
+    nw: int,
+    idx: IntArray,
+    n_on: int,
+    v: float,
+    mw: Array,
+    springs: bool,
+    cww: Array,
+    kww: Array,
+    has_track: bool,
+    track: Array,
+    i: int,
+    row: int,
+    conv: bool,
+    G1: Array,
+    qh: Array,
+    cwu: Array,
+    Bw: Array,
+    uh: Array,
+    y: Array,
+    wqt: Array,
+    wqh: Array,
+    P: Array,
+    rw: Array,
+) -> None:
+    """r_w of eq. (5) for the wheels of unit k on the deck: P + M_w z̃ + C_ww ẑ + K_ww r
+    (+ 2v M_w G′ q̂ with convective terms) + C_wu û − B_w y (numpy: ``_wheel_loads``)."""
+    nu = y.shape[1]
+    for jj in range(n_on):
+        j = idx[jj]
+        a = k * nw + j
+        r = P[a] + mw[a] * wqt[j]
+        if springs:
+            s = 0.0
+            for jl in range(nw):
+                s += cww[k, j, jl] * wqh[jl]
+            r += s
+            if has_track:
+                s = 0.0
+                for jl in range(nw):
+                    s += kww[k, j, jl] * track[i, row, k * nw + jl, 0]
+                r += s
+        if conv:
+            r += 2.0 * v * mw[a] * _rdot(G1, a, qh)
+        if nu > 0:
+            s = 0.0
+            for m in range(nu):
+                s += cwu[k, j, m] * uh[k, m]
+            s2 = 0.0
+            for m in range(nu):
+                s2 += Bw[k, j, m] * y[k, m]
+            r += s - s2
+        rw[j] = r
+
+
+@_njit(inline="always")
+def _add_unit_to_bridge(
+    k: int,
+    nw: int,
+    idx: IntArray,
+    n_on: int,
+    E: Array,
+    G: Array,
+    rw: Array,
+    conv: bool,
+    hrow: Array,
+    Rq: Array,
+    S: Array,
+) -> None:
+    """Gᵀ r_w into the right-hand side and Gᵀ E G into S for unit k (eq. (5); numpy:
+    ``_wheel_loads``, ``_condensed_matrix``). Without convective terms S is symmetric and
+    only its lower half is formed (the Cholesky solve reads no more)."""
+    nb = Rq.size
+    for jj in range(n_on):
+        j = idx[jj]
+        a = k * nw + j
+        for m in range(nb):
+            Rq[m] += rw[j] * G[a, m]
+        for m in range(nb):
+            s = 0.0
+            for ll in range(n_on):
+                b_ = k * nw + idx[ll]
+                s += E[k, j, idx[ll]] * G[b_, m]
+            hrow[jj, m] = s
+        for p in range(nb):
+            g = G[a, p]
+            for m in range(nb if conv else p + 1):
+                S[p, m] += g * hrow[jj, m]
+
+
+@_njit(inline="always")
+def _add_convective_terms(
+    k: int,
+    nw: int,
+    v: float,
+    on: BoolArray,
+    E1: Array,
+    mw: Array,
+    G: Array,
+    G1: Array,
+    G2: Array,
+    hrow: Array,
+    S: Array,
+) -> None:
+    """Convective part of S for unit k (eq. (5)): Gᵀ(v E₁ G′ + v² M_w G″)."""
+    nb = S.shape[0]
+    for j in range(nw):
+        a = k * nw + j
+        if not on[a]:
+            continue
+        for m in range(nb):
+            s = 0.0
+            for jl in range(nw):
+                if on[k * nw + jl]:
+                    s += E1[k, j, jl] * G1[k * nw + jl, m]
+            hrow[j, m] = s
+        for p in range(nb):
+            g = G[a, p]
+            for m in range(nb):
+                S[p, m] += v * (g * hrow[j, m]) + (v * v) * (g * (mw[a] * G2[a, m]))
+
+
+@_njit(inline="always")
+def _diagonal_solve(Rq: Array, k_hat: Array, qn: Array) -> None:
+    """q_{n+1} = R / K̂_b: eq. (5) with no unit on the deck (S = K̂_b is diagonal)."""
+    for m in range(qn.size):
+        qn[m] = Rq[m] / k_hat[m]
+
+
+@_njit(inline="always")
+def _recover_unit(
+    k: int,
+    nw: int,
+    v: float,
+    on: BoolArray,
+    conv: bool,
+    G: Array,
+    G1: Array,
+    qn: Array,
+    AinvBu: Array,
+    AinvCuw: Array,
+    y: Array,
+    z: Array,
+    z1: Array,
+    un: Array,
+) -> None:
+    """u_{n+1} = y − A⁻¹B_u G q_{n+1} (− v A⁻¹C_uw G′ q_{n+1} with convective terms) of unit
+    k (numpy: ``_recover_units``)."""
+    for j in range(nw):
+        a = k * nw + j
+        z[j] = _rdot(G, a, qn) if on[a] else 0.0
+        if conv:
+            z1[j] = _rdot(G1, a, qn) if on[a] else 0.0
+    for p in range(y.shape[1]):
+        s = 0.0
+        for j in range(nw):
+            s += AinvBu[k, p, j] * z[j]
+        val = y[k, p] - s
+        if conv:
+            s = 0.0
+            for j in range(nw):
+                s += AinvCuw[k, p, j] * z1[j]
+            val -= v * s
+        un[k, p] = val
+
+
+@_njit(inline="always")
+def _newmark_update(
+    dt: float,
+    a0: float,
+    a2: float,
+    q: Array,
+    qd: Array,
+    qdd: Array,
+    qn: Array,
+    qdn: Array,
+    qddn: Array,
+) -> None:
+    """q̈_{n+1} = a₀(q_{n+1} − q_n) − a₂q̇_n − q̈_n, q̇_{n+1} = q̇_n + Δt/2 (q̈_n + q̈_{n+1}), then
+    the state (q, q̇, q̈) ← step n+1."""
+    for m in range(q.size):
+        qddn[m] = a0 * (qn[m] - q[m]) - a2 * qd[m] - qdd[m]
+        qdn[m] = qd[m] + (0.5 * dt) * (qdd[m] + qddn[m])
+    for m in range(q.size):
+        q[m] = qn[m]
+        qd[m] = qdn[m]
+        qdd[m] = qddn[m]
+
+
+@_njit(inline="always")
+def _newmark_update_units(
+    dt: float,
+    a0: float,
+    a2: float,
+    moving: BoolArray,
+    u: Array,
+    ud: Array,
+    udd: Array,
+    un: Array,
+) -> None:
+    """The same Newmark update for the units in motion (from u_{n+1} = ``un``)."""
+    for k in range(moving.size):
         if not moving[k]:
             continue
-        if not coupled[k] and not has_track:  # on smooth rigid ground: z = ż = z̈ = 0 exactly
-            for j in range(nw):
-                fw = 0.0
-                if nu > 0:
-                    s3 = 0.0
-                    for m in range(nu):
-                        s3 += kwu[k, j, m] * u[k, m]
-                    s4 = 0.0
-                    for m in range(nu):
-                        s4 += cwu[k, j, m] * ud[k, m]
-                    fw = s3 + s4
-                F[k * nw + j] = P[k * nw + j] - fw
+        for p in range(u.shape[1]):
+            uddn = a0 * (un[k, p] - u[k, p]) - a2 * ud[k, p] - udd[k, p]
+            udn = ud[k, p] + (0.5 * dt) * (udd[k, p] + uddn)
+            u[k, p] = un[k, p]
+            ud[k, p] = udn
+            udd[k, p] = uddn
+
+
+@_njit(inline="always")
+def _all_finite(q: Array) -> bool:
+    """No NaN or infinity in q (a diverged integration)."""
+    ok = True
+    for m in range(q.size):
+        ok = ok and math.isfinite(q[m])
+    return ok
+
+
+# --------------------------------------------------------------------------- contact forces
+@_njit(inline="always")
+def _ground_contacts(
+    moving: BoolArray,
+    coupled: BoolArray,
+    has_track: bool,
+    nw: int,
+    P: Array,
+    kwu: Array,
+    cwu: Array,
+    u: Array,
+    ud: Array,
+    F: Array,
+) -> None:
+    """Eq. (2) for the units in motion on smooth rigid ground (z = ż = z̈ = 0):
+    F = P − (K_wu u + C_wu u̇)."""
+    nu = u.shape[1]
+    for k in range(moving.size):
+        if not moving[k] or coupled[k] or has_track:
             continue
         for j in range(nw):
-            a = k * nw + j
-            wj = 0.0
-            wdj = 0.0
-            wddj = 0.0
-            if on[a]:
-                wj = _rdot(G, a, q)
-                wdj = _rdot(G, a, qd)
-                wddj = _rdot(G, a, qdd)
-                if conv:
-                    wdj = wdj + v * _rdot(G1, a, q)
-                    wddj = wddj + 2 * v * _rdot(G1, a, qd) + (v * v) * _rdot(G2, a, q)
-            if has_track:
-                wj = wj - track[i, row, a, 0]
-                wdj = wdj - v * track[i, row, a, 1]
-                wddj = wddj - v * v * track[i, row, a, 2]
-            w[j] = wj
-            wd[j] = wdj
-            F[a] = P[a] - mw[a] * wddj
-        for j in range(nw):
             fw = 0.0
-            if springs:
-                s1 = 0.0
-                for jl in range(nw):
-                    s1 += kww[k, j, jl] * w[jl]
-                s2 = 0.0
-                for jl in range(nw):
-                    s2 += cww[k, j, jl] * wd[jl]
-                fw = s1 + s2
             if nu > 0:
                 s3 = 0.0
                 for m in range(nu):
@@ -982,66 +953,471 @@ def _contact(  # type: ignore[no-untyped-def]  # numba infers the argument types
                 s4 = 0.0
                 for m in range(nu):
                     s4 += cwu[k, j, m] * ud[k, m]
-                fw += s3 + s4
-            F[k * nw + j] -= fw
+                fw = s3 + s4
+            F[k * nw + j] = P[k * nw + j] - fw
 
 
 @_njit(inline="always")
-def _record(  # type: ignore[no-untyped-def]  # numba infers the argument types
-    row,
-    i,
-    q,
-    qd,
-    qdd,
-    u,
-    ud,
-    udd,
-    F,
-    phi_out,
-    phi_out_acc,
-    nun,
-    nu,
-    body_dof,
-    pitch_dof,
-    rec_veh,
-    keep_h,
-    keep_s,
-    hd,
-    hv,
-    ha,
-    hf,
-    hb,
-    hp,
-    hq,
-    hqd,
-    hu,
-    hud,
-):
-    if keep_h:
-        for xk in range(phi_out.shape[0]):
-            hd[i, row, xk] = _rdot(phi_out, xk, q)
-            hv[i, row, xk] = _rdot(phi_out, xk, qd)
-            ha[i, row, xk] = _rdot(phi_out_acc, xk, qdd)
-        if rec_veh:
-            for a in range(F.size):
-                hf[i, row, a] = F[a]
-            for k in range(nun):
-                if body_dof >= 0:
-                    hb[i, row, k] = udd[k, body_dof]
-                if pitch_dof >= 0:
-                    hp[i, row, k] = udd[k, pitch_dof]
-    if keep_s:
-        for m in range(q.size):
-            hq[i, row, m] = q[m]
-            hqd[i, row, m] = qd[m]
+def _wheel_motion(
+    k: int,
+    nw: int,
+    v: float,
+    on: BoolArray,
+    conv: bool,
+    G: Array,
+    G1: Array,
+    G2: Array,
+    q: Array,
+    qd: Array,
+    qdd: Array,
+    has_track: bool,
+    track: Array,
+    i: int,
+    row: int,
+    P: Array,
+    mw: Array,
+    w: Array,
+    wd: Array,
+    F: Array,
+) -> None:
+    """z, ż of the wheels of unit k (eq. (1), convective terms included when asked) into w, wd
+    and the inertia part P − M_w z̈ of eq. (2) into F."""
+    for j in range(nw):
+        a = k * nw + j
+        wj = 0.0
+        wdj = 0.0
+        wddj = 0.0
+        if on[a]:
+            wj = _rdot(G, a, q)
+            wdj = _rdot(G, a, qd)
+            wddj = _rdot(G, a, qdd)
+            if conv:
+                wdj = wdj + v * _rdot(G1, a, q)
+                wddj = wddj + 2 * v * _rdot(G1, a, qd) + (v * v) * _rdot(G2, a, q)
+        if has_track:
+            wj = wj - track[i, row, a, 0]
+            wdj = wdj - v * track[i, row, a, 1]
+            wddj = wddj - v * v * track[i, row, a, 2]
+        w[j] = wj
+        wd[j] = wdj
+        F[a] = P[a] - mw[a] * wddj
+
+
+@_njit(inline="always")
+def _suspension_forces(
+    k: int,
+    nw: int,
+    springs: bool,
+    kww: Array,
+    cww: Array,
+    kwu: Array,
+    cwu: Array,
+    w: Array,
+    wd: Array,
+    u: Array,
+    ud: Array,
+    F: Array,
+) -> None:
+    """The spring and damper part of eq. (2) for unit k: F −= K_ww z + C_ww ż + K_wu u + C_wu u̇."""
+    nu = u.shape[1]
+    for j in range(nw):
+        fw = 0.0
+        if springs:
+            s1 = 0.0
+            for jl in range(nw):
+                s1 += kww[k, j, jl] * w[jl]
+            s2 = 0.0
+            for jl in range(nw):
+                s2 += cww[k, j, jl] * wd[jl]
+            fw = s1 + s2
+        if nu > 0:
+            s3 = 0.0
+            for m in range(nu):
+                s3 += kwu[k, j, m] * u[k, m]
+            s4 = 0.0
+            for m in range(nu):
+                s4 += cwu[k, j, m] * ud[k, m]
+            fw += s3 + s4
+        F[k * nw + j] -= fw
+
+
+@_njit(inline="always")
+def _contact_forces(
+    v: float,
+    nw: int,
+    moving: BoolArray,
+    coupled: BoolArray,
+    on: BoolArray,
+    conv: bool,
+    springs: bool,
+    has_track: bool,
+    track: Array,
+    i: int,
+    row: int,
+    G: Array,
+    G1: Array,
+    G2: Array,
+    q: Array,
+    qd: Array,
+    qdd: Array,
+    u: Array,
+    ud: Array,
+    P: Array,
+    mw: Array,
+    kww: Array,
+    cww: Array,
+    kwu: Array,
+    cwu: Array,
+    w: Array,
+    wd: Array,
+    F: Array,
+) -> None:
+    """Contact forces F of eq. (2): P for the units at rest, the ground's or the deck's
+    reaction for the units in motion."""
+    for a in range(P.size):
+        F[a] = P[a]
+    _ground_contacts(moving, coupled, has_track, nw, P, kwu, cwu, u, ud, F)
+    for k in range(moving.size):
+        if not moving[k] or (not coupled[k] and not has_track):
+            continue
+        _wheel_motion(
+            k, nw, v, on, conv, G, G1, G2, q, qd, qdd, has_track, track, i, row, P, mw, w, wd, F
+        )
+        _suspension_forces(k, nw, springs, kww, cww, kwu, cwu, w, wd, u, ud, F)
+
+
+# --------------------------------------------------------------------------- records
+@_njit(inline="always")
+def _update_deck_maxima(
+    i: int,
+    t: float,
+    q: Array,
+    qdd: Array,
+    phi_mid: Array,
+    phi_mid_acc: Array,
+    maxd: Array,
+    tmaxd: Array,
+    maxa: Array,
+    tmaxa: Array,
+) -> None:
+    """Running maxima of |w| and |ẅ| at the point of the maxima and their times."""
+    dm = abs(_dot(q, phi_mid))
+    am = abs(_dot(qdd, phi_mid_acc))
+    if dm > maxd[i]:
+        maxd[i] = dm
+        tmaxd[i] = t
+    if am > maxa[i]:
+        maxa[i] = am
+        tmaxa[i] = t
+
+
+@_njit(inline="always")
+def _update_vehicle_maxima(
+    i: int,
+    F: Array,
+    udd: Array,
+    body_dof: int,
+    pitch_dof: int,
+    fmin: Array,
+    fmax: Array,
+    bmax: Array,
+    pmax: Array,
+) -> None:
+    """Running min / max of the contact forces and max |ü| of the unit body and pitch DOFs."""
+    for a in range(F.size):
+        if F[a] < fmin[i, a]:
+            fmin[i, a] = F[a]
+        if F[a] > fmax[i, a]:
+            fmax[i, a] = F[a]
+    for k in range(udd.shape[0]):
+        if body_dof >= 0 and abs(udd[k, body_dof]) > bmax[i, k]:
+            bmax[i, k] = abs(udd[k, body_dof])
+        if pitch_dof >= 0 and abs(udd[k, pitch_dof]) > pmax[i, k]:
+            pmax[i, k] = abs(udd[k, pitch_dof])
+
+
+@_njit(inline="always")
+def _first_vehicle_maxima(
+    i: int,
+    F: Array,
+    udd: Array,
+    body_dof: int,
+    pitch_dof: int,
+    fmin: Array,
+    fmax: Array,
+    bmax: Array,
+    pmax: Array,
+) -> None:
+    """The running extremes of the vehicle outputs started from t = 0."""
+    for a in range(F.size):
+        fmin[i, a] = F[a]
+        fmax[i, a] = F[a]
+    for k in range(udd.shape[0]):
+        if body_dof >= 0:
+            bmax[i, k] = abs(udd[k, body_dof])
+        if pitch_dof >= 0:
+            pmax[i, k] = abs(udd[k, pitch_dof])
+
+
+@_njit(inline="always")
+def _record_deck(
+    i: int,
+    row: int,
+    phi_out: Array,
+    phi_out_acc: Array,
+    q: Array,
+    qd: Array,
+    qdd: Array,
+    hd: Array,
+    hv: Array,
+    ha: Array,
+) -> None:
+    """Deck w, ẇ, ẅ at the output points (row ``row`` of the histories)."""
+    for xk in range(phi_out.shape[0]):
+        hd[i, row, xk] = _rdot(phi_out, xk, q)
+        hv[i, row, xk] = _rdot(phi_out, xk, qd)
+        ha[i, row, xk] = _rdot(phi_out_acc, xk, qdd)
+
+
+@_njit(inline="always")
+def _record_vehicle(
+    i: int,
+    row: int,
+    F: Array,
+    udd: Array,
+    body_dof: int,
+    pitch_dof: int,
+    hf: Array,
+    hb: Array,
+    hp: Array,
+) -> None:
+    """Contact forces and unit body / pitch accelerations (row ``row`` of the histories)."""
+    for a in range(F.size):
+        hf[i, row, a] = F[a]
+    for k in range(udd.shape[0]):
+        if body_dof >= 0:
+            hb[i, row, k] = udd[k, body_dof]
+        if pitch_dof >= 0:
+            hp[i, row, k] = udd[k, pitch_dof]
+
+
+@_njit(inline="always")
+def _record_states(
+    i: int,
+    row: int,
+    q: Array,
+    qd: Array,
+    u: Array,
+    ud: Array,
+    hq: Array,
+    hqd: Array,
+    hu: Array,
+    hud: Array,
+) -> None:
+    """The states q, q̇, u, u̇ (row ``row`` of the histories)."""
+    for m in range(q.size):
+        hq[i, row, m] = q[m]
+        hqd[i, row, m] = qd[m]
+    for k in range(u.shape[0]):
+        for p in range(u.shape[1]):
+            hu[i, row, k, p] = u[k, p]
+            hud[i, row, k, p] = ud[k, p]
+
+
+# --------------------------------------------------------------------------- one speed
+@_njit(inline="always")
+def _unit_arrays(nun: int, nu: int) -> tuple[Array, Array, Array, Array, Array, Array]:
+    """u, u̇, ü (the state of the units), u_{n+1}, û and y = A⁻¹R_u, each (nun, nu)."""
+    return (
+        np.zeros((nun, nu)),
+        np.zeros((nun, nu)),
+        np.zeros((nun, nu)),
+        np.zeros((nun, nu)),
+        np.zeros((nun, nu)),
+        np.zeros((nun, nu)),
+    )
+
+
+@_njit(inline="always")
+def _bridge_arrays(nb: int) -> tuple[Array, Array, Array, Array, Array, Array, Array]:
+    """q̃, q̂, the right-hand side of eq. (5), q_{n+1}, q̇_{n+1}, q̈_{n+1} (nb,) and S (nb, nb)."""
+    return (
+        np.zeros(nb),
+        np.zeros(nb),
+        np.zeros(nb),
+        np.zeros(nb),
+        np.zeros(nb),
+        np.zeros(nb),
+        np.zeros((nb, nb)),
+    )
+
+
+@_njit(inline="always")
+def _wheel_arrays(nw: int, nb: int) -> tuple[Array, Array, Array, Array, Array, Array, IntArray]:
+    """z̃, ẑ, r_w, z, ż of one unit's wheels (nw,), the (E G) rows (nw, nb), wheel indices."""
+    return (
+        np.zeros(nw),
+        np.zeros(nw),
+        np.zeros(nw),
+        np.zeros(nw),
+        np.zeros(nw),
+        np.zeros((nw, nb)),
+        np.zeros(nw, dtype=np.int64),
+    )
+
+
+@_njit(inline="always")
+def _step_rotation(v: float, dt: float, kind: int, span: float) -> tuple[float, float]:
+    """sin, cos of the angle πvΔt/L an axle turns by in one step (modal rows), else (0, 1)."""
+    if kind == MODAL:
+        return math.sin(v * dt * (math.pi / span)), math.cos(v * dt * (math.pi / span))
+    return 0.0, 1.0
+
+
+@_njit()
+def _run_speed(
+    i: int,
+    v: float,
+    N: int,
+    run: tuple[Any, ...],
+    geom: tuple[Any, ...],
+    deck: tuple[Any, ...],
+    vehicle: tuple[Any, ...],
+    units: tuple[Any, ...],
+    flags: tuple[Any, ...],
+    track: Array,
+    q0: Array,
+    qd0: Array,
+    maxima: tuple[Any, ...],
+    hist: tuple[Any, ...],
+) -> None:
+    """Speed i (v, N steps): the start at t = 0, then N steps of time_stepping's
+    ``_newmark_step`` (eq. (1)–(5)) with their records (the arguments: see above). A failure
+    (singular S, non-finite q) writes its step into ``fail`` and stops the speed."""
+    # fmt: off
+    # (the formatter would put each argument of the long helper calls on its own line)
+    x_start, dt, a0, a1, a2 = run
+    mb, cb, kb, k_hat, phi_out, phi_out_acc, phi_mid, phi_mid_acc = deck
+    P, mw, nun, nw, nu, body_dof, pitch_dof = vehicle
+    E, E1, cww, kww, muu, cuu, kuu, cuw, kuw, Ainv = units[:10]
+    Bw, AinvBu, AinvCuw, cwu, kwu, minv, follow, Pu, Pud, Pudd = units[10:]
+    conv, lti, springs, rec_veh, keep_h, keep_s, has_track = flags
+    maxd, tmaxd, maxa, tmaxa, fmin, fmax, bmax, pmax, fail = maxima
+    hd, hv, ha, hf, hb, hp, hq, hqd, hu, hud = hist
+    nb, n_ax = mb.size, P.size
+    kind, span, length, wave = geom[0], geom[1], geom[2], geom[3]
+    q, qd = q0.copy(), qd0.copy()
+    qdd = _bridge_start_acceleration(mb, cb, kb, q, qd)
+    u, ud, udd, un, uh, y = _unit_arrays(nun, nu)
+    qt, qh, Rq, qn, qdn, qddn, S = _bridge_arrays(nb)
+    wqt, wqh, rw, z, z1, hrow, idx = _wheel_arrays(nw, nb)
+    ut, Ru = np.zeros(nu), np.zeros(nu)
+    G, G1, G2 = np.zeros((n_ax, nb)), np.zeros((n_ax, nb)), np.zeros((n_ax, nb))
+    on, sin_a, cos_a = np.zeros(n_ax, dtype=np.bool_), np.zeros(n_ax), np.ones(n_ax)
+    moving, coupled = np.zeros(nun, dtype=np.bool_), np.zeros(nun, dtype=np.bool_)
+    F = np.empty(n_ax)
+    # ---------------------------------------------------------------- start (t = 0)
+    if has_track:  # on a rail profile every unit moves from the start
+        _start_rows(x_start, geom, conv, on, G, G1, G2)
         for k in range(nun):
-            for p in range(nu):
-                hu[i, row, k, p] = u[k, p]
-                hud[i, row, k, p] = ud[k, p]
+            moving[k] = True
+            if nu > 0:
+                _start_wheels(k, nw, v, track, i, 0, G, on, q, qd, z, z1)
+                _start_unit(k, follow, cuu, kuu, cuw, kuw, minv, z, z1, Ru, u, ud, udd)
+    if rec_veh:
+        if has_track:
+            _contact_forces(v, nw, moving, coupled, on, conv, springs, has_track, track, i, 0,
+                            G, G1, G2, q, qd, qdd, u, ud, P, mw, kww, cww, kwu, cwu, z, z1, F)
+        else:
+            F[:] = P
+        _first_vehicle_maxima(i, F, udd, body_dof, pitch_dof, fmin, fmax, bmax, pmax)
+    maxd[i], maxa[i] = abs(_dot(q, phi_mid)), abs(_dot(qdd, phi_mid_acc))
+    tmaxd[i], tmaxa[i] = 0.0, 0.0
+    if keep_h:
+        _record_deck(i, 0, phi_out, phi_out_acc, q, qd, qdd, hd, hv, ha)
+        if rec_veh:
+            _record_vehicle(i, 0, F, udd, body_dof, pitch_dof, hf, hb, hp)
+    if keep_s:
+        _record_states(i, 0, q, qd, u, ud, hq, hqd, hu, hud)
+    # ---------------------------------------------------------------- steps
+    s_step, c_step = _step_rotation(v, dt, kind, span)
+    rows_d = conv and not lti  # shape-row derivatives: convective terms of a vehicle
+    for n in range(N):
+        t = (n + 1) * dt
+        row = n + 1
+        # axles on the deck and their shape rows (eq. (1); numpy: basis.shape)
+        if kind == MODAL:
+            _advance_modal_axles(n, t, v, x_start, length, span, wave, rows_d, s_step, c_step,
+                                 sin_a, cos_a, on, G, G1, G2)
+        else:  # written out: an inlined helper around a compiled call (_shape_row) keeps
+            # the reference counts of its array arguments in the loop
+            for a in range(n_ax):
+                x = v * t + x_start[a]
+                on[a] = (x >= 0.0) and (x <= length)
+                if on[a]:
+                    _shape_row(geom, x, 0, G, a)
+                    if rows_d:
+                        _shape_row(geom, x, 1, G1, a)
+                        _shape_row(geom, x, 2, G2, a)
+        any_coupled = _mark_units(on, nw, nu, has_track, moving, coupled)
+        _bridge_predictors(a0, a1, a2, mb, cb, q, qd, qdd, qt, qh, Rq)
+        if lti:
+            _moving_load_step(on, P, G, k_hat, Rq, qn)
+        else:
+            if any_coupled:
+                _reset_condensed(S, k_hat)
+            _ground_units_step(moving, coupled, has_track, Pu, Pud, Pudd, u, ud, udd, un)
+            for k in range(nun):  # the units' part of eq. (5)
+                if not moving[k] or (not coupled[k] and not has_track and nu > 0):
+                    continue  # at rest, or on the ground (_ground_units_step)
+                _wheel_predictors(k, nw, v, on, G, qt, qh, has_track, track, i, row, wqt, wqh)
+                if nu > 0:
+                    _unit_predictors(k, a0, a1, a2, u, ud, udd, ut, uh)
+                    _unit_known_part(k, nw, muu, cuu, cuw, kuw, Ainv, has_track, track, i, row,
+                                     ut, uh, wqh, Ru, y)
+                if not coupled[k]:
+                    continue
+                n_on = _wheels_on_deck(k, nw, on, idx)
+                _wheel_rhs(k, nw, idx, n_on, v, mw, springs, cww, kww, has_track, track, i, row,
+                           conv, G1, qh, cwu, Bw, uh, y, wqt, wqh, P, rw)
+                _add_unit_to_bridge(k, nw, idx, n_on, E, G, rw, conv, hrow, Rq, S)
+                if conv:
+                    _add_convective_terms(k, nw, v, on, E1, mw, G, G1, G2, hrow, S)
+            # eq. (5): Cholesky (S symmetric positive definite), LU with convective terms,
+            # diagonal with no unit coupled (written out: see the shape rows above)
+            if any_coupled:
+                ok = _lu_solve(S, Rq, qn) if conv else _cholesky_solve(S, Rq, qn)
+                if not ok:
+                    fail[i] = n
+                    return
+            else:
+                _diagonal_solve(Rq, k_hat, qn)
+            for k in range(nun):
+                if moving[k] and nu > 0 and (coupled[k] or has_track):
+                    _recover_unit(k, nw, v, on, conv, G, G1, qn, AinvBu, AinvCuw, y, z, z1, un)
+        _newmark_update(dt, a0, a2, q, qd, qdd, qn, qdn, qddn)
+        if nu > 0:
+            _newmark_update_units(dt, a0, a2, moving, u, ud, udd, un)
+        # records (numpy: _contact_forces, _update_extremes, _record_histories)
+        _update_deck_maxima(i, t, q, qdd, phi_mid, phi_mid_acc, maxd, tmaxd, maxa, tmaxa)
+        if rec_veh:
+            _contact_forces(v, nw, moving, coupled, on, conv, springs, has_track, track, i, row,
+                            G, G1, G2, q, qd, qdd, u, ud, P, mw, kww, cww, kwu, cwu, z, z1, F)
+            _update_vehicle_maxima(i, F, udd, body_dof, pitch_dof, fmin, fmax, bmax, pmax)
+        if keep_h:
+            _record_deck(i, row, phi_out, phi_out_acc, q, qd, qdd, hd, hv, ha)
+            if rec_veh:
+                _record_vehicle(i, row, F, udd, body_dof, pitch_dof, hf, hb, hp)
+        if keep_s:
+            _record_states(i, row, q, qd, u, ud, hq, hqd, hu, hud)
+        if not _all_finite(q):
+            fail[i] = n
+            return
+    # fmt: on
 
 
 @_njit(nogil=True)
-def _run_speeds(worker, n_workers, speeds, n_steps, *rest):  # type: ignore[no-untyped-def]
+def _run_speeds(worker: int, n_workers: int, speeds: Array, n_steps: IntArray, *rest: Any) -> None:
     """The speeds ``worker``, ``worker + n_workers``, … of the batch (sorted by their number of
     steps, so the strided split balances the work); ``rest``: the arguments of
     :func:`_run_speed` after the speed and its number of steps. Runs without the GIL, so the
@@ -1256,15 +1632,7 @@ def run_batch(s: BatchSetup, q0: object, qd0: object) -> tuple[Extremes, Histori
     qd_init = np.zeros(nb) if qd0 is None else _f(np.broadcast_to(np.asarray(qd0, float), (nb,)), 1)
     body = sysm.body_dof if s.records_body and sysm.body_dof is not None else -1
     pitch = sysm.pitch_dof if s.records_pitch and sysm.pitch_dof is not None else -1
-    run = (
-        _f(s.speeds, 1),
-        _i(s.n_steps),
-        _f(s.x_start, 1),
-        s.coef.dt,
-        s.coef.a0,
-        s.coef.a1,
-        s.coef.a2,
-    )
+    run = (_f(s.x_start, 1), s.coef.dt, s.coef.a0, s.coef.a1, s.coef.a2)
     deck = (
         _f(b.mass, 1),
         _f(b.damping, 1),
@@ -1281,7 +1649,6 @@ def run_batch(s: BatchSetup, q0: object, qd0: object) -> tuple[Extremes, Histori
         sysm.n_units,
         sysm.n_w,
         sysm.n_u,
-        *_matrices(s),
         body,
         pitch,
     )
@@ -1295,7 +1662,24 @@ def run_batch(s: BatchSetup, q0: object, qd0: object) -> tuple[Extremes, Histori
         has_track,
     )
     out = _outputs(s, n_rows)
-    args = (*run, *_geometry(b), *deck, *vehicle, *flags, track, q_init, qd_init, *out.values())
+    maxima = tuple(out[k] for k in ("maxd", "tmaxd", "maxa", "tmaxa", "fmin", "fmax"))
+    maxima += (out["bmax"], out["pmax"], out["fail"])
+    hist = tuple(out[k] for k in ("hd", "hv", "ha", "hf", "hb", "hp", "hq", "hqd", "hu", "hud"))
+    args = (
+        _f(s.speeds, 1),
+        _i(s.n_steps),
+        run,
+        _geometry(b),
+        deck,
+        vehicle,
+        _matrices(s),
+        flags,
+        track,
+        q_init,
+        qd_init,
+        maxima,
+        hist,
+    )
     n_workers = kernel_threads(ns)
     if n_workers == 1:
         _run_speeds(0, 1, *args)
