@@ -14,6 +14,8 @@ Workloads use only names both commits have (the top-level API and the CLI):
 - ``moving_load``: HSLM-A1…A10 envelope, 32 m paper span, 50–500 km/h at 1 km/h (4,510 passages),
   exact modal moving load, serial, in process (wall time of the sweep only);
 - ``vbi``: 8-car CRH3, 451 speeds, 10 modes, dt = 1 ms, maxima only, in process (solve only);
+- ``kernel_jit``: the cold compile of the time-stepping kernel, ``kernel.warm_up()`` in a fresh
+  process with an empty numba cache (``NUMBA_CACHE_DIR`` a new folder);
 - ``check_pdf``: ``bridgecheck check examples/crh3_32m.toml -o report.pdf`` (whole command);
 - ``trains_list``: ``bridgecheck trains list`` (import and start-up);
 - ``batch``: ``bridgecheck batch examples/line_inventory.csv -o DIR`` (whole command, fresh folder).
@@ -69,8 +71,14 @@ print(time.perf_counter() - t0)
 """
 
 
-def _python(tree: Path, code: str) -> float:
-    env = {**os.environ, "PYTHONPATH": str(tree / "src")}
+JIT = """
+from bridgecheck.solvers.kernel import warm_up
+print(warm_up())
+"""
+
+
+def _python(tree: Path, code: str, env_extra: dict[str, str] | None = None) -> float:
+    env = {**os.environ, "PYTHONPATH": str(tree / "src"), **(env_extra or {})}
     out = subprocess.run(
         [sys.executable, "-c", code],
         cwd=tree,
@@ -106,9 +114,14 @@ def workloads(scratch: Path) -> dict[str, Callable[[Path], float]]:
         out = scratch / f"batch-{time.monotonic_ns()}"
         return _command(tree, ["batch", "examples/line_inventory.csv", "-o", str(out), "--quiet"])
 
+    def kernel_jit(tree: Path) -> float:
+        cache = tempfile.mkdtemp(prefix="numba-", dir=scratch)
+        return _python(tree, JIT, {"NUMBA_CACHE_DIR": cache})
+
     return {
         "moving_load": lambda tree: _python(tree, MOVING_LOAD),
         "vbi": lambda tree: _python(tree, VBI),
+        "kernel_jit": kernel_jit,
         "check_pdf": check_pdf,
         "trains_list": lambda tree: _command(tree, ["trains", "list"], ok=(0,)),
         "batch": batch,

@@ -980,6 +980,27 @@ def _history_batches(
     return chunks
 
 
+def _stored_series(
+    basis: BridgeBasis,
+    system: VehicleSystem,
+    n_out: int,
+    with_moments: bool,
+    keep_histories: bool,
+    keep_states: bool,
+    with_track: bool,
+) -> tuple[int, bool]:
+    """Series stored per step and speed, and whether the memory budget applies
+    (:func:`_history_batches`): the histories and states kept, and the r, r′, r″ of every axle
+    that the compiled kernel takes on a rail profile (``with_track``)."""
+    n_unit_series = 1 + (system.pitch_dof is not None)  # body (and pitch) per unit
+    n_series = n_out * (3 + with_moments) + n_unit_series * system.n_units + system.n_axles
+    if keep_states:
+        n_series += 2 * basis.n + 2 * system.n_units * system.n_u
+    if with_track:
+        return (n_series if keep_histories else 0) + 3 * system.n_axles, True
+    return n_series, keep_histories
+
+
 def integrate(
     basis: BridgeBasis,
     system: VehicleSystem,
@@ -1037,18 +1058,10 @@ def integrate(
     if not (np.isfinite(dt) and dt > 0):
         raise InputError("settings.time_step_s", dt, "a finite number > 0 (seconds)")
     x_out = np.atleast_1d(np.asarray(x_out_m, dtype=float))
-    n_unit_series = 1 + (system.pitch_dof is not None)  # body (and pitch) per unit
-    n_series = x_out.size * (3 + (envelope is not None)) + (
-        n_unit_series * system.n_units + system.n_axles
+    with_track = compiled and envelope is None and profile is not None
+    n_series, budgeted = _stored_series(
+        basis, system, x_out.size, envelope is not None, keep_histories, keep_states, with_track
     )
-    if keep_states:
-        n_series += 2 * basis.n + 2 * system.n_units * system.n_u
-    budgeted = keep_histories
-    if (
-        compiled and envelope is None and profile is not None
-    ):  # the kernel takes r, r′, r″ of every step and axle
-        n_series = (n_series if budgeted else 0) + 3 * system.n_axles
-        budgeted = True
     out: list[Passage | None] = [None] * speeds.size
     for batch in _history_batches(ns_all, n_series, budgeted):
         res = _integrate_batch(
