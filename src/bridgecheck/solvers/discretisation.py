@@ -37,6 +37,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -292,6 +293,45 @@ def _per_span(name: str, value: float | Sequence[float], n: int) -> NDArray[np.f
     return a
 
 
+def _per_span_damping(damping_ratio: float | Sequence[float], n_sp: int) -> NDArray[np.float64]:
+    """ζ of each span from one value or one per span, each in [0, 1)."""
+    zeta = np.asarray(damping_ratio, dtype=float).ravel()
+    zeta = np.full(n_sp, float(zeta[0])) if zeta.size == 1 else zeta
+    if zeta.size != n_sp or np.any(zeta < 0) or np.any(zeta >= 1):
+        raise InputError("damping_ratio", zeta.tolist(), "one value in [0, 1) or one per span")
+    return zeta
+
+
+def _simple_span_modes(
+    span: float,
+    ei: float,
+    mass: float,
+    zeta: float,
+    nums: NDArray[np.float64],
+    cutoff_hz: float | None,
+) -> tuple[NDArray[Any], ...]:
+    """One simple span's sine modes: generalised mass, damping, stiffness, the acceleration
+    mask (modes ≤ the cut-off; None → max(30 Hz, 1.5 f1, f3), EN 1990 A2.4.4.2.1(4)P) and the
+    segment terms (β, a = 1, b = c = d = 0) of :func:`segments_basis`."""
+    nm = nums.size
+    omega = (nums * math.pi / span) ** 2 * math.sqrt(ei / mass)
+    f = omega / (2 * math.pi)
+    if cutoff_hz is None:
+        fc = max(
+            30.0,
+            1.5 * float(f[0]),
+            float((3 * math.pi / span) ** 2) * math.sqrt(ei / mass) / (2 * math.pi),
+        )
+    else:
+        fc = v.positive("settings.acceleration_cutoff_hz", cutoff_hz, unit="Hz")
+    mask = f <= fc * (1 + 1e-12)
+    mask[0] = True
+    mk = np.full(nm, 0.5 * mass * span)
+    beta = nums * math.pi / span
+    terms = np.column_stack([beta, np.ones(nm), np.zeros((nm, 3))])
+    return mk, 2.0 * zeta * omega * mk, omega**2 * mk, mask, terms
+
+
 def simple_spans_basis(
     spans_m: Sequence[float],
     ei_nm2: float | Sequence[float],
@@ -314,34 +354,14 @@ def simple_spans_basis(
         raise InputError("spans_m", spans.tolist(), f"1 to {MAX_SPANS} spans, each ≥ 1 m")
     ei = _per_span("EI_Nm2", ei_nm2, n_sp)
     mass = _per_span("mass_kg_per_m", mass_kg_per_m, n_sp)
-    zeta = np.asarray(damping_ratio, dtype=float).ravel()
-    zeta = np.full(n_sp, float(zeta[0])) if zeta.size == 1 else zeta
-    if zeta.size != n_sp or np.any(zeta < 0) or np.any(zeta >= 1):
-        raise InputError("damping_ratio", zeta.tolist(), "one value in [0, 1) or one per span")
+    zeta = _per_span_damping(damping_ratio, n_sp)
     nm = v.integer("settings.n_modes", n_modes, 1, 200)
     nums = np.arange(1, nm + 1, dtype=float)
     edges = np.concatenate([[0.0], np.cumsum(spans)])
-    m_gen, c_gen, k_gen, masks, terms = [], [], [], [], []
-    for k in range(n_sp):
-        omega = (nums * math.pi / spans[k]) ** 2 * math.sqrt(ei[k] / mass[k])
-        f = omega / (2 * math.pi)
-        if cutoff_hz is None:
-            fc = max(
-                30.0,
-                1.5 * float(f[0]),
-                float((3 * math.pi / spans[k]) ** 2) * math.sqrt(ei[k] / mass[k]) / (2 * math.pi),
-            )
-        else:
-            fc = v.positive("settings.acceleration_cutoff_hz", cutoff_hz, unit="Hz")
-        mask = f <= fc * (1 + 1e-12)
-        mask[0] = True
-        mk = np.full(nm, 0.5 * mass[k] * spans[k])
-        m_gen.append(mk)
-        c_gen.append(2.0 * zeta[k] * omega * mk)
-        k_gen.append(omega**2 * mk)
-        masks.append(mask)
-        beta = nums * math.pi / spans[k]
-        terms.append(np.column_stack([beta, np.ones(nm), np.zeros((nm, 3))]))
+    per_span = [
+        _simple_span_modes(spans[k], ei[k], mass[k], zeta[k], nums, cutoff_hz) for k in range(n_sp)
+    ]
+    m_gen, c_gen, k_gen, masks, terms = (list(a) for a in zip(*per_span, strict=True))
     f1 = [
         (math.pi / spans[k]) ** 2 * math.sqrt(ei[k] / mass[k]) / (2 * math.pi) for k in range(n_sp)
     ]
