@@ -286,6 +286,38 @@ def hermite(
 
 
 # ------------------------------------------------------------------------- segments basis
+def _check_generalised(
+    m: NDArray[np.float64], c: NDArray[np.float64], k: NDArray[np.float64]
+) -> None:
+    """Diagonal generalised matrices of one size: mass > 0, stiffness > 0, damping ≥ 0."""
+    n = m.size
+    if c.shape != (n,) or k.shape != (n,):
+        raise InputError("segments_basis.damping/stiffness", (c.shape, k.shape), f"shape ({n},)")
+    if not (np.all(np.isfinite(m)) and np.all(m > 0)):
+        raise InputError("segments_basis.mass", m.tolist(), "finite generalised masses > 0")
+    if not (np.all(np.isfinite(c)) and np.all(c >= 0) and np.all(np.isfinite(k)) and np.all(k > 0)):
+        raise InputError(
+            "segments_basis.stiffness", k.tolist(), "finite, stiffness > 0, damping ≥ 0"
+        )
+
+
+def _acceleration_mask(
+    f: NDArray[np.float64], cutoff_hz: float, accel_mask: ArrayLike | None
+) -> NDArray[np.bool_]:
+    """The coordinates of the deck acceleration: the given mask, or f ≤ cut-off (the lowest
+    coordinate always counts)."""
+    n = f.size
+    if accel_mask is None:
+        mask = f <= cutoff_hz * (1 + 1e-12)
+        if n:
+            mask[int(np.argmin(f))] = True
+        return mask
+    mask = np.asarray(accel_mask, dtype=bool).ravel()
+    if mask.shape != (n,):
+        raise InputError("segments_basis.accel_mask", mask.shape, f"shape ({n},)")
+    return mask
+
+
 def segments_basis(
     *,
     edges_m: ArrayLike,
@@ -325,23 +357,9 @@ def segments_basis(
     k = np.asarray(stiffness, dtype=float).ravel()
     n = m.size
     _check_segment_arrays(edges, ptr, coord, terms, n)
-    if c.shape != (n,) or k.shape != (n,):
-        raise InputError("segments_basis.damping/stiffness", (c.shape, k.shape), f"shape ({n},)")
-    if not (np.all(np.isfinite(m)) and np.all(m > 0)):
-        raise InputError("segments_basis.mass", m.tolist(), "finite generalised masses > 0")
-    if not (np.all(np.isfinite(c)) and np.all(c >= 0) and np.all(np.isfinite(k)) and np.all(k > 0)):
-        raise InputError(
-            "segments_basis.stiffness", k.tolist(), "finite, stiffness > 0, damping ≥ 0"
-        )
+    _check_generalised(m, c, k)
     f = np.sqrt(k / m) / (2 * math.pi)
-    if accel_mask is None:
-        mask = f <= cutoff_hz * (1 + 1e-12)
-        if n:
-            mask[int(np.argmin(f))] = True
-    else:
-        mask = np.asarray(accel_mask, dtype=bool).ravel()
-        if mask.shape != (n,):
-            raise InputError("segments_basis.accel_mask", mask.shape, f"shape ({n},)")
+    mask = _acceleration_mask(f, cutoff_hz, accel_mask)
     supports = edges.copy() if support_x_m is None else np.asarray(support_x_m, dtype=float)
     return BridgeBasis(
         kind="segments",
