@@ -1275,6 +1275,69 @@ def _step_rotation(v: float, dt: float, kind: int, span: float) -> tuple[float, 
 
 
 @_njit()
+def _start(
+    i: int,
+    v: float,
+    run: tuple[Any, ...],
+    geom: tuple[Any, ...],
+    deck: tuple[Any, ...],
+    vehicle: tuple[Any, ...],
+    units: tuple[Any, ...],
+    flags: tuple[Any, ...],
+    track: Array,
+    maxima: tuple[Any, ...],
+    hist: tuple[Any, ...],
+    bridge: tuple[Array, Array, Array],
+    cars: tuple[Array, Array, Array],
+    rows: tuple[Array, Array, Array, BoolArray],
+    status: tuple[BoolArray, BoolArray],
+    scratch: tuple[Array, Array, Array, Array],
+) -> None:
+    """Speed i at t = 0 (the arguments of :func:`_run_speed` and its state and scratch
+    arrays): on a rail profile every unit starts moving in the static state of its wheels;
+    the maxima start from the values at t = 0 and row 0 of the histories is written.
+    Compiled on its own, not inlined: it runs once per speed, and keeps the step loop's
+    function smaller for the compiler."""
+    # fmt: off
+    x_start = run[0]
+    phi_out, phi_out_acc, phi_mid, phi_mid_acc = deck[4:]
+    P, mw, nun, nw, nu, body_dof, pitch_dof = vehicle
+    cww, kww, _, cuu, kuu, cuw, kuw = units[2:9]
+    cwu, kwu, minv, follow = units[13:17]
+    conv, _, springs, rec_veh, keep_h, keep_s, has_track = flags
+    maxd, tmaxd, maxa, tmaxa, fmin, fmax, bmax, pmax = maxima[:8]
+    hd, hv, ha, hf, hb, hp, hq, hqd, hu, hud = hist
+    q, qd, qdd = bridge
+    u, ud, udd = cars
+    G, G1, G2, on = rows
+    moving, coupled = status
+    z, z1, Ru, F = scratch
+    if has_track:  # on a rail profile every unit moves from the start
+        _start_rows(x_start, geom, conv, on, G, G1, G2)
+        for k in range(nun):
+            moving[k] = True
+            if nu > 0:
+                _start_wheels(k, nw, v, track, i, 0, G, on, q, qd, z, z1)
+                _start_unit(k, follow, cuu, kuu, cuw, kuw, minv, z, z1, Ru, u, ud, udd)
+    if rec_veh:
+        if has_track:
+            _contact_forces(v, nw, moving, coupled, on, conv, springs, has_track, track, i, 0,
+                            G, G1, G2, q, qd, qdd, u, ud, P, mw, kww, cww, kwu, cwu, z, z1, F)
+        else:
+            F[:] = P
+        _first_vehicle_maxima(i, F, udd, body_dof, pitch_dof, fmin, fmax, bmax, pmax)
+    maxd[i], maxa[i] = abs(_dot(q, phi_mid)), abs(_dot(qdd, phi_mid_acc))
+    tmaxd[i], tmaxa[i] = 0.0, 0.0
+    if keep_h:
+        _record_deck(i, 0, phi_out, phi_out_acc, q, qd, qdd, hd, hv, ha)
+        if rec_veh:
+            _record_vehicle(i, 0, F, udd, body_dof, pitch_dof, hf, hb, hp)
+    if keep_s:
+        _record_states(i, 0, q, qd, u, ud, hq, hqd, hu, hud)
+    # fmt: on
+
+
+@_njit()
 def _run_speed(
     i: int,
     v: float,
@@ -1299,8 +1362,8 @@ def _run_speed(
     x_start, dt, a0, a1, a2 = run
     mb, cb, kb, k_hat, phi_out, phi_out_acc, phi_mid, phi_mid_acc = deck
     P, mw, nun, nw, nu, body_dof, pitch_dof = vehicle
-    E, E1, cww, kww, muu, cuu, kuu, cuw, kuw, Ainv = units[:10]
-    Bw, AinvBu, AinvCuw, cwu, kwu, minv, follow, Pu, Pud, Pudd = units[10:]
+    E, E1, cww, kww, muu, cuu, _, cuw, kuw, Ainv = units[:10]
+    Bw, AinvBu, AinvCuw, cwu, kwu, _, _, Pu, Pud, Pudd = units[10:]
     conv, lti, springs, rec_veh, keep_h, keep_s, has_track = flags
     maxd, tmaxd, maxa, tmaxa, fmin, fmax, bmax, pmax, fail = maxima
     hd, hv, ha, hf, hb, hp, hq, hqd, hu, hud = hist
@@ -1317,28 +1380,8 @@ def _run_speed(
     moving, coupled = np.zeros(nun, dtype=np.bool_), np.zeros(nun, dtype=np.bool_)
     F = np.empty(n_ax)
     # ---------------------------------------------------------------- start (t = 0)
-    if has_track:  # on a rail profile every unit moves from the start
-        _start_rows(x_start, geom, conv, on, G, G1, G2)
-        for k in range(nun):
-            moving[k] = True
-            if nu > 0:
-                _start_wheels(k, nw, v, track, i, 0, G, on, q, qd, z, z1)
-                _start_unit(k, follow, cuu, kuu, cuw, kuw, minv, z, z1, Ru, u, ud, udd)
-    if rec_veh:
-        if has_track:
-            _contact_forces(v, nw, moving, coupled, on, conv, springs, has_track, track, i, 0,
-                            G, G1, G2, q, qd, qdd, u, ud, P, mw, kww, cww, kwu, cwu, z, z1, F)
-        else:
-            F[:] = P
-        _first_vehicle_maxima(i, F, udd, body_dof, pitch_dof, fmin, fmax, bmax, pmax)
-    maxd[i], maxa[i] = abs(_dot(q, phi_mid)), abs(_dot(qdd, phi_mid_acc))
-    tmaxd[i], tmaxa[i] = 0.0, 0.0
-    if keep_h:
-        _record_deck(i, 0, phi_out, phi_out_acc, q, qd, qdd, hd, hv, ha)
-        if rec_veh:
-            _record_vehicle(i, 0, F, udd, body_dof, pitch_dof, hf, hb, hp)
-    if keep_s:
-        _record_states(i, 0, q, qd, u, ud, hq, hqd, hu, hud)
+    _start(i, v, run, geom, deck, vehicle, units, flags, track, maxima, hist,
+           (q, qd, qdd), (u, ud, udd), (G, G1, G2, on), (moving, coupled), (z, z1, Ru, F))
     # ---------------------------------------------------------------- steps
     s_step, c_step = _step_rotation(v, dt, kind, span)
     rows_d = conv and not lti  # shape-row derivatives: convective terms of a vehicle
