@@ -110,6 +110,11 @@ class AccelerationCutoff:
             float(bridge.frequency_hz(self.mode)),
         )
 
+    def of_simple_span(self, f1_hz: float) -> float:
+        """The cut-off of one uniform simple span whose first frequency is ``f1_hz``
+        (f_n = n²·f1) [Hz]."""
+        return max(self.minimum_hz, self.f1_factor * f1_hz, self.mode**2 * f1_hz)
+
     def formula(self) -> str:
         """The rule as text built from the values, e.g. ``max(30 Hz, 1.5·f₁, f₃)``."""
         sub = str.maketrans("0123456789", "₀₁₂₃₄₅₆₇₈₉")

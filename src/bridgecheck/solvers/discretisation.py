@@ -44,7 +44,7 @@ from numpy.typing import NDArray
 
 from bridgecheck.errors import InputError
 from bridgecheck.model import validate as v
-from bridgecheck.model.bridge import Bridge
+from bridgecheck.model.bridge import AccelerationCutoff, Bridge
 from bridgecheck.solvers.base import SolverSettings
 from bridgecheck.solvers.basis import BridgeBasis, hermite, segments_basis
 from bridgecheck.solvers.fe_beam import MAX_ELEMENTS, FEBeam, fe_beam, fe_beam_from_nodes
@@ -311,17 +311,15 @@ def _simple_span_modes(
     cutoff_hz: float | None,
 ) -> tuple[NDArray[Any], ...]:
     """One simple span's sine modes: generalised mass, damping, stiffness, the acceleration
-    mask (modes ≤ the cut-off; None → max(30 Hz, 1.5 f1, f3), EN 1990 A2.4.4.2.1(4)P) and the
+    mask (modes ≤ the cut-off; None → EN 1990 A2.4.4.2.1(4)P with the standards values,
+    :class:`~bridgecheck.model.bridge.AccelerationCutoff`) and the
     segment terms (β, a = 1, b = c = d = 0) of :func:`segments_basis`."""
     nm = nums.size
     omega = (nums * math.pi / span) ** 2 * math.sqrt(ei / mass)
     f = omega / (2 * math.pi)
     if cutoff_hz is None:
-        fc = max(
-            30.0,
-            1.5 * float(f[0]),
-            float((3 * math.pi / span) ** 2) * math.sqrt(ei / mass) / (2 * math.pi),
-        )
+        f1 = (math.pi / span) ** 2 * math.sqrt(ei / mass) / (2 * math.pi)
+        fc = AccelerationCutoff.from_data().of_simple_span(f1)
     else:
         fc = v.positive("settings.acceleration_cutoff_hz", cutoff_hz, unit="Hz")
     mask = f <= fc * (1 + 1e-12)
