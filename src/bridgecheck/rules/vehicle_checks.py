@@ -32,7 +32,13 @@ from bridgecheck.rules.checks import SMOOTH_TRACK_NOTE, vbi_maximum_check
 from bridgecheck.rules.context import CheckContext, Params
 from bridgecheck.rules.results import CheckResult, Status
 
-__all__ = ["SMOOTH_WARNING", "STATISTICS", "statistic_label", "vehicle_check"]
+__all__ = [
+    "SMOOTH_WARNING",
+    "STATISTICS",
+    "graded_vehicle_check",
+    "statistic_label",
+    "vehicle_check",
+]
 
 #: Statistics over the samples a rule pack may name: column of ``ctx.irregular`` → wording.
 STATISTICS: dict[str, str] = {
@@ -243,4 +249,38 @@ def vehicle_check(
         statistic_key=statistic_key,
         unit=unit,
         what=what,
+    )
+
+
+def graded_vehicle_check(
+    ctx: CheckContext,
+    p: Params,
+    *,
+    grades: tuple[str, ...],
+    target: str,
+    limit_group: str,
+    names: tuple[str, str],
+    below: str,
+    unit_text: str = "",
+    **check: Any,
+) -> CheckResult:
+    """:func:`vehicle_check` against the limit of the ``target`` grade of a graded scale
+    (``grades`` from the best, limits ``<limit_group>.<grade>``), with the grade reached in the
+    inputs (``names`` = the target's and the reached grade's input names) and the note; a
+    demand above every limit reaches ``below``. ``check``: the other :func:`vehicle_check`
+    arguments."""
+    res = vehicle_check(ctx, p, limit_key=f"{limit_group}.{target}", **check)
+    if res.demand is None:
+        return res
+    limits = {g: p.value(f"{limit_group}.{g}") for g in grades}
+    reached = next((g for g in grades if res.demand <= limits[g] + 1e-12), below)
+
+    def label(g: str) -> str:
+        return g.replace("_", " ")
+
+    scale = ", ".join(f"{label(g)} ≤ {limits[g]:.4g}{unit_text}" for g in grades)
+    return replace(
+        res,
+        inputs={**res.inputs, names[0]: target, names[1]: reached},
+        note=res.note + f"; target {label(target)}, reached {label(reached)} ({scale})",
     )

@@ -2,15 +2,13 @@
 
 from __future__ import annotations
 
-from dataclasses import replace
-
 from bridgecheck.errors import InputError
 from bridgecheck.packs.en1990_a2._keys import DOCUMENT, EDITION, keys
 from bridgecheck.rules import quantities as Q
 from bridgecheck.rules.context import CheckContext, Params
 from bridgecheck.rules.registry import rule
 from bridgecheck.rules.results import CheckResult, ClauseRef
-from bridgecheck.rules.vehicle_checks import vehicle_check
+from bridgecheck.rules.vehicle_checks import graded_vehicle_check
 
 LEVELS = ("very_good", "good", "acceptable")
 
@@ -34,25 +32,18 @@ def passenger_comfort(ctx: CheckContext, p: Params) -> CheckResult:
     level = str(ctx.extra.get("comfort_level", "very_good"))
     if level not in LEVELS:
         raise InputError("comfort_level", level, "one of " + ", ".join(LEVELS))
-    res = vehicle_check(
+    return graded_vehicle_check(
         ctx,
         p,
+        grades=LEVELS,
+        target=level,
+        limit_group="comfort",
+        names=("target_level", "level_reached"),
+        below="below acceptable",
+        unit_text=" m/s²",
         quantity="body_acceleration_m_s2",
         smooth_column="max_body_acceleration_ms2",
-        limit_key=f"comfort.{level}",
         statistic_key="irregular_track.statistic",
         unit="m/s2",
         what="car-body acceleration",
-    )
-    if res.demand is None:
-        return res
-    limits = {lv: p.value(f"comfort.{lv}") for lv in LEVELS}
-    reached = next((lv for lv in LEVELS if res.demand <= limits[lv] + 1e-12), "below acceptable")
-    return replace(
-        res,
-        inputs={**res.inputs, "target_level": level, "level_reached": reached},
-        note=res.note
-        + f"; target {level.replace('_', ' ')}, reached {reached.replace('_', ' ')} ("
-        + ", ".join(f"{lv.replace('_', ' ')} ≤ {limits[lv]:.4g} m/s²" for lv in LEVELS)
-        + ")",
     )

@@ -15,7 +15,7 @@ from bridgecheck.rules.context import CheckContext, Params
 from bridgecheck.rules.data import to_unit
 from bridgecheck.rules.registry import rule
 from bridgecheck.rules.results import CheckResult, ClauseRef
-from bridgecheck.rules.vehicle_checks import vehicle_check
+from bridgecheck.rules.vehicle_checks import graded_vehicle_check, vehicle_check
 from bridgecheck.units import ms_to_kmh
 
 DOC = "tb10621"
@@ -139,27 +139,19 @@ def sperling(ctx: CheckContext, p: Params) -> CheckResult:
     grade = str(ctx.extra.get("sperling_grade", "acceptable"))
     if grade not in SPERLING_GRADES:
         raise InputError("sperling_grade", grade, "one of " + ", ".join(SPERLING_GRADES))
-    res = vehicle_check(
+    return graded_vehicle_check(
         ctx,
         p,
+        grades=SPERLING_GRADES,
+        target=grade,
+        limit_group="sperling",
+        names=("target_grade", "grade_reached"),
+        below="below",
         quantity="sperling",
         smooth_column=None,
-        limit_key=f"sperling.{grade}",
         statistic_key="irregular_track.comfort_statistic",
         unit="-",
         what="Sperling ride index Wz",
-    )
-    if res.demand is None:
-        return res
-    limits = {g: p.value(f"sperling.{g}") for g in SPERLING_GRADES}
-    reached = next((g for g in SPERLING_GRADES if res.demand <= limits[g] + 1e-12), "below")
-    return replace(
-        res,
-        inputs={**res.inputs, "target_grade": grade, "grade_reached": reached},
-        note=res.note
-        + f"; target {grade}, reached {reached} ("
-        + ", ".join(f"{g} ≤ {limits[g]:.4g}" for g in SPERLING_GRADES)
-        + ")",
     )
 
 
