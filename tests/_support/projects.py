@@ -51,18 +51,21 @@ def variant(base: dict[str, Any] | None = None, **sections: dict[str, Any]) -> d
     return m
 
 
+#: The paper's 32 m box girder (Table 1) as a ``[bridge]`` table.
+PAPER_GIRDER = {
+    "span_m": 32.0,
+    "E_Pa": 3.55e10,
+    "I_m4": 11.092,
+    "first_frequency_hz": 4.898,
+    "damping_ratio": 0.02,
+    "track": "ballasted",
+}
+
 #: A reduced paper case for the irregular-track VBI: the 32 m girder, a 2-car CRH3, 300–500 km/h
 #: with the cross-check of order 1, and 3 samples of German low (2–120 m) at two speeds.
 IRREGULAR_SPEEDS_KMH = [400.0, 440.0]
 IRREGULAR_BASE = {
-    "bridge": {
-        "span_m": 32.0,
-        "E_Pa": 3.55e10,
-        "I_m4": 11.092,
-        "first_frequency_hz": 4.898,
-        "damping_ratio": 0.02,
-        "track": "ballasted",
-    },
+    "bridge": dict(PAPER_GIRDER),
     "trains": [{"name": "CRH3", "cars": 2}],
     "analysis": {
         "speeds_kmh": {"from": 300, "to": 500, "step": 20},

@@ -10,15 +10,10 @@ from bridgecheck.cli.app import main
 from bridgecheck.model.project import project_from_mapping
 from bridgecheck.rules.results import Status
 
+from _support.projects import PAPER_GIRDER
+
 BASE = {
-    "bridge": {
-        "span_m": 32.0,
-        "E_Pa": 3.55e10,
-        "I_m4": 11.092,
-        "first_frequency_hz": 4.898,
-        "damping_ratio": 0.02,
-        "track": "ballasted",
-    },
+    "bridge": dict(PAPER_GIRDER),
     "trains": [{"name": "CRH3", "cars": 8}],
     "analysis": {
         "speeds_kmh": {"from": 300, "to": 500, "step": 5},

@@ -8,6 +8,7 @@ import pytest
 from bridgecheck.errors import InputError
 from bridgecheck.model.project import default_speed_range_kmh, load_project, project_from_mapping
 
+from _support.projects import PAPER_GIRDER
 from _support.standards_copy import changed_standards
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -15,15 +16,7 @@ ROOT = Path(__file__).resolve().parents[2]
 
 def base() -> dict:
     return {
-        "bridge": {
-            "name": "b",
-            "span_m": 32.0,
-            "E_Pa": 3.55e10,
-            "I_m4": 11.092,
-            "first_frequency_hz": 4.898,
-            "damping_ratio": 0.02,
-            "track": "ballasted",
-        },
+        "bridge": {"name": "b", **PAPER_GIRDER},
         "trains": [{"name": "CRH3", "cars": 8}],
         "analysis": {
             "speeds_kmh": {"from": 50, "to": 500, "step": 1},
