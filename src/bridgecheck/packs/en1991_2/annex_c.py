@@ -72,12 +72,7 @@ def real_train_increment(ctx: CheckContext, p: Params) -> CheckResult:
         unit="kN·m",
         governing={"train": best[1], "speed_kmh": ctx.max_line_speed_kmh},
         inputs={
-            "K": c["K"],
-            "phi_prime": c["phi1"],
-            "phi_double_prime": c["phi2"],
-            "one_plus_phi": one_plus,
-            "phi2_share": share,
-            phi_name: phi_val,
+            **_factor_inputs(c, one_plus, share, phi_name, phi_val),
             "M_RT_static_kNm": n_to_kn(best[2]),
             "M_LM71_kNm": n_to_kn(lm["moment_nm"]),
             "alpha": lm["alpha"],
@@ -85,6 +80,20 @@ def real_train_increment(ctx: CheckContext, p: Params) -> CheckResult:
         note=f"1 + φ = 1 + φ′ + {share:g}·φ″ = {one_plus:.4f} (K = {c['K']:.4f}); "
         f"{phi_name} = {phi_val:.4f}",
     )
+
+
+def _factor_inputs(
+    c: dict[str, float], one_plus: float, share: float, phi_name: str, phi_val: float
+) -> dict[str, float]:
+    """The Annex C factors of a result's inputs: K, φ′, φ″, 1 + φ, the φ″ share and Φ."""
+    return {
+        "K": c["K"],
+        "phi_prime": c["phi1"],
+        "phi_double_prime": c["phi2"],
+        "one_plus_phi": one_plus,
+        "phi2_share": share,
+        phi_name: phi_val,
+    }
 
 
 def _per_effect(
@@ -115,15 +124,7 @@ def _per_effect(
     return replace(
         worst,
         sub_results=tuple(subs),
-        inputs={
-            **dict(worst.inputs),
-            "K": c["K"],
-            "phi_prime": c["phi1"],
-            "phi_double_prime": c["phi2"],
-            "one_plus_phi": one_plus,
-            "phi2_share": share,
-            phi[1]: phi[0],
-        },
+        inputs={**dict(worst.inputs), **_factor_inputs(c, one_plus, share, phi[1], phi[0])},
         note=f"governing {worst.note}; 1 + φ = {one_plus:.4f} (K = {c['K']:.4f}); "
         f"{phi[1]} = {phi[0]:.4f}",
     )
