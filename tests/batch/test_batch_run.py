@@ -181,6 +181,37 @@ def test_ctrl_c_mid_write_keeps_finished_bridges(
     assert _calls(calls) == ["B", "C"]
 
 
+def test_stop_right_after_a_manifest_counts_that_bridge_done(
+    tmp_path: Path, calls: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Ctrl-C between B's manifest landing and the progress record of B: the stop line counts
+    what the disk holds (2 bridges; the progress record said 1, which failed on CI)."""
+    from bridgecheck.batch.inventory import load_inventory
+    from bridgecheck.cli.batch import stop_detail
+
+    inv, out = _inventory(tmp_path, ROWS), tmp_path / "out"
+    real_replace = os.replace
+
+    def replace_then_interrupt(src: Any, dst: Any) -> None:
+        real_replace(src, dst)
+        if Path(dst) == out / "B" / "manifest.json":
+            raise KeyboardInterrupt
+
+    monkeypatch.setattr(os, "replace", replace_then_interrupt)
+    seen: list[int] = []
+    with pytest.raises(KeyboardInterrupt):
+        _run(inv, out, summary_pdf=False, progress=lambda p: seen.append(p.bridges_done))
+    monkeypatch.setattr(os, "replace", real_replace)
+    assert seen[-1] == 1  # the last progress record predates B's manifest
+    rows = load_inventory(inv, check_fn=fake_check).rows
+    engine = hashing.check_fn_name(fake_check)
+    assert stop_detail(rows, str(out), "pdf", engine).startswith("2 of 3 bridges done, kept in ")
+    (out / "A" / "report.pdf").write_bytes(b"changed")  # a cheap count: manifests, not digests
+    assert outputs.bridges_done(rows, out, "pdf", engine) == 2
+    assert outputs.bridges_done(rows, out, "html", engine) == 0  # no report of that format
+    assert stop_detail(rows, str(out), "pdf").startswith("0 of 3")  # another engine's manifests
+
+
 def test_atomic_write_failure_keeps_old_content(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:

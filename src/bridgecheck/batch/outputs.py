@@ -12,7 +12,7 @@ from __future__ import annotations
 import contextlib
 import errno
 import json
-from collections.abc import Mapping
+from collections.abc import Iterable, Mapping
 from dataclasses import replace
 from datetime import UTC, datetime
 from pathlib import Path
@@ -33,7 +33,9 @@ from bridgecheck.batch.outcomes import BridgeOutcome
 __all__ = [
     "FATAL_ERRNOS",
     "atomic_write_bytes",
+    "bridges_done",
     "clean_temp",
+    "manifest_current",
     "outcome_from_result",
     "outputs_complete",
     "utc_now",
@@ -69,22 +71,49 @@ def clean_temp(folder: Path) -> None:
 
 def outputs_complete(row: BridgeRow, folder: Path, report_format: str | None, engine: str) -> bool:
     """The folder holds this row's complete outputs (see the module docstring)."""
+    outputs = _current_outputs(row, folder, report_format, engine)
+    if outputs is None:
+        return False
+    return all(_has_digest(folder / name, digest) for name, digest in outputs.items())
+
+
+def manifest_current(row: BridgeRow, folder: Path, report_format: str | None, engine: str) -> bool:
+    """The folder's manifest is this row's (input hash, engine) and lists every output asked
+    for: :func:`outputs_complete` without reading the outputs back (cheap enough to count the
+    bridges done at a stop)."""
+    return _current_outputs(row, folder, report_format, engine) is not None
+
+
+def bridges_done(
+    rows: Iterable[BridgeRow], outdir: Path, report_format: str | None, engine: str
+) -> int:
+    """How many of ``rows`` have a current manifest in ``outdir`` (see :func:`manifest_current`):
+    what the disk holds, not what a progress record last said (a stop can fall between a
+    manifest's rename and the record)."""
+    return sum(manifest_current(r, outdir / r.id, report_format, engine) for r in rows)
+
+
+def _current_outputs(
+    row: BridgeRow, folder: Path, report_format: str | None, engine: str
+) -> dict[str, str] | None:
+    """The manifest's ``outputs`` (file name -> SHA-256) when the manifest is this row's and
+    lists every output asked for; else None."""
     try:
         man = json.loads((folder / MANIFEST_FILE).read_text(encoding="utf-8"))
     except (OSError, ValueError):
-        return False
+        return None
     if (
         not isinstance(man, dict)
         or man.get("input_hash") != row.input_hash
         or man.get("engine") != engine
     ):
-        return False
+        return None
     outputs = man.get("outputs")
     if not isinstance(outputs, dict) or RESULT_FILE not in outputs:
-        return False
+        return None
     if report_format and report_file(report_format) not in outputs:
-        return False
-    return all(_has_digest(folder / name, digest) for name, digest in outputs.items())
+        return None
+    return outputs
 
 
 def _has_digest(path: Path, digest: str) -> bool:

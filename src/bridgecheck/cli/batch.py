@@ -12,6 +12,8 @@ from __future__ import annotations
 import argparse
 import sys
 import time
+from collections.abc import Sequence
+from pathlib import Path
 from typing import IO, Any
 
 from bridgecheck.model import validate as v
@@ -100,10 +102,8 @@ class ProgressLine:
         self.enabled = not quiet and bool(getattr(self.stream, "isatty", lambda: False)())
         self._last = 0.0
         self._shown = False
-        self.latest: Any = None  # the last progress record (read by the stop line)
 
     def __call__(self, p: Any) -> None:
-        self.latest = p
         if not self.enabled:
             return
         now = time.monotonic()
@@ -147,9 +147,7 @@ def run(args: argparse.Namespace) -> int:
     inv = load_inventory(args.inventory, defaults)
     fmt = None if args.no_report else ("html" if args.html else "pdf")
     progress = ProgressLine(quiet=args.quiet)
-    interrupts.set_stop_detail(
-        lambda: stop_detail(progress.latest, len(inv.rows), args.output), "bridgecheck batch"
-    )
+    interrupts.set_stop_detail(lambda: stop_detail(inv.rows, args.output, fmt), "bridgecheck batch")
     with folder_lock(args.output, "bridgecheck batch", create=True) as lock:  # before any worker
         if lock.took_over:
             print(f"bridgecheck batch: {lock.took_over}", file=sys.stderr)
@@ -187,15 +185,18 @@ def _run(inv: Any, args: argparse.Namespace, spec: Any, fmt: str | None, progres
         return run_batch(inv, args.output, executor=ex, **options)
 
 
-def stop_detail(latest: Any, n_bridges: int, outdir: str) -> str:
-    """What an interrupted batch says after the signal: the bridges done (complete before this
-    run, or finished in it) and how to resume."""
-    if latest is None:
-        done = 0
-    else:
-        done = n_bridges - latest.bridges_total + latest.bridges_done
+def stop_detail(
+    rows: Sequence[Any], outdir: str, report_format: str | None, engine: str = ""
+) -> str:
+    """What an interrupted batch says after the signal: the bridges done (complete on disk,
+    from this run or an earlier one; ``engine`` as in the manifests, default the real check)
+    and how to resume."""
+    from bridgecheck.batch.hashing import DEFAULT_CHECK_NAME
+    from bridgecheck.batch.outputs import bridges_done
+
+    done = bridges_done(rows, Path(outdir), report_format, engine or DEFAULT_CHECK_NAME)
     return (
-        f"{done} of {n_bridges} bridges done, kept in {outdir}; "
+        f"{done} of {len(rows)} bridges done, kept in {outdir}; "
         "run the same command again to resume"
     )
 
