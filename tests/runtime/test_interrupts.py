@@ -172,3 +172,8 @@ def test_main_in_process_returns_the_status_and_gives_the_signals_back(
     assert not interrupts.installed()
     time.sleep(interrupts.HARD_STOP_AFTER_S + 0.3)  # still alive: no hard stop after the return
     assert not (tmp_path / "s.csv").exists()
+    # the command is over: the caller's pools keep their temporary folder (a pool made after
+    # the stop lost it at once), and a worker that dies is not taken for the old stop
+    assert interrupts.requested() is None
+    with owned_pool(1) as pool:
+        assert pool.submit(_pid_and_tempdir).result()[1] == pool.temp_root

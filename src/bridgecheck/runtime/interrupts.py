@@ -132,7 +132,7 @@ def register_pool(pool: _Pool) -> None:
     """A pool whose workers a stop kills at once (kept weakly: a pool gone is forgotten)."""
     with _S.lock:
         _S.pools.add(pool)
-        stopping = _S.signum is not None
+        stopping = requested() is not None
     if stopping:  # a pool made while the command stops never gets to work
         pool.kill_workers()
 
@@ -184,8 +184,10 @@ def set_stop_detail(detail: Callable[[], str] | None, prefix: str = "bridgecheck
 
 
 def requested() -> int | None:
-    """The signal that asked this process to stop, or None."""
-    return _S.signum
+    """The signal that asks the running command to stop, or None (also once the command is
+    over: after ``main([...])`` returned 130 to a Python caller, the caller's pools and
+    batches run as before)."""
+    return _S.signum if _S.installed else None
 
 
 def installed() -> bool:
