@@ -176,6 +176,67 @@ def test_max_static_deflection_unchanged_when_train_mirrored(gaps, loads):
     )
 
 
+def _piecewise_polyfit_max(b: Bridge, t: Train, x: float, what: str) -> float:
+    """The search the vectorised one replaced (kept as its oracle): per piece between the
+    positions where an axle enters, passes x or leaves, fit the response through 4 (or 2)
+    nodes with np.polyfit, take np.roots of the derivative, evaluate the exact response."""
+    infl = b.influence_deflection if what == "deflection" else b.influence_moment
+    deg = 3 if what == "deflection" else 1
+    p, loads = t.positions_m, t.loads_n
+
+    def response(s: np.ndarray) -> np.ndarray:
+        a = s[:, None] - p[None, :]
+        return (infl(x, a.ravel()).reshape(a.shape) * loads[None, :]).sum(axis=1)
+
+    breaks = np.unique(np.concatenate([p, p + x, p + b.span_m]))
+    nodes = np.linspace(0.0, 1.0, deg + 1)
+    best = 0.0
+    for s0, s1 in zip(breaks[:-1], breaks[1:], strict=True):
+        if s1 - s0 <= 1e-12:
+            continue
+        coef = np.polyfit(nodes, response(s0 + (s1 - s0) * nodes), deg)
+        cands = [0.0, 1.0]
+        if deg > 1:
+            cands += [r.real for r in np.roots(np.polyder(coef)) if abs(r.imag) < 1e-12]
+        u = np.array([c for c in cands if 0.0 <= c <= 1.0])
+        best = max(best, float(response(s0 + (s1 - s0) * u).max()))
+    return best
+
+
+@settings(max_examples=40, deadline=None)
+@given(
+    gaps=st.lists(st.floats(0.3, 25.0), min_size=0, max_size=12),
+    loads=st.lists(st.floats(1e3, 3e5), min_size=13, max_size=13),
+    x_frac=st.floats(0.05, 0.95),
+    span=st.floats(5.0, 60.0),
+)
+def test_single_span_static_maxima_equal_the_piecewise_search_and_bound_a_scan(
+    gaps, loads, x_frac, span
+):
+    """Exact maxima over train positions on one span (vectorised over the pieces) against the
+    per-piece polyfit search it replaced (1e-12: both are exact up to round-off) and a dense
+    scan of positions: never above the exact maximum, and below it by at most one scan step's
+    change (the response is Lipschitz in the train position; its maximum can sit at a kink,
+    where an axle enters or passes x, so the scan's error is of first order)."""
+    b = Bridge.from_parameters(span_m=span, EI_Nm2=4e11, mass_kg_per_m=2e4, damping_ratio=0.01)
+    pos = np.concatenate([[0.0], np.cumsum(gaps)])
+    t = Train.from_axles("t", pos, loads[: len(pos)])
+    x = x_frac * span
+    scan = np.linspace(0.0, span + pos[-1], 4001)
+    for what, exact_max in (
+        ("deflection", b.max_static_deflection(t, x)),
+        ("moment", b.max_static_moment(t, x)),
+    ):
+        val, s_at = exact_max
+        assert val == pytest.approx(_piecewise_polyfit_max(b, t, x, what), rel=1e-12)
+        infl = b.influence_deflection if what == "deflection" else b.influence_moment
+        dense = (infl(x, scan[:, None] - pos[None, :]) * np.asarray(t.loads_n)).sum(axis=1)
+        assert dense.max() <= val * (1 + 1e-12)
+        assert dense.max() >= val - np.abs(np.diff(dense)).max()
+        at = (infl(x, np.array([s_at]) - pos) * np.asarray(t.loads_n)).sum()
+        assert at == pytest.approx(val, rel=1e-12)  # the position reported gives the value
+
+
 def test_acceleration_cutoff_rule_reads_the_en1990_data():
     # the rule's numbers come from standards/en1990-a2 (A2.4.4.2.1(4)P): 30 Hz, 1.5·f1, f3
     rule = AccelerationCutoff.from_data()

@@ -531,9 +531,7 @@ class Bridge:
         xx = self.reference_x_m if x_m is None else float(x_m)
         if not self.is_single_span:
             return self._max_static(train, xx, "deflection", 1.0)
-        return _max_over_positions(
-            lambda a: self.influence_deflection(xx, a), self.span_m, xx, train
-        )
+        return _single_span_max(self.influence_deflection, self.span_m, xx, train)
 
     def max_static_moment(self, train: Train, x_m: float | None = None) -> tuple[float, float]:
         """Maximum static (sagging) bending moment at ``x_m`` (default :attr:`reference_x_m`)
@@ -541,9 +539,7 @@ class Bridge:
         xx = self.reference_x_m if x_m is None else float(x_m)
         if not self.is_single_span:
             return self._max_static(train, xx, "moment", 1.0)
-        return _max_over_positions(
-            lambda a: self.influence_moment(xx, a), self.span_m, xx, train, degree=1
-        )
+        return _single_span_max(self.influence_moment, self.span_m, xx, train)
 
     def max_static_hogging(self, train: Train, x_m: float) -> tuple[float, float]:
         """Maximum static hogging moment at ``x_m`` over train positions, as a positive
@@ -748,39 +744,19 @@ def _span(value: object, name: str = "bridge.span_m") -> float:
     )
 
 
-def _max_over_positions(
-    influence: Callable[[NDArray[np.float64]], NDArray[np.float64]],
+def _single_span_max(
+    influence: Callable[[float, NDArray[np.float64]], NDArray[np.float64]],
     span: float,
     x: float,
     train: Train,
-    degree: int = 3,
 ) -> tuple[float, float]:
-    p = train.positions_m
-    loads = train.loads_n
-    breaks = np.unique(np.concatenate([p, p + x, p + span]))
-
-    def response(s: NDArray[np.float64]) -> NDArray[np.float64]:
-        a = s[:, None] - p[None, :]
-        return (influence(a.ravel()).reshape(a.shape) * loads[None, :]).sum(axis=1)
-
-    best_val, best_s = 0.0, float(breaks[0])
-    nodes = np.linspace(0.0, 1.0, degree + 1)
-    for s0, s1 in itertools.pairwise(breaks):
-        if s1 - s0 <= 1e-12:
-            continue
-        ss = s0 + (s1 - s0) * nodes
-        coef = np.polyfit(nodes, response(ss), degree)
-        cands = [0.0, 1.0]
-        if degree > 1:
-            for r in np.roots(np.polyder(coef)):
-                if abs(r.imag) < 1e-12 and 0.0 < r.real < 1.0:
-                    cands.append(float(r.real))
-        cs = s0 + (s1 - s0) * np.asarray(cands)
-        vals = response(cs)
-        k = int(np.argmax(vals))
-        if vals[k] > best_val:
-            best_val, best_s = float(vals[k]), float(cs[k])
-    return best_val, best_s
+    """(max over train positions of the response at ``x``, front-axle position) on one span:
+    :func:`bridgecheck.model.statics.max_over_positions` with the pieces between the positions
+    where an axle enters, passes ``x`` or leaves (the response is a cubic in between)."""
+    val, s = max_over_positions(
+        lambda a: influence(x, a)[:, None], (0.0, x, span), train.positions_m, train.loads_n
+    )
+    return float(val[0]), float(s[0])
 
 
 # ---------------------------------------------------------------------- several spans
