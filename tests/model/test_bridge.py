@@ -1,5 +1,6 @@
 """Bridge model against closed forms it did not produce."""
 
+import itertools
 import math
 
 import numpy as np
@@ -191,7 +192,7 @@ def _piecewise_polyfit_max(b: Bridge, t: Train, x: float, what: str) -> float:
     breaks = np.unique(np.concatenate([p, p + x, p + b.span_m]))
     nodes = np.linspace(0.0, 1.0, deg + 1)
     best = 0.0
-    for s0, s1 in zip(breaks[:-1], breaks[1:], strict=True):
+    for s0, s1 in itertools.pairwise(breaks):
         if s1 - s0 <= 1e-12:
             continue
         coef = np.polyfit(nodes, response(s0 + (s1 - s0) * nodes), deg)
