@@ -179,3 +179,35 @@ def test_bad_statistics_requests():
     short = IrregularitySpec(profile=sample("german-low", -50.0, 50.0, seed=0))
     with pytest.raises(InputError, match=r"irregularity\.profile"):
         run_samples(paper_bridge(), crh3(1), [50.0], short)
+
+
+def test_the_plain_track_run_reuses_the_rail_values_of_the_bridge_run(monkeypatch):
+    """The plain-track run repeats the bridge run's speed, start, step and steps on the same
+    rail: its rail values are the bridge run's array (evaluated once), and every figure is the
+    same as with the values evaluated afresh for each run."""
+    from bridgecheck.solvers import kernel
+
+    b, tr = paper_bridge(), crh3(2)
+    spec = IrregularitySpec(spectrum="german-low", wavelengths_m=(2.0, 80.0), samples=1, seed=4)
+    st = SolverSettings(n_modes=3, time_step_s=2e-3, kernel="compiled")
+    xr = path_range(b, tr, [60.0], spec, st)
+    prof = spec.profile_for(0, *xr)
+    calls = []
+    real = kernel._evaluate_track
+    monkeypatch.setattr(kernel, "_evaluate_track", lambda s, n: calls.append(n) or real(s, n))
+    kernel._TRACK_MEMO.clear()
+    shared = run_passage(b, tr, 60.0, prof, 150.0, st)
+    assert len(calls) == 1
+    fresh = []
+    for plain_track in (True, False):  # the memo emptied before each run: evaluated afresh
+        kernel._TRACK_MEMO.clear()
+        fresh.append(run_passage(b, tr, 60.0, prof, 150.0, st, plain_track=plain_track))
+    kernel._TRACK_MEMO.clear()
+    assert len(calls) == 3
+    for name in ("body_max_m_s2", "sperling", "wheel_unloading", "min_contact_force_n"):
+        np.testing.assert_array_equal(
+            getattr(shared.on_bridge, name), getattr(fresh[1].on_bridge, name)
+        )
+        np.testing.assert_array_equal(
+            getattr(shared.plain_track, name), getattr(fresh[0].plain_track, name)
+        )

@@ -1477,8 +1477,27 @@ def _f(a: object, ndim: int) -> NDArray[np.float64]:
     return np.ascontiguousarray(np.asarray(a, dtype=np.float64))
 
 
+#: The last rail values of :func:`_track_values`: (key, profile, values). The plain-track run
+#: of an irregular-track passage repeats the on-bridge run's speed, start, step and steps on
+#: the same profile, so its rail values are the same array (not recomputed: ≈ 10 ms a run).
+_TRACK_MEMO: list[tuple[tuple[object, ...], object, NDArray[np.float64]]] = []
+
+
 def _track_values(s: BatchSetup, n_rows: int) -> NDArray[np.float64]:
-    """(n_s, n_rows, n_ax, 3): r, r′, r″ at every axle at t = row·Δt (the numpy path's x)."""
+    """(n_s, n_rows, n_ax, 3): r, r′, r″ at every axle at t = row·Δt (the numpy path's x);
+    the previous call's array when the profile (the same object), speeds, start, step and
+    steps are the same (the kernel only reads it)."""
+    assert s.profile is not None
+    key = (s.speeds.tobytes(), s.x_start.tobytes(), s.coef.dt, s.n_steps.tobytes(), n_rows)
+    for k, profile, values in tuple(_TRACK_MEMO):
+        if profile is s.profile and k == key:
+            return values
+    values = _evaluate_track(s, n_rows)
+    _TRACK_MEMO[:] = [(key, s.profile, values)]
+    return values
+
+
+def _evaluate_track(s: BatchSetup, n_rows: int) -> NDArray[np.float64]:
     assert s.profile is not None
     ns, n_ax = s.speeds.size, s.x_start.size
     out = np.zeros((ns, n_rows, n_ax, 3))
