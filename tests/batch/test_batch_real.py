@@ -118,3 +118,44 @@ def test_real_pdf_report_end_to_end(tmp_path: Path) -> None:
     assert "R12" in summary and "Line check summary" in summary
     s2 = run_batch(inv, out, executor=SerialExecutor(), report_format="pdf")
     assert s2.outcomes[0].state == "skipped"
+
+
+def test_progress_counts_passages_of_a_bridge_in_flight(tmp_path: Path) -> None:
+    """On the local pool the progress passes on a bridge's passages while it is checked (its
+    worker reports the share of its sweep tasks done): a record with part of the first
+    bridge's passages and no bridge finished, never decreasing, below the bridge's total until
+    it is recorded; the final record counts every passage."""
+    rows = [
+        "P1,20,5e10,6,0.01,ballasted,160,HSLM-A1..A10,150..400,5,moving_load,EN1991-2",
+        "P2,12,1.5e10,10,0.015,ballasted,160,HSLM-A1..A3,150..300,5,moving_load,EN1991-2",
+    ]
+    seen: list[tuple[int, int, int]] = []
+    s = run_batch(
+        _inv(tmp_path, rows),
+        tmp_path / "out",
+        executor=None,  # the owned local pool: its workers report progress
+        report_format=None,
+        summary_pdf=False,
+        progress=lambda p: seen.append((p.passages_done, p.bridges_done, p.passages_total)),
+    )
+    assert [o.state for o in s.outcomes] == ["checked", "checked"]
+    total = seen[-1][2]
+    assert seen[-1][:2] == (total, 2)
+    done = [d for d, _, _ in seen]
+    assert done == sorted(done)  # never decreasing
+    assert any(0 < d < total and b == 0 for d, b, _ in seen), seen
+
+
+def test_a_serial_batch_reports_per_bridge_only(tmp_path: Path) -> None:
+    """Nothing runs in flight on the serial executor: every record counts finished bridges."""
+    seen: list[tuple[int, int]] = []
+    run_batch(
+        _inv(tmp_path, ROWS[:2]),
+        tmp_path / "out",
+        executor=SerialExecutor(),
+        report_format=None,
+        summary_pdf=False,
+        progress=lambda p: seen.append((p.passages_done, p.bridges_done)),
+    )
+    per_bridge = {b: d for d, b in seen}
+    assert sorted(per_bridge) == [0, 1, 2] and per_bridge[0] == 0

@@ -360,7 +360,8 @@ def test_progress_line_only_on_a_tty() -> None:
 def test_cli_batch_exit_codes(
     tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    monkeypatch.setattr(task, "_default_check", fake_check)
+    # the CLI's default check replaced (it also takes the key its progress is reported under)
+    monkeypatch.setattr(task, "_default_check", lambda p, executor=None, **_: fake_check(p))
     monkeypatch.setattr(task, "_default_render", fake_render)
     inv = _inventory(tmp_path, ROWS)
     out = tmp_path / "cli_out"

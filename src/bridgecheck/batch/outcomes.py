@@ -13,7 +13,12 @@ __all__ = ["BatchProgress", "BatchSummary", "BridgeOutcome", "row_outcome"]
 
 @dataclass(frozen=True)
 class BatchProgress:
-    """Progress of a batch run (passages of the bridges to do in this run)."""
+    """Progress of a batch run (passages of the bridges to do in this run).
+
+    ``passages_done`` counts the passages of the bridges finished, plus — on the local process
+    pool, with the real check — the estimated part of each bridge in flight (the share of its
+    sweep tasks done, reported by its worker; below 1 until the bridge is finished).
+    """
 
     passages_done: int
     passages_total: int

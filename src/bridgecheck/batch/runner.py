@@ -37,7 +37,12 @@ from bridgecheck.errors import BridgecheckError, InputError
 from bridgecheck.runtime import interrupts
 from bridgecheck.runtime.locks import folder_lock
 
-__all__ = ["run_batch"]
+__all__ = ["PROGRESS_POLL_S", "run_batch"]
+
+#: How often the parent passes on the workers' progress of the bridges in flight [s].
+PROGRESS_POLL_S = 0.25
+#: A bridge in flight counts at most this fraction of its passages until it is recorded.
+_IN_FLIGHT_CAP = 0.99
 
 _DIED_ALONE = (
     "the worker process died while checking this bridge alone (killed, out of memory or crashed)"
@@ -237,6 +242,8 @@ class _Run:
         self.n_todo = 0
         self.total = 0
         self.done = 0  # passages of the bridges finished in this run
+        #: bridge id → the fraction done of a bridge in flight (its worker's estimate)
+        self.partial: dict[str, float] = {}
         self.aborted = ""
 
     @property
@@ -249,10 +256,15 @@ class _Run:
         self.total = sum(r.passages for r in todo)
 
     def report_progress(self, last_id: str, timings: Mapping[str, float] | None = None) -> None:
+        """A progress record: passages of the finished bridges plus the estimated part of the
+        bridges in flight."""
         if self.progress is not None:
+            in_flight = sum(
+                self.pending[i].passages * f for i, f in self.partial.items() if i in self.pending
+            )
             self.progress(
                 BatchProgress(
-                    self.done,
+                    self.done + int(in_flight),
                     self.total,
                     self.n_todo - len(self.pending),
                     self.n_todo,
@@ -262,8 +274,21 @@ class _Run:
                 )
             )
 
+    def in_flight(self, fractions: Mapping[str, float]) -> None:
+        """Fractions done reported by the workers of bridges still pending: kept (never
+        decreasing, below 1 until the bridge is recorded) and reported."""
+        changed = False
+        for i, f in fractions.items():
+            if i in self.pending:
+                f = min(max(f, self.partial.get(i, 0.0)), _IN_FLIGHT_CAP)
+                changed = changed or f != self.partial.get(i)
+                self.partial[i] = f
+        if changed:
+            self.report_progress("")
+
     def record(self, row: BridgeRow, payload: Payload) -> None:
         """A finished task: write its outputs (or record its error) and report progress."""
+        self.partial.pop(row.id, None)
         self.pending.pop(row.id, None)
         self.done += row.passages
         if not payload.get("ok"):
@@ -307,6 +332,7 @@ def _check_pending(run: _Run, executor: Executor | None, max_pool_restarts: int)
             rnd = _Round(run, ex, suspects)
             rnd.run()
         suspects = rnd.suspects
+        run.partial.clear()  # the bridges still pending start again in the next round
         if not rnd.broken:
             continue
         if len(run.pending) < n_before:
@@ -325,7 +351,7 @@ def _executor(executor: Executor | None) -> Iterator[Executor]:
         return
     from bridgecheck.runtime.executors import owned_pool
 
-    with owned_pool() as pool:
+    with owned_pool(progress_channel=True) as pool:
         yield pool
 
 
@@ -400,9 +426,17 @@ class _Round:
             self.futures[fut] = row
 
     def _collect(self) -> None:
-        """Wait for at least one task; record the finished ones in submission order."""
+        """Wait for at least one task (passing on the workers' progress meanwhile); record the
+        finished ones in submission order."""
         alone = len(self.futures) == 1 and next(iter(self.futures.values())).id in self.isolated
-        done, _ = wait(self.futures, return_when=FIRST_COMPLETED)
+        channel = getattr(self.ex, "progress_channel", None)
+        while True:
+            timeout = PROGRESS_POLL_S if channel is not None else None
+            done, _ = wait(self.futures, timeout=timeout, return_when=FIRST_COMPLETED)
+            if channel is not None:
+                self.run_state.in_flight(channel.drain())
+            if done:
+                break
         order = {id(f): i for i, f in enumerate(self.futures)}
         for fut in sorted(done, key=lambda f: order[id(f)]):
             row = self.futures.pop(fut)

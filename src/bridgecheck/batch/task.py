@@ -43,10 +43,20 @@ class BridgeTask:
     report_format: str | None
 
 
-def _default_check(project: Any, executor: Any = None) -> Any:
+def _default_check(project: Any, executor: Any = None, progress_key: str = "") -> Any:
+    """:func:`bridgecheck.check`; with ``progress_key`` its sweep progress goes to the pool's
+    progress channel (:mod:`bridgecheck.runtime.task_progress`) under that key."""
     from bridgecheck.analysis.pipeline import check
 
-    return check(project, executor=executor)
+    if not progress_key:
+        return check(project, executor=executor)
+    from bridgecheck.runtime import task_progress
+
+    def progress(done: int, total: int) -> None:
+        if total > 0:
+            task_progress.report(progress_key, done / total)
+
+    return check(project, executor=executor, progress=progress)
 
 
 def _default_render(report: Any, path: Path, fmt: str = "pdf") -> Any:
@@ -63,8 +73,10 @@ def run_task(task: BridgeTask) -> Payload:
     """Check one bridge (serially inside the worker) and render its report; see :data:`Payload`."""
     t0 = time.perf_counter()
     try:
-        check_fn = task.check_fn or _default_check
-        report = check_fn(task.project, executor="serial")
+        if task.check_fn is None:  # the real check: its progress is reported as it goes
+            report = _default_check(task.project, executor="serial", progress_key=task.id)
+        else:
+            report = task.check_fn(task.project, executor="serial")
         doc = result_document(task.id, task.data, task.input_hash, task.project, report)
         payload: Payload = {
             "ok": True,

@@ -44,7 +44,8 @@ from typing import Any
 
 from bridgecheck.errors import BridgecheckError, InputError
 from bridgecheck.model import validate as v
-from bridgecheck.runtime import interrupts
+from bridgecheck.runtime import interrupts, task_progress
+from bridgecheck.runtime.task_progress import TaskProgressChannel
 
 __all__ = [
     "BLAS_THREAD_VARS",
@@ -113,7 +114,11 @@ class SerialExecutor(Executor):
         self._shutdown = True
 
 
-def _worker_init(parent_pid: int | None = None, temp_root: str | None = None) -> None:
+def _worker_init(
+    parent_pid: int | None = None,
+    temp_root: str | None = None,
+    progress: TaskProgressChannel | None = None,
+) -> None:
     """Initializer of every worker of :func:`process_pool`: the one place for per-worker set-up.
 
     - one BLAS/OpenMP thread (:func:`pin_blas_threads`);
@@ -122,7 +127,8 @@ def _worker_init(parent_pid: int | None = None, temp_root: str | None = None) ->
       result (``concurrent.futures`` catches every exception of a task) and go on; the parent
       decides, and kills the workers (:mod:`bridgecheck.runtime.interrupts`);
     - temporary files in ``temp_root`` (removed with the pool, also after a kill);
-    - exits on its own when ``parent_pid`` dies (:class:`_OrphanWatch`).
+    - exits on its own when ``parent_pid`` dies (:class:`_OrphanWatch`);
+    - reports task progress into ``progress`` (:mod:`bridgecheck.runtime.task_progress`).
     """
     pin_blas_threads()
     with contextlib.suppress(ValueError, OSError):  # not the main thread of an exotic host
@@ -130,6 +136,7 @@ def _worker_init(parent_pid: int | None = None, temp_root: str | None = None) ->
         signal.signal(signal.SIGTERM, signal.SIG_DFL)
     if temp_root is not None and os.path.isdir(temp_root):
         tempfile.tempdir = temp_root
+    task_progress.install_in_worker(progress)
     if parent_pid is not None:
         _OrphanWatch(parent_pid, temp_root).start()
 
@@ -277,15 +284,18 @@ class WorkerPool(ProcessPoolExecutor):
     workers are killed, or at exit.
     """
 
-    def __init__(self, max_workers: int) -> None:
+    def __init__(self, max_workers: int, *, progress_channel: bool = False) -> None:
         self.temp_root = tempfile.mkdtemp(prefix="bridgecheck-pool-")
         interrupts.register_temp(self.temp_root)
         _POOL_ROOTS.add(self.temp_root)
+        context = multiprocessing.get_context(POOL_START_METHOD)
+        #: The workers' task progress (:mod:`bridgecheck.runtime.task_progress`), or None.
+        self.progress_channel = TaskProgressChannel(context) if progress_channel else None
         super().__init__(
             max_workers=max_workers,
-            mp_context=multiprocessing.get_context(POOL_START_METHOD),
+            mp_context=context,
             initializer=_worker_init,
-            initargs=(os.getpid(), self.temp_root),
+            initargs=(os.getpid(), self.temp_root, self.progress_channel),
         )
         interrupts.register_pool(self)
 
@@ -312,6 +322,8 @@ class WorkerPool(ProcessPoolExecutor):
         interrupts.unregister_pool(self)
         if wait:
             self._remove_temp_root()
+            if self.progress_channel is not None:  # every worker has ended: nobody writes
+                self.progress_channel.close()
 
     def _remove_temp_root(self) -> None:
         shutil.rmtree(self.temp_root, ignore_errors=True)
@@ -346,19 +358,20 @@ def _remove_roots() -> None:
     _POOL_ROOTS.clear()
 
 
-def process_pool(workers: int | None = None) -> WorkerPool:
+def process_pool(workers: int | None = None, *, progress_channel: bool = False) -> WorkerPool:
     """The local process pool of every command (sweep, check, study, batch).
 
     ``workers`` processes (None: one per core), started with :data:`POOL_START_METHOD`, each
     initialised by :func:`_worker_init` (one BLAS/OpenMP thread, Ctrl-C left to the parent, exit
     when the parent dies). The caller owns the pool: use :func:`owned_pool` (or
-    :func:`stop_pool`) to shut it down.
+    :func:`stop_pool`) to shut it down. ``progress_channel``: the workers can report how far
+    their task has got (:attr:`WorkerPool.progress_channel`).
     """
     if workers is None:
         n = os.cpu_count() or 1
     else:
         n = v.integer("workers", workers, 1, 1024)
-    return WorkerPool(n)
+    return WorkerPool(n, progress_channel=progress_channel)
 
 
 def stop_pool(pool: Executor, *, interrupted: bool = False, kill: bool = False) -> None:
@@ -375,10 +388,12 @@ def stop_pool(pool: Executor, *, interrupted: bool = False, kill: bool = False) 
 
 
 @contextlib.contextmanager
-def owned_pool(workers: int | None = None) -> Iterator[WorkerPool]:
+def owned_pool(
+    workers: int | None = None, *, progress_channel: bool = False
+) -> Iterator[WorkerPool]:
     """:func:`process_pool`, stopped on exit (at once when the block raises; its workers killed
     when the block is interrupted)."""
-    pool = process_pool(workers)
+    pool = process_pool(workers, progress_channel=progress_channel)
     try:
         yield pool
     except (KeyboardInterrupt, SystemExit):
