@@ -145,10 +145,24 @@ class _Tables:
     Y: NDArray[np.complex128]  # (nv, E, M) homogeneous amplitude just after event e
     P_amp: NDArray[np.float64]  # (nv, M) max_e |C|
     Q_amp: NDArray[np.float64]  # (nv, M) max_e |Y|
+    #: evaluate with the compiled loops (:mod:`bridgecheck.solvers.moving_load_kernel`)
+    compiled: bool = False
+
+    def kernel_tables(self) -> tuple[NDArray[np.generic], ...]:
+        """``(speeds, s_e, Omega, lam_v, C, Y)`` C-contiguous, the compiled loops' ``tb``."""
+        return tuple(
+            np.ascontiguousarray(a)
+            for a in (self.speeds, self.s_e, self.Omega, self.lam_v, self.C, self.Y)
+        )
 
 
 def _tables(
-    bridge: Bridge, train: Train, speeds: NDArray[np.float64], modes: _Modes, t_free: float
+    bridge: Bridge,
+    train: Train,
+    speeds: NDArray[np.float64],
+    modes: _Modes,
+    t_free: float,
+    compiled: bool = False,
 ) -> _Tables:
     L = bridge.span_m
     p = train.positions_m
@@ -185,15 +199,23 @@ def _tables(
     lam_v = omega[None, :] * (-zeta_v + 1j * np.sqrt(1.0 - zeta_v**2))  # (nv, M)
     wd = lam_v.imag
     z = -H.imag + 1j * (Omega * H.real + zeta_v * omega[None, :] * H.imag) / wd
+    t_e = s_e[None, :] / speeds[:, None]  # (nv, E)
+    t_end = (s_e[-1] / speeds) + t_free
+    if compiled:
+        from bridgecheck.solvers import moving_load_kernel as mk
+
+        lam_c = np.ascontiguousarray(np.broadcast_to(lam_v, Omega.shape))
+        C, Y, P_amp, Q_amp = mk.event_amplitudes(
+            np.ascontiguousarray(H), S, np.ascontiguousarray(g), z, lam_c, t_e
+        )
+        return _Tables(speeds, s_e, t_end, Omega, lam_c, C, Y, P_amp, Q_amp, compiled=True)
     C = H[:, None, :] * S[None, :, :]
     Z = g[None, :, :] * z[:, None, :]
-    t_e = s_e[None, :] / speeds[:, None]  # (nv, E)
     Y: NDArray[np.complex128] = np.empty_like(Z, dtype=np.complex128)
     Y[:, 0, :] = Z[:, 0, :]
     decay = np.exp(lam_v[:, None, :] * np.diff(t_e, axis=1)[:, :, None])  # (nv, E-1, M)
     for e in range(1, s_e.size):
         Y[:, e, :] = Y[:, e - 1, :] * decay[:, e - 1, :] + Z[:, e, :]
-    t_end = (s_e[-1] / speeds) + t_free
     return _Tables(
         speeds=speeds,
         s_e=s_e,
@@ -429,6 +451,13 @@ def _refine(
         return best_in, t_in
     n_fine = math.ceil(2 * half / h) + 1
     u = np.linspace(-1.0, 1.0, n_fine)
+    if tab.compiled:
+        from bridgecheck.solvers import moving_load_kernel as mk
+
+        return mk.refine(
+            tab.kernel_tables(), cols, tab.t_end, phi, deriv, cand_iv, cand_t, half, h, u,
+            best_in, t_in,
+        )  # fmt: skip
     lo = np.maximum(cand_t - half, 0.0)
     hi = np.minimum(cand_t + half, tab.t_end[cand_iv])
     centre = 0.5 * (lo + hi)
@@ -459,7 +488,12 @@ def _modal_sum(
     phi: NDArray[np.float64],
     deriv: int,
 ) -> NDArray[np.float64]:
-    """``Σ_n φ_n q_n^(deriv)(t)`` at points (speed, t), in memory-bounded chunks."""
+    """``Σ_n φ_n q_n^(deriv)(t)`` at points (speed, t), in memory-bounded chunks (one
+    compiled loop when ``tab.compiled``)."""
+    if tab.compiled:
+        from bridgecheck.solvers import moving_load_kernel as mk
+
+        return mk.modal_sum(tab.kernel_tables(), cols, phi, deriv, iv, t)
     chunk = max(1, _BLOCK_SAMPLES // max(1, cols.size))
     values = np.empty(t.size)
     for s in range(0, t.size, chunk):
@@ -579,24 +613,34 @@ def _extra_points(tab: _Tables, ms: _ModeSets) -> _ExtraPoints:
     rot = np.exp(
         1j * np.pi * tab.s_e[:, None] * (tab.Omega[0, ms.acc] / (np.pi * tab.speeds[0]))[None, :]
     )
-    om2 = tab.Omega[:, ms.acc] ** 2
-    lam2 = tab.lam_v[:, ms.acc] ** 2
-    qdd_event = (
-        -om2[:, None, :] * (tab.C[:, :, ms.acc] * rot[None, :, :]).imag
-        + (lam2[:, None, :] * tab.Y[:, :, ms.acc]).real
-    )
     all_speeds = np.arange(nv)
-    (qdd_end,) = _modal_at(tab, all_speeds, tab.t_end, ms.acc, (2,))
-    acc_abs = np.abs(
-        np.concatenate([qdd_event @ ms.phi_acc, (qdd_end @ ms.phi_acc)[:, None]], axis=1)
-    )
-    (q_end,) = _modal_at(tab, all_speeds, tab.t_end, ms.disp, (0,))
+    if tab.compiled:
+        from bridgecheck.solvers import moving_load_kernel as mk
+
+        a_event = mk.event_accelerations(tab.kernel_tables(), ms.acc, rot, ms.phi_acc)
+        a_end = _modal_sum(tab, all_speeds, tab.t_end, ms.acc, ms.phi_acc, 2)
+        end_disp = _modal_sum(tab, all_speeds, tab.t_end, ms.disp, ms.phi_disp, 0)
+        end_coarse = _modal_sum(tab, all_speeds, tab.t_end, ms.coarse, ms.phi_coarse_disp, 0)
+    else:
+        om2 = tab.Omega[:, ms.acc] ** 2
+        lam2 = tab.lam_v[:, ms.acc] ** 2
+        qdd_event = (
+            -om2[:, None, :] * (tab.C[:, :, ms.acc] * rot[None, :, :]).imag
+            + (lam2[:, None, :] * tab.Y[:, :, ms.acc]).real
+        )
+        a_event = qdd_event @ ms.phi_acc
+        (qdd_end,) = _modal_at(tab, all_speeds, tab.t_end, ms.acc, (2,))
+        a_end = qdd_end @ ms.phi_acc
+        (q_end,) = _modal_at(tab, all_speeds, tab.t_end, ms.disp, (0,))
+        end_disp = q_end @ ms.phi_disp
+        end_coarse = q_end[:, np.searchsorted(ms.disp, ms.coarse)] @ ms.phi_coarse_disp
+    acc_abs = np.abs(np.concatenate([a_event, a_end[:, None]], axis=1))
     return _ExtraPoints(
         acc_speed=acc_speed,
         acc_t=acc_t,
         acc_abs=acc_abs,
-        end_disp=q_end @ ms.phi_disp,
-        end_coarse_disp=q_end[:, np.searchsorted(ms.disp, ms.coarse)] @ ms.phi_coarse_disp,
+        end_disp=end_disp,
+        end_coarse_disp=end_coarse,
     )
 
 
@@ -647,6 +691,8 @@ def _coarse_pass(
         acc_speed=[],
         acc_t=[],
     )
+    if tab.compiled:
+        return _coarse_pass_compiled(tab, modes, ms, bd, ex, res)
     capacity = max(1, _BLOCK_SAMPLES // max(1, ms.coarse.size))
     for blk in _speed_blocks(n_samples, capacity):
         first = blk.start
@@ -669,6 +715,32 @@ def _coarse_pass(
         grid_best_a, grid_t_a, _ = _group_best(speed, abs_a, k * dt, blk.stop - first)
         res.best_acc[blk] = grid_best_a
         res.t_best_acc[blk] = grid_t_a
+    return res
+
+
+def _coarse_pass_compiled(
+    tab: _Tables, modes: _Modes, ms: _ModeSets, bd: _Bounds, ex: _ExtraPoints, res: _CoarseResult
+) -> _CoarseResult:
+    """:func:`_coarse_pass` in one compiled loop over the speeds (no blocks needed: nothing
+    of size samples × modes is stored)."""
+    from bridgecheck.solvers import moving_load_kernel as mk
+
+    lam_sq = tab.lam_v[:, ms.coarse] ** 2
+    phi_a = ms.phi_coarse_acc
+    w = np.stack([ms.phi_coarse_disp, ms.n_squared_coarse * phi_a])
+    w_h = np.ascontiguousarray(np.stack([lam_sq.real * phi_a, lam_sq.imag * phi_a], axis=1))
+    bounds = np.stack([bd.coarse_disp, 2.0 * bd.omitted, bd.acc])
+    best_y, best_a, t_best_a, dy_speed, dy_k, da_speed, da_k = mk.coarse_pass(
+        tab.kernel_tables(), ms.coarse, tab.t_end, modes.dt, w, w_h,
+        tab.Omega[:, 0] ** 2, res.best_coarse_disp, ex.acc_abs.max(axis=1), bounds,
+    )  # fmt: skip
+    res.best_coarse_disp = best_y
+    res.best_acc = best_a
+    res.t_best_acc = t_best_a
+    res.disp_speed.append(dy_speed)
+    res.disp_k.append(dy_k)
+    res.acc_speed.append(da_speed)
+    res.acc_t.append(da_k * modes.dt)
     return res
 
 
@@ -803,6 +875,7 @@ def _subtables(tab: _Tables, sl: slice) -> _Tables:
         Y=tab.Y[sl],
         P_amp=tab.P_amp[sl],
         Q_amp=tab.Q_amp[sl],
+        compiled=tab.compiled,
     )
 
 
@@ -832,11 +905,12 @@ def maxima_many(
         dt=modes.dt,
     )
     out: dict[str, list[NDArray[np.float64]]] = {}
+    compiled = _use_compiled(settings)
     # bound memory of the event tables: (speeds × events × modes) complex, a few arrays
     E = 2 * train.n_axles
     per = max(1, int(4_000_000 // max(1, E * modes.n.size)))
     for s in range(0, speeds.size, per):
-        tab = _tables(bridge, train, speeds[s : s + per], modes, t_free)
+        tab = _tables(bridge, train, speeds[s : s + per], modes, t_free, compiled)
         res = _maxima_tables(tab, modes)
         for k, val in res.items():
             out.setdefault(k, []).append(val)
@@ -893,6 +967,14 @@ def _girder_maxima(
         spans=tuple(r.spans for r in res),
         piers=tuple(r.piers for r in res),
     )
+
+
+def _use_compiled(settings: SolverSettings) -> bool:
+    """``settings.kernel`` → the compiled loops (:mod:`bridgecheck.solvers.moving_load_kernel`)
+    or the numpy path, as for the VBI (:func:`bridgecheck.solvers.kernel.use_compiled`)."""
+    from bridgecheck.solvers.kernel import use_compiled
+
+    return use_compiled(settings.kernel)
 
 
 @functools.lru_cache(maxsize=64)
