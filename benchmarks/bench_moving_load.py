@@ -11,7 +11,10 @@ Prints, in one run:
      equations, dt = 0.1 ms, Python loop over time steps — on a few speeds per train, its
      agreement with the engine and the time ratio scaled to 4,510 passages by simulated time.
 
-Issue #3 target: ≤ 2 s wall on 2 cores, ≤ 1 GiB peak memory.
+Target: ≤ 0.3 s in process (serial) and ≤ 0.8 s through the CLI (``--cli N``: cold
+``bridgecheck sweep`` of the same case, start-up included); the previous implementation
+(``SolverSettings(kernel="numpy")``) is timed in the same run, alternating, and the ratio
+printed. ``--first-compile`` times the kernel's compile with an empty numba cache.
 """
 
 from __future__ import annotations
@@ -20,10 +23,15 @@ import argparse
 import os
 import platform
 import resource
+import subprocess
+import sys
+import tempfile
 import time
 import tracemalloc
+from pathlib import Path
 
 import numpy as np
+import pandas as pd
 
 from bridgecheck.analysis.sweeps import envelope, speed_grid, sweep_many
 from bridgecheck.model.bridge import Bridge
@@ -44,6 +52,93 @@ HSLM_A = {  # EN 1991-2 Table E.1: N, D [m], d [m], P [kN]
     9: (11, 26, 2.0, 210),
     10: (11, 27, 2.0, 210),
 }
+
+
+TARGET_IN_PROCESS_S = 0.3
+TARGET_CLI_S = 0.8
+PROJECT = """[project]
+name = "HSLM-A1..A10 on the paper 32 m span"
+
+[bridge]
+name = "paper 32 m box girder"
+span_m = 32.0
+E_Pa = 3.55e10
+I_m4 = 11.092
+first_frequency_hz = 4.898
+damping_ratio = 0.02
+n_modes = 10
+
+[analysis]
+speeds_kmh = { from = 50, to = 500, step = 1 }
+model = "moving_load"
+""" + "".join(f'\n[[trains]]\nname = "HSLM-A{i}"\n' for i in range(1, 11))
+
+
+def _max_relative(a: pd.DataFrame, b: pd.DataFrame) -> float:
+    """Largest relative difference over the numeric columns of two sweep frames."""
+    worst = 0.0
+    for col in a.columns:
+        if a[col].dtype.kind != "f":
+            continue
+        x, y = a[col].to_numpy(), b[col].to_numpy()
+        worst = max(worst, float(np.max(np.abs(x - y) / np.maximum(np.abs(y), 1e-300))))
+    return worst
+
+
+def _cli_once(project: Path, out: Path, kernel: str, serial: bool) -> float:
+    """Wall time of one cold ``bridgecheck sweep`` (new interpreter, start-up included)."""
+    env = dict(os.environ, BRIDGECHECK_KERNEL=kernel)
+    exe = str(Path(sys.executable).parent / "bridgecheck")
+    cmd = [exe, "sweep", str(project), "--out", str(out)]
+    cmd += ["--quiet"] + (["--serial"] if serial else [])
+    t0 = time.perf_counter()
+    subprocess.run(cmd, check=True, env=env)
+    return time.perf_counter() - t0
+
+
+def _cli_figures(n: int) -> None:
+    """Cold ``bridgecheck sweep`` of the case, compiled and previous path alternating."""
+    with tempfile.TemporaryDirectory() as tmp:
+        project = Path(tmp) / "hslm_32m.toml"
+        project.write_text(PROJECT, encoding="utf-8")
+        for serial in (True, False):
+            best = {"auto": np.inf, "numpy": np.inf}
+            for _ in range(n):
+                for kernel in ("numpy", "auto"):
+                    out = Path(tmp) / f"{kernel}.csv"
+                    best[kernel] = min(best[kernel], _cli_once(project, out, kernel, serial))
+            same = (Path(tmp) / "auto.csv").read_bytes() == (Path(tmp) / "numpy.csv").read_bytes()
+            mode = "--serial" if serial else "pool    "
+            met = "met" if best["auto"] <= TARGET_CLI_S else "NOT met"
+            print(
+                f"CLI `bridgecheck sweep` {mode} (cold, best of {n}): compiled "
+                f"{best['auto']:.3f} s, previous {best['numpy']:.3f} s (ratio "
+                f"{best['numpy'] / best['auto']:.2f}x); target <= {TARGET_CLI_S} s: {met}; "
+                f"CSV files identical: {same}"
+            )
+
+
+def _first_compile() -> None:
+    """Compile of the moving-load kernel in a new interpreter with an empty numba cache."""
+    code = (
+        "import time; t0 = time.perf_counter(); "
+        "from bridgecheck.solvers import moving_load_kernel as mk; t1 = time.perf_counter(); "
+        "print(f'{t1 - t0:.2f} {mk.warm_up():.2f}')"
+    )
+    with tempfile.TemporaryDirectory() as tmp:
+        env = dict(os.environ, NUMBA_CACHE_DIR=tmp)
+        run = subprocess.run(
+            [sys.executable, "-c", code], env=env, check=True, capture_output=True, text=True
+        )
+        imp, cold = run.stdout.split()
+        run = subprocess.run(
+            [sys.executable, "-c", code], env=env, check=True, capture_output=True, text=True
+        )
+        _, warm = run.stdout.split()
+    print(
+        f"moving-load kernel: first compile {cold} s (empty cache), "
+        f"load from the cache {warm} s (import {imp} s)"
+    )
 
 
 def hslm_a(i: int) -> Train:
@@ -129,6 +224,18 @@ def main() -> None:
     )
     ap.add_argument("--workers", type=int, default=None)
     ap.add_argument("--repeat", type=int, default=3, help="repeat the timed sweeps (best of)")
+    ap.add_argument(
+        "--cli",
+        type=int,
+        default=0,
+        metavar="N",
+        help="also time N cold `bridgecheck sweep` commands per path (serial and pool)",
+    )
+    ap.add_argument(
+        "--first-compile",
+        action="store_true",
+        help="also time the first compile of the moving-load kernel (empty numba cache)",
+    )
     args = ap.parse_args()
 
     bridge = paper_bridge()
@@ -145,31 +252,50 @@ def main() -> None:
         f"≤ {bridge.acceleration_cutoff_hz():.1f} Hz"
     )
 
-    # warm-up (imports, caches) then timed runs
-    sweep_many(bridge, trains[:1], kmh[:10], executor="serial")
-    best_par = best_ser = np.inf
+    # warm-up (imports, JIT cache load) of both paths, then alternating timed runs
+    compiled_st = SolverSettings(keep_histories=False, kernel="compiled")
+    numpy_st = SolverSettings(keep_histories=False, kernel="numpy")
+    for st in (compiled_st, numpy_st):
+        sweep_many(bridge, trains[:1], kmh[:10], settings=st, executor="serial")
+    wall = {"compiled": np.inf, "numpy": np.inf}
+    cpu = dict(wall)
+    frames = {}
+    for _ in range(max(1, args.repeat)):
+        for name, st in (("numpy", numpy_st), ("compiled", compiled_st)):
+            t0, c0 = time.perf_counter(), time.process_time()
+            frames[name] = sweep_many(bridge, trains, kmh, settings=st, executor="serial")
+            wall[name] = min(wall[name], time.perf_counter() - t0)
+            cpu[name] = min(cpu[name], time.process_time() - c0)
+    df_s = frames["compiled"]
+    best_ser = wall["compiled"]
+    best_par = np.inf
     for _ in range(args.repeat):
         t0 = time.perf_counter()
-        df = sweep_many(bridge, trains, kmh, max_workers=args.workers)
+        df = sweep_many(bridge, trains, kmh, settings=compiled_st, max_workers=args.workers)
         best_par = min(best_par, time.perf_counter() - t0)
-    best_cpu = np.inf
-    for _ in range(max(1, args.repeat - 1)):
-        t0, c0 = time.perf_counter(), time.process_time()
-        df_s = sweep_many(bridge, trains, kmh, executor="serial")
-        best_ser = min(best_ser, time.perf_counter() - t0)
-        best_cpu = min(best_cpu, time.process_time() - c0)
     same = df.equals(df_s)
     tracemalloc.start()
-    sweep_many(bridge, trains[:1], kmh, executor="serial")
+    sweep_many(bridge, trains[:1], kmh, settings=compiled_st, executor="serial")
     _, peak_one = tracemalloc.get_traced_memory()
     tracemalloc.stop()
     rss_self = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     rss_kids = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
     print(
-        f"\nsweep_many, process pool ({args.workers or os.cpu_count()} workers): "
+        f"\nin process, serial (sweep_many, best of {args.repeat}, alternating): compiled "
+        f"{wall['compiled']:.3f} s wall / {cpu['compiled']:.3f} s CPU; previous path "
+        f"(kernel='numpy') {wall['numpy']:.3f} s wall / {cpu['numpy']:.3f} s CPU"
+    )
+    met = "met" if best_ser <= TARGET_IN_PROCESS_S else "NOT met"
+    print(
+        f"  target <= {TARGET_IN_PROCESS_S} s: {met} ({best_ser / TARGET_IN_PROCESS_S:.2f} x "
+        "target); ratio previous / compiled: "
+        f"{wall['numpy'] / best_ser:.2f}x wall, {cpu['numpy'] / cpu['compiled']:.2f}x CPU"
+    )
+    print(f"  compiled vs numpy: {_max_relative(frames['compiled'], frames['numpy']):.1e}")
+    print(
+        f"sweep_many, process pool ({args.workers or os.cpu_count()} workers, compiled): "
         f"{best_par:.3f} s wall (best of {args.repeat})  -> {n_pass / best_par:,.0f} passages/s"
     )
-    print(f"sweep_many, serial:                       {best_ser:.3f} s wall, {best_cpu:.3f} s CPU")
     print(
         f"load average during the run (1/5/15 min): {os.getloadavg()}  "
         "(> cores means the machine was shared and wall times are inflated)"
@@ -179,6 +305,10 @@ def main() -> None:
         f"peak memory: tracemalloc one train x 451 speeds {peak_one / 2**20:.1f} MiB; "
         f"max RSS parent {rss_self:.0f} MiB, largest worker {rss_kids:.0f} MiB"
     )
+    if args.cli:
+        _cli_figures(args.cli)
+    if args.first_compile:
+        _first_compile()
     env = envelope(df)
     print("\nenvelope (moving load, no correction factor):")
     print(

@@ -755,6 +755,13 @@ def _max_over_positions(
     train: Train,
     degree: int = 3,
 ) -> tuple[float, float]:
+    """Maximum over front-axle positions s of the static response Σ P_j·influence(s − p_j):
+    on each piece between breakpoints the response is a polynomial of ``degree`` (interpolated
+    at degree + 1 equally spaced nodes); its maximum is at a piece end or at a real root of the
+    derivative inside the piece. All pieces at once; returns (value, s) of the largest
+    candidate, the first in s among equal ones (0.0 and the first breakpoint when the response
+    is nowhere positive). Repeated vehicles reach the same maximum at several positions: which
+    of them is returned is decided by round-off."""
     p = train.positions_m
     loads = train.loads_n
     breaks = np.unique(np.concatenate([p, p + x, p + span]))
@@ -763,24 +770,48 @@ def _max_over_positions(
         a = s[:, None] - p[None, :]
         return (influence(a.ravel()).reshape(a.shape) * loads[None, :]).sum(axis=1)
 
-    best_val, best_s = 0.0, float(breaks[0])
+    s0, s1 = breaks[:-1], breaks[1:]
+    keep = s1 - s0 > 1e-12
+    s0, width = s0[keep], (s1 - s0)[keep]
+    if s0.size == 0:
+        return 0.0, float(breaks[0])
     nodes = np.linspace(0.0, 1.0, degree + 1)
-    for s0, s1 in itertools.pairwise(breaks):
-        if s1 - s0 <= 1e-12:
-            continue
-        ss = s0 + (s1 - s0) * nodes
-        coef = np.polyfit(nodes, response(ss), degree)
-        cands = [0.0, 1.0]
-        if degree > 1:
-            for r in np.roots(np.polyder(coef)):
-                if abs(r.imag) < 1e-12 and 0.0 < r.real < 1.0:
-                    cands.append(float(r.real))
-        cs = s0 + (s1 - s0) * np.asarray(cands)
-        vals = response(cs)
-        k = int(np.argmax(vals))
-        if vals[k] > best_val:
-            best_val, best_s = float(vals[k]), float(cs[k])
-    return best_val, best_s
+    ends = np.broadcast_to(np.array([0.0, 1.0]), (s0.size, 2))
+    if degree > 1:
+        at_nodes = response((s0[:, None] + width[:, None] * nodes[None, :]).ravel())
+        coef = np.linalg.solve(np.vander(nodes), at_nodes.reshape(s0.size, -1).T).T
+        cands = np.concatenate([ends, _derivative_roots(coef)], axis=1)
+    else:
+        cands = ends
+    cs = s0[:, None] + width[:, None] * cands
+    flat = np.flatnonzero(np.isfinite(cs.ravel()))
+    vals = response(cs.ravel()[flat])
+    k = int(np.argmax(vals))
+    if not vals[k] > 0.0:
+        return 0.0, float(breaks[0])
+    return float(vals[k]), float(cs.ravel()[flat[k]])
+
+
+def _derivative_roots(coef: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Per row of cubic coefficients (highest first): the real roots in (0, 1) of the
+    derivative (imaginary part below 1e-12 counts as real), NaN where there is none; (P, 2)."""
+    A, B, C = 3.0 * coef[:, 0], 2.0 * coef[:, 1], coef[:, 2]
+    out = np.full((coef.shape[0], 2), np.nan)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        quad = A != 0.0
+        disc = B * B - 4.0 * A * C
+        sq = np.sqrt(np.abs(disc))
+        real = quad & (disc >= 0.0)
+        q = -0.5 * (B + np.copysign(sq, B))  # stable pair q/A, C/q
+        r1 = np.where(real, q / A, np.where(quad, -B / (2.0 * A), np.nan))
+        r2 = np.where(real, C / q, np.nan)
+        near = quad & (disc < 0.0) & (sq / (2.0 * np.abs(A)) < 1e-12)
+        r1 = np.where(quad & (disc < 0.0) & ~near, np.nan, r1)
+        lin = ~quad & (B != 0.0)
+        r1 = np.where(lin, -C / B, r1)
+    out[:, 0], out[:, 1] = r1, r2
+    inside = (out > 0.0) & (out < 1.0)
+    return np.where(inside, out, np.nan)
 
 
 # ---------------------------------------------------------------------- several spans

@@ -97,13 +97,13 @@ def event_amplitudes(
 @_njit(inline="always")
 def _sample_count(t_end: float, dt: float) -> int:
     """Coarse samples of one speed: floor(t_end/dt + 1e-9) + 1."""
-    return int(math.floor(t_end / dt + 1e-9)) + 1
+    return math.floor(t_end / dt + 1e-9) + 1
 
 
 @_njit(inline="always")
 def _first_sample(t_event: float, dt: float) -> int:
     """First coarse sample at or after an event: ceil(t_event/dt − 1e-12)."""
-    return int(math.ceil(t_event / dt - 1e-12))
+    return math.ceil(t_event / dt - 1e-12)
 
 
 @_njit(inline="always")
@@ -121,21 +121,22 @@ def _event_samples(speed: float, s_e: Array, K: int, dt: float, k_first: IArray)
 
 
 @_njit(inline="always")
+def _cis(theta: float) -> complex:
+    """e^{iθ} as numpy's complex exp forms it for a zero real part (exp(0) = 1 exactly)."""
+    return complex(math.cos(theta), math.sin(theta))
+
+
+@_njit(inline="always")
 def _step_tables(
-    i: int, tb: Tables, cols: IArray, n: int, dt: float, rot: Array, dec: Array
+    i: int, tb: Tables, cols: IArray, n: int, dt: float, rot: CArray, dec: CArray
 ) -> None:
-    """Rows 2c, 2c+1 of rot / dec: real and imaginary parts of e^{iΩ m dt}, e^{λ m dt}."""
+    """``rot[m, c] = e^{iΩ m dt}``, ``dec[m, c] = e^{λ m dt}`` for m < n."""
     Om, lam = tb[2], tb[3]
-    for c in range(cols.size):
-        mc = cols[c]
-        for m in range(n):
-            x = m * dt
-            r = np.exp(1j * Om[i, mc] * x)
-            q = np.exp(lam[i, mc] * x)
-            rot[2 * c, m] = r.real
-            rot[2 * c + 1, m] = r.imag
-            dec[2 * c, m] = q.real
-            dec[2 * c + 1, m] = q.imag
+    for m in range(n):
+        x = m * dt
+        for c in range(cols.size):
+            rot[m, c] = _cis(Om[i, cols[c]] * x)
+            dec[m, c] = np.exp(lam[i, cols[c]] * x)
 
 
 @_njit(inline="always")
@@ -150,24 +151,27 @@ def _speed_samples(
     om1_sq: float,
     abs_y: Array,
     abs_a: Array,
-    rot: Array,
-    dec: Array,
-    work: Array,
+    rot: CArray,
+    dec: CArray,
     k_first: IArray,
 ) -> None:
     """|y| and |a| at the K coarse samples of speed i (into abs_y, abs_a).
 
     Sample k0 + m of the event owning it is ``p = (C e^{iΩ k0 dt}) e^{iΩ m dt}``,
     ``h = (Y e^{λ(k0 dt − t_e)}) e^{λ m dt}`` (products written out as numpy's complex
-    product). ``w`` rows φ_y, n² φ_a; ``w_h[i]`` rows Re(λ²) φ_a, Im(λ²) φ_a. The five sums
-    over the modes (rows of ``work``) are added mode by mode.
+    product). ``w`` rows φ_y, n² φ_a; ``w_h[i]`` rows Re(λ²) φ_a, Im(λ²) φ_a; each of the five
+    sums over the modes is added mode by mode.
     """
     speed, s_e, Om, lam, C, Y = tb
     E = s_e.size
+    Mc = cols.size
     longest = _event_samples(speed[i], s_e, K, dt, k_first)
     _step_tables(i, tb, cols, longest, dt, rot, dec)
-    acc = work[:, :K]
-    acc[:, :] = 0.0
+    for k in range(min(K, k_first[0])):  # before the first event: at rest
+        abs_y[k] = 0.0
+        abs_a[k] = 0.0
+    p0 = np.empty(Mc, dtype=np.complex128)
+    h0 = np.empty(Mc, dtype=np.complex128)
     for e in range(E):
         k0 = k_first[e]
         if k0 >= K:
@@ -177,25 +181,29 @@ def _speed_samples(
             continue
         k_dt = k0 * dt
         t_ev = s_e[e] / speed[i]
-        for c in range(cols.size):
+        for c in range(Mc):
             mc = cols[c]
-            p0 = C[i, e, mc] * np.exp(1j * Om[i, mc] * k_dt)
-            h0 = Y[i, e, mc] * np.exp(lam[i, mc] * (k_dt - t_ev))
-            pr, pi, hr, hi = p0.real, p0.imag, h0.real, h0.imag
-            wy, wp, whr, whi = w[0, c], w[1, c], w_h[i, 0, c], w_h[i, 1, c]
-            for m in range(run):
-                p_im = pr * rot[2 * c + 1, m] + pi * rot[2 * c, m]
-                h_re = hr * dec[2 * c, m] - hi * dec[2 * c + 1, m]
-                h_im = hr * dec[2 * c + 1, m] + hi * dec[2 * c, m]
-                k = k0 + m
-                acc[0, k] += p_im * wy
-                acc[1, k] += h_re * wy
-                acc[2, k] += p_im * wp
-                acc[3, k] += h_re * whr
-                acc[4, k] += h_im * whi
-    for k in range(K):
-        abs_y[k] = abs(acc[0, k] + acc[1, k])
-        abs_a[k] = abs(-om1_sq * acc[2, k] + (acc[3, k] - acc[4, k]))
+            p0[c] = C[i, e, mc] * _cis(Om[i, mc] * k_dt)
+            h0[c] = Y[i, e, mc] * np.exp(lam[i, mc] * (k_dt - t_ev))
+        for m in range(run):
+            y_p = 0.0
+            y_h = 0.0
+            a_p = 0.0
+            a_hr = 0.0
+            a_hi = 0.0
+            for c in range(Mc):
+                r = rot[m, c]
+                q = dec[m, c]
+                p_im = p0[c].real * r.imag + p0[c].imag * r.real
+                h_re = h0[c].real * q.real - h0[c].imag * q.imag
+                h_im = h0[c].real * q.imag + h0[c].imag * q.real
+                y_p += p_im * w[0, c]
+                y_h += h_re * w[0, c]
+                a_p += p_im * w[1, c]
+                a_hr += h_re * w_h[i, 0, c]
+                a_hi += h_im * w_h[i, 1, c]
+            abs_y[k0 + m] = abs(y_p + y_h)
+            abs_a[k0 + m] = abs(-om1_sq * a_p + (a_hr - a_hi))
 
 
 @_njit()
@@ -230,9 +238,8 @@ def coarse_pass(
         total += K
     abs_y = np.empty(K_max)
     abs_a = np.empty(K_max)
-    rot = np.empty((2 * cols.size, K_max))
-    dec = np.empty((2 * cols.size, K_max))
-    work = np.empty((5, K_max))
+    rot = np.empty((K_max, cols.size), dtype=np.complex128)
+    dec = np.empty((K_max, cols.size), dtype=np.complex128)
     k_first = np.empty(tb[1].size, dtype=np.int64)
     best_y = np.empty(nv)
     best_a = np.empty(nv)
@@ -245,7 +252,7 @@ def coarse_pass(
     na = 0
     for i in range(nv):
         K = _sample_count(t_end[i], dt)
-        _speed_samples(i, tb, cols, K, dt, w, w_h, om1_sq[i], abs_y, abs_a, rot, dec, work, k_first)
+        _speed_samples(i, tb, cols, K, dt, w, w_h, om1_sq[i], abs_y, abs_a, rot, dec, k_first)
         by = best_y_in[i]
         ba = -np.inf
         ka = 0
