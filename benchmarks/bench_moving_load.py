@@ -70,6 +70,7 @@ n_modes = 10
 
 [analysis]
 speeds_kmh = { from = 50, to = 500, step = 1 }
+max_line_speed_kmh = 420
 model = "moving_load"
 """ + "".join(f'\n[[trains]]\nname = "HSLM-A{i}"\n' for i in range(1, 11))
 

@@ -1,4 +1,4 @@
-"""Run the time-stepping tests on both paths: the numpy steps and the compiled kernel.
+"""Run the time-stepping and the moving-load tests on both paths: numpy and compiled.
 
 Every test of the modules below runs twice, with ``BRIDGECHECK_KERNEL`` = ``numpy`` and
 ``compiled`` (``SolverSettings.kernel = "auto"`` and ``integrate(compiled=None)`` follow it);
@@ -16,6 +16,8 @@ TIME_STEPPED = {
     "test_fe_beam",
     "test_fe_load_model",
     "test_model_limits",
+    "test_moving_load",
+    "test_moving_load_properties",
     "test_moving_mass",
     "test_newmark",
     "test_numerical_guards",

@@ -60,7 +60,7 @@ SWEEP_COLUMNS: tuple[str, ...] = (
 )
 _VEHICLE_COLUMNS = ("max_body_acceleration_ms2", "max_wheel_unloading")
 #: Speeds per task: the exact modal moving load is vectorised over speeds (large chunks pay).
-_CHUNK = {"moving_load": 128}
+_CHUNK = {"moving_load": 512}
 #: Time-stepped models integrate all speeds of a task as one batch with a common time step, so a
 #: task costs about (steps of its slowest speed) × (per-step overhead + batch work): few, large,
 #: contiguous chunks are cheapest. Each train's speeds are split into this many chunks (at least
@@ -272,6 +272,12 @@ def default_executor(max_workers: int | None = None) -> ProcessPoolExecutor:
 
 
 def _check_speeds(speeds_kmh: ArrayLike) -> NDArray[np.float64]:
+    """The speeds [km/h] as a flat float array, each checked (a float array inside the
+    limits at once)."""
+    if isinstance(speeds_kmh, np.ndarray) and speeds_kmh.dtype == np.float64:
+        flat = speeds_kmh.ravel()
+        if flat.size and np.all((flat > 0.0) & (flat <= v.SPEED_LIMIT_KMH)):
+            return flat.copy()
     arr = np.atleast_1d(np.asarray(speeds_kmh, dtype=object)).ravel()
     if arr.size == 0:
         raise InputError("speeds_kmh", "[]", "at least one speed (km/h)")

@@ -779,7 +779,9 @@ def _max_over_positions(
     ends = np.broadcast_to(np.array([0.0, 1.0]), (s0.size, 2))
     if degree > 1:
         at_nodes = response((s0[:, None] + width[:, None] * nodes[None, :]).ravel())
-        coef = np.linalg.solve(np.vander(nodes), at_nodes.reshape(s0.size, -1).T).T
+        coef = np.asarray(
+            np.linalg.solve(np.vander(nodes), at_nodes.reshape(s0.size, -1).T).T, dtype=float
+        )
         cands = np.concatenate([ends, _derivative_roots(coef)], axis=1)
     else:
         cands = ends

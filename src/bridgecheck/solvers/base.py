@@ -62,7 +62,8 @@ class SolverSettings:
             time origin stays t = 0 with the first axle at x = 0.
         kernel: ``"auto"`` (the compiled kernel when numba is installed, unless the environment
             variable ``BRIDGECHECK_KERNEL=numpy``), ``"compiled"`` or ``"numpy"`` (the
-            reference path) for the time-stepped models; the numbers agree within 1e-12.
+            reference path) for the time-stepped models and the exact modal moving load
+            (:mod:`bridgecheck.solvers.moving_load_kernel`); the numbers agree within 1e-12.
             Requests the compiled kernel does not produce (``envelopes``, bending moments) run
             on the numpy path (``Response.info["kernel"]`` says which path ran).
         envelopes: maxima per span and per pier (``Response.spans``, ``Response.piers``) and

@@ -33,6 +33,12 @@ Several spans (continuous girders, viaducts) or ``settings.envelopes``: :func:`s
 (:mod:`bridgecheck.solvers.moving_load_segments`), which also gives the per-span and per-pier
 maxima and the bending moments (:mod:`bridgecheck.solvers.envelopes`).
 
+Two paths compute the same numbers (``settings.kernel``, as for the time-stepped models): this
+module's vectorised numpy (the reference) and the compiled loops of
+:mod:`bridgecheck.solvers.moving_load_kernel` (event tables, coarse pass, point values and
+refinement speed by speed, without the samples × modes temporaries; the speeds shared between
+threads); they agree within 1e-12 relative (tests/solvers/test_moving_load_kernel.py).
+
 A moving load does not feel the rail: ``settings.irregularity`` is ignored with a warning, and
 ``settings.approach_m`` changes nothing (the bridge is at rest until the first axle arrives;
 histories start at t = 0).
@@ -123,6 +129,12 @@ def _free_time(bridge: Bridge, settings: SolverSettings) -> float:
 
 
 def _speeds(speeds_m_s: ArrayLike) -> NDArray[np.float64]:
+    """The speeds [m/s] as floats, each checked (:func:`bridgecheck.model.validate.speed_m_s`;
+    a float array inside the limits is checked at once)."""
+    if isinstance(speeds_m_s, np.ndarray) and speeds_m_s.dtype == np.float64:
+        flat = np.atleast_1d(speeds_m_s)
+        if flat.ndim == 1 and np.all((flat > 0.0) & (flat <= MAX_SPEED_M_S)):
+            return flat.copy()
     arr = np.atleast_1d(np.asarray(speeds_m_s, dtype=object))
     out = np.empty(arr.shape[0], dtype=float)
     for i, s in enumerate(arr.ravel()):
@@ -147,6 +159,8 @@ class _Tables:
     Q_amp: NDArray[np.float64]  # (nv, M) max_e |Y|
     #: evaluate with the compiled loops (:mod:`bridgecheck.solvers.moving_load_kernel`)
     compiled: bool = False
+    #: threads the compiled loops share the speeds between
+    threads: int = 1
 
     def kernel_tables(self) -> tuple[NDArray[np.generic], ...]:
         """``(speeds, s_e, Omega, lam_v, C, Y)`` C-contiguous, the compiled loops' ``tb``."""
@@ -163,6 +177,7 @@ def _tables(
     modes: _Modes,
     t_free: float,
     compiled: bool = False,
+    threads: int = 1,
 ) -> _Tables:
     L = bridge.span_m
     p = train.positions_m
@@ -205,10 +220,10 @@ def _tables(
         from bridgecheck.solvers import moving_load_kernel as mk
 
         lam_c = np.ascontiguousarray(np.broadcast_to(lam_v, Omega.shape))
-        C, Y, P_amp, Q_amp = mk.event_amplitudes(
-            np.ascontiguousarray(H), S, np.ascontiguousarray(g), z, lam_c, t_e
+        amplitudes = mk.event_amplitudes(
+            np.ascontiguousarray(H), S, np.ascontiguousarray(g), z, lam_c, t_e, threads
         )
-        return _Tables(speeds, s_e, t_end, Omega, lam_c, C, Y, P_amp, Q_amp, compiled=True)
+        return _Tables(speeds, s_e, t_end, Omega, lam_c, *amplitudes, True, threads)
     C = H[:, None, :] * S[None, :, :]
     Z = g[None, :, :] * z[:, None, :]
     Y: NDArray[np.complex128] = np.empty_like(Z, dtype=np.complex128)
@@ -733,6 +748,7 @@ def _coarse_pass_compiled(
     best_y, best_a, t_best_a, dy_speed, dy_k, da_speed, da_k = mk.coarse_pass(
         tab.kernel_tables(), ms.coarse, tab.t_end, modes.dt, w, w_h,
         tab.Omega[:, 0] ** 2, res.best_coarse_disp, ex.acc_abs.max(axis=1), bounds,
+        tab.threads,
     )  # fmt: skip
     res.best_coarse_disp = best_y
     res.best_acc = best_a
@@ -876,6 +892,7 @@ def _subtables(tab: _Tables, sl: slice) -> _Tables:
         P_amp=tab.P_amp[sl],
         Q_amp=tab.Q_amp[sl],
         compiled=tab.compiled,
+        threads=tab.threads,
     )
 
 
@@ -906,11 +923,12 @@ def maxima_many(
     )
     out: dict[str, list[NDArray[np.float64]]] = {}
     compiled = _use_compiled(settings)
+    threads = _threads(speeds.size) if compiled else 1
     # bound memory of the event tables: (speeds × events × modes) complex, a few arrays
     E = 2 * train.n_axles
     per = max(1, int(4_000_000 // max(1, E * modes.n.size)))
     for s in range(0, speeds.size, per):
-        tab = _tables(bridge, train, speeds[s : s + per], modes, t_free, compiled)
+        tab = _tables(bridge, train, speeds[s : s + per], modes, t_free, compiled, threads)
         res = _maxima_tables(tab, modes)
         for k, val in res.items():
             out.setdefault(k, []).append(val)
@@ -975,6 +993,13 @@ def _use_compiled(settings: SolverSettings) -> bool:
     from bridgecheck.solvers.kernel import use_compiled
 
     return use_compiled(settings.kernel)
+
+
+def _threads(n_speeds: int) -> int:
+    """Threads of the compiled loops (:func:`bridgecheck.solvers.kernel.kernel_threads`)."""
+    from bridgecheck.solvers.kernel import kernel_threads
+
+    return kernel_threads(n_speeds)
 
 
 @functools.lru_cache(maxsize=64)

@@ -34,8 +34,11 @@ file (numba checks a cached function against its own source file only).
 
 from __future__ import annotations
 
+import itertools
 import math
 import time
+from collections.abc import Callable
+from concurrent.futures import ThreadPoolExecutor
 from typing import Any
 
 import numpy as np
@@ -63,23 +66,16 @@ _NEAR_BEST = 1e-10
 
 
 # --------------------------------------------------------------------------- event tables
-@_njit()
-def event_amplitudes(
-    H: CArray, S: CArray, g: Array, z: CArray, lam: CArray, t_e: Array
-) -> tuple[CArray, CArray, Array, Array]:
-    """``C = H S``, ``Y_e = Y_{e−1} e^{λ(t_e − t_{e−1})} + g z`` and ``max_e |C|``,
-    ``max_e |Y|`` per speed and mode.
-
-    Shapes: H, z, lam (nv, M); S, g (E, M); t_e (nv, E). Returns C, Y (nv, E, M) and the two
-    maxima (nv, M) (taken over |·|², one square root at the end).
-    """
-    nv, M = H.shape
+@_njit(nogil=True)
+def _event_amplitudes(
+    H: CArray, S: CArray, g: Array, z: CArray, lam: CArray, t_e: Array, C: CArray, Y: CArray,
+    P_amp: Array, Q_amp: Array, i0: int, i1: int,
+) -> None:  # fmt: skip
+    """:func:`event_amplitudes` for the speeds i0 ≤ i < i1, into C, Y and |C|², |Y|² maxima
+    (P_amp, Q_amp zero on entry)."""
+    M = H.shape[1]
     E = S.shape[0]
-    C = np.empty((nv, E, M), dtype=np.complex128)
-    Y = np.empty((nv, E, M), dtype=np.complex128)
-    P_amp = np.zeros((nv, M))
-    Q_amp = np.zeros((nv, M))
-    for i in range(nv):
+    for i in range(i0, i1):
         for e in range(E):
             dte = t_e[i, e] - t_e[i, e - 1] if e > 0 else 0.0
             for m in range(M):
@@ -90,7 +86,50 @@ def event_amplitudes(
                 Y[i, e, m] = y
                 P_amp[i, m] = max(P_amp[i, m], c.real * c.real + c.imag * c.imag)
                 Q_amp[i, m] = max(Q_amp[i, m], y.real * y.real + y.imag * y.imag)
+
+
+def event_amplitudes(
+    H: CArray, S: CArray, g: Array, z: CArray, lam: CArray, t_e: Array, threads: int = 1
+) -> tuple[CArray, CArray, Array, Array]:
+    """``C = H S``, ``Y_e = Y_{e−1} e^{λ(t_e − t_{e−1})} + g z`` and ``max_e |C|``,
+    ``max_e |Y|`` per speed and mode.
+
+    Shapes: H, z, lam (nv, M); S, g (E, M); t_e (nv, E). Returns C, Y (nv, E, M) and the two
+    maxima (nv, M) (taken over |·|², one square root at the end). ``threads`` > 1 shares the
+    speeds between threads (the same numbers: every speed is independent).
+    """
+    nv, M = H.shape
+    E = S.shape[0]
+    C = np.empty((nv, E, M), dtype=np.complex128)
+    Y = np.empty((nv, E, M), dtype=np.complex128)
+    P_amp = np.zeros((nv, M))
+    Q_amp = np.zeros((nv, M))
+    cuts = _cuts(np.ones(nv), threads)
+    _in_threads(
+        [(_event_amplitudes, (H, S, g, z, lam, t_e, C, Y, P_amp, Q_amp, a, b)) for a, b in cuts]
+    )
     return C, Y, np.sqrt(P_amp), np.sqrt(Q_amp)
+
+
+def _cuts(weight: Array, parts: int) -> list[tuple[int, int]]:
+    """Consecutive index ranges [a, b) of about equal total ``weight`` (at most ``parts``)."""
+    n = weight.size
+    parts = max(1, min(parts, n))
+    if parts == 1:
+        return [(0, n)]
+    edges = np.searchsorted(np.cumsum(weight), np.sum(weight) * np.arange(1, parts) / parts)
+    bounds = [0, *sorted({int(e) + 1 for e in edges if 0 < int(e) + 1 < n}), n]
+    return list(itertools.pairwise(bounds))
+
+
+def _in_threads(jobs: list[tuple[Callable[..., Any], tuple[Any, ...]]]) -> list[Any]:
+    """Run compiled (nogil) jobs, one per thread when there are several; results in order."""
+    if len(jobs) == 1:
+        fn, args = jobs[0]
+        return [fn(*args)]
+    with ThreadPoolExecutor(max_workers=len(jobs)) as pool:
+        futures = [pool.submit(fn, *args) for fn, args in jobs]
+        return [f.result() for f in futures]
 
 
 # --------------------------------------------------------------------------- coarse pass
@@ -206,8 +245,8 @@ def _speed_samples(
             abs_a[k0 + m] = abs(-om1_sq * a_p + (a_hr - a_hi))
 
 
-@_njit()
-def coarse_pass(
+@_njit(nogil=True)
+def _coarse_pass(
     tb: Tables,
     cols: IArray,
     t_end: Array,
@@ -218,21 +257,15 @@ def coarse_pass(
     best_y_in: Array,
     best_a_extra: Array,
     bounds: Array,
+    i0: int,
+    i1: int,
 ) -> tuple[Array, Array, Array, IArray, IArray, IArray, IArray]:
-    """The coarse pass of every speed on the coarse modes ``cols`` (``moving_load._coarse_pass``).
-
-    ``w = [φ_y, n² φ_a]`` and ``w_h[i] = [Re(λ²) φ_a, Im(λ²) φ_a]`` give
-    ``y = Σ φ_y Im p + Σ φ_y Re h`` and
-    ``a = −Ω_1² Σ n²φ_a Im p + (Σ Re(λ²)φ_a Re h − Σ Im(λ²)φ_a Im h)``. Candidates:
-    |y| ≥ (best_y − bounds[0]) − bounds[1] with best_y = max(best_y_in, max |y|), and
-    |a| ≥ max(best_a_extra, max |a|) − bounds[2]. Returns the best coarse |y|, the best grid
-    |a| and its time (first occurrence), and the candidates (speed, k) of both kinds.
-    """
-    speeds = tb[0]
-    nv = speeds.size
+    """:func:`coarse_pass` for the speeds i0 ≤ i < i1 (outputs indexed i − i0, candidates by
+    speed i)."""
+    nv = i1 - i0
     K_max = 0
     total = 0
-    for i in range(nv):
+    for i in range(i0, i1):
         K = _sample_count(t_end[i], dt)
         K_max = max(K_max, K)
         total += K
@@ -250,7 +283,7 @@ def coarse_pass(
     da_k = np.empty(total, dtype=np.int64)
     ny = 0
     na = 0
-    for i in range(nv):
+    for i in range(i0, i1):
         K = _sample_count(t_end[i], dt)
         _speed_samples(i, tb, cols, K, dt, w, w_h, om1_sq[i], abs_y, abs_a, rot, dec, k_first)
         by = best_y_in[i]
@@ -261,9 +294,9 @@ def coarse_pass(
             if abs_a[k] > ba:
                 ba = abs_a[k]
                 ka = k
-        best_y[i] = by
-        best_a[i] = ba
-        t_best_a[i] = ka * dt
+        best_y[i - i0] = by
+        best_a[i - i0] = ba
+        t_best_a[i - i0] = ka * dt
         thr_y = (by - bounds[0, i]) - bounds[1, i]
         thr_a = max(ba, best_a_extra[i]) - bounds[2, i]
         for k in range(K):
@@ -276,6 +309,35 @@ def coarse_pass(
                 da_k[na] = k
                 na += 1
     return best_y, best_a, t_best_a, dy_speed[:ny], dy_k[:ny], da_speed[:na], da_k[:na]
+
+
+def coarse_pass(
+    tb: Tables,
+    cols: IArray,
+    t_end: Array,
+    dt: float,
+    w: Array,
+    w_h: Array,
+    om1_sq: Array,
+    best_y_in: Array,
+    best_a_extra: Array,
+    bounds: Array,
+    threads: int = 1,
+) -> tuple[Any, ...]:
+    """The coarse pass of every speed on the coarse modes ``cols`` (``moving_load._coarse_pass``).
+
+    ``w = [φ_y, n² φ_a]`` and ``w_h[i] = [Re(λ²) φ_a, Im(λ²) φ_a]`` give
+    ``y = Σ φ_y Im p + Σ φ_y Re h`` and
+    ``a = −Ω_1² Σ n²φ_a Im p + (Σ Re(λ²)φ_a Re h − Σ Im(λ²)φ_a Im h)``. Candidates:
+    |y| ≥ (best_y − bounds[0]) − bounds[1] with best_y = max(best_y_in, max |y|), and
+    |a| ≥ max(best_a_extra, max |a|) − bounds[2]. Returns the best coarse |y|, the best grid
+    |a| and its time (first occurrence), and the candidates (speed, k) of both kinds.
+    ``threads`` > 1 shares the speeds (by their samples) between threads; the same numbers.
+    """
+    args = (tb, cols, t_end, dt, w, w_h, om1_sq, best_y_in, best_a_extra, bounds)
+    cuts = _cuts(t_end, threads)
+    parts = _in_threads([(_coarse_pass, (*args, a, b)) for a, b in cuts])
+    return tuple(np.concatenate([p[j] for p in parts]) for j in range(7))
 
 
 # --------------------------------------------------------------------------- point values

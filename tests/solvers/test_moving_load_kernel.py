@@ -1,0 +1,218 @@
+"""The compiled moving-load loops against the numpy path, and the static maximum against the
+piece-by-piece search it replaced.
+
+Both moving-load paths form every product and exponential alike; only the sums over the modes
+are added in another order (and the fine nodes are first stepped, then the near-best ones
+evaluated exactly), so every column agrees to a few 1e-15 (measured 2.6e-15 on the paper case,
+HSLM-A1…A10 × 451 speeds); the bound is 1e-12 relative.
+"""
+
+from __future__ import annotations
+
+import itertools
+from dataclasses import fields
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from bridgecheck.analysis.sweeps import speed_grid, sweep_many
+from bridgecheck.model.bridge import Bridge
+from bridgecheck.model.train import Train
+from bridgecheck.model.train_library import get_train
+from bridgecheck.solvers import moving_load as ml
+from bridgecheck.solvers import moving_load_kernel as mk
+from bridgecheck.solvers.base import SolverSettings
+from bridgecheck.solvers.kernel import KERNEL_ENV, compiled_available
+from bridgecheck.testing.strategies import bridges, speeds_m_s, trains
+from bridgecheck.units import kmh_to_ms
+
+from _support.paper_case import paper_bridge
+
+REL = 1e-12
+#: ModalMaxima columns compared (every per-speed array)
+COLUMNS = tuple(
+    f.name
+    for f in fields(ml.ModalMaxima)
+    if f.name not in ("speeds_m_s", "spans", "piers", "static_displacement_m")
+    and f.name not in ("n_modes", "n_acceleration_modes", "time_step_s")
+)
+
+
+def _both(bridge: Bridge, train: Train, speeds: np.ndarray, **kw: object) -> tuple:
+    base = SolverSettings(keep_histories=False, **kw)  # type: ignore[arg-type]
+    fast = ml.maxima_many(bridge, train, speeds, _with(base, "compiled"))
+    ref = ml.maxima_many(bridge, train, speeds, _with(base, "numpy"))
+    return fast, ref
+
+
+def _with(s: SolverSettings, kernel: str) -> SolverSettings:
+    from dataclasses import replace
+
+    return replace(s, kernel=kernel)  # type: ignore[arg-type]
+
+
+def _agree(fast: ml.ModalMaxima, ref: ml.ModalMaxima, skip: tuple[str, ...] = ()) -> None:
+    assert fast.static_displacement_m == ref.static_displacement_m
+    for name in COLUMNS:
+        if name in skip:
+            continue
+        a, b = getattr(fast, name), getattr(ref, name)
+        scale = np.maximum(np.abs(b), 1e-300)
+        worst = float(np.max(np.abs(a - b) / scale)) if b.size else 0.0
+        assert worst <= REL, (name, worst)
+
+
+def _times_reach_maxima(
+    bridge: Bridge, train: Train, fast: ml.ModalMaxima, st_: SolverSettings
+) -> None:
+    """Where a maximum is reached at several times (undamped free vibration, repeated
+    vehicles) the time is decided by round-off: the compiled path's time must reach the
+    maximum (exact solution evaluated there), not equal the numpy path's time."""
+    for i, v in enumerate(fast.speeds_m_s):
+        t = [fast.time_of_max_displacement_s[i], fast.time_of_max_acceleration_s[i]]
+        y, _, acc = ml.evaluate_history(bridge, train, float(v), t, settings=st_)
+        peak_y, peak_a = fast.max_displacement_m[i], fast.max_acceleration_m_s2[i]
+        assert abs(y[0, 0]) == pytest.approx(peak_y, rel=1e-9, abs=1e-12 * peak_y)
+        assert abs(acc[1, 0]) == pytest.approx(peak_a, rel=1e-9, abs=1e-12 * peak_a)
+
+
+def test_numba_is_available() -> None:
+    assert compiled_available()
+
+
+@pytest.mark.parametrize("name", ["HSLM-A1", "HSLM-A10"])
+def test_paper_span_hslm_both_paths(name: str) -> None:
+    """The benchmark case (32 m paper span, 10 modes, 50–500 km/h at 1 km/h)."""
+    bridge = paper_bridge(n_modes=10)
+    fast, ref = _both(bridge, get_train(name), kmh_to_ms(speed_grid(50, 500, 1)))
+    _agree(fast, ref)
+
+
+def test_paper_span_all_modes_coarse_and_time_step() -> None:
+    """Other settings: more modes, a given coarse step, a lower acceleration cut-off."""
+    bridge = paper_bridge(n_modes=14)
+    speeds = kmh_to_ms(np.arange(80.0, 480.0, 7.0))
+    for kw in ({"time_step_s": 2e-3}, {"acceleration_cutoff_hz": 20.0}, {"n_modes": 3}):
+        fast, ref = _both(bridge, get_train("HSLM-A4"), speeds, **kw)
+        _agree(fast, ref)
+
+
+def test_threads_give_the_same_numbers(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Speeds shared between threads: bit for bit the one-thread result."""
+    bridge, train = paper_bridge(n_modes=10), get_train("HSLM-A7")
+    speeds = kmh_to_ms(speed_grid(50, 500, 3))
+    st_c = SolverSettings(keep_histories=False, kernel="compiled")
+    monkeypatch.setattr(ml, "_threads", lambda n: 1)
+    one = ml.maxima_many(bridge, train, speeds, st_c)
+    monkeypatch.setattr(ml, "_threads", lambda n: min(3, n))
+    three = ml.maxima_many(bridge, train, speeds, st_c)
+    for name in COLUMNS:
+        np.testing.assert_array_equal(getattr(one, name), getattr(three, name), err_msg=name)
+
+
+def test_auto_follows_the_environment(monkeypatch: pytest.MonkeyPatch) -> None:
+    """``kernel="auto"`` is the compiled path unless BRIDGECHECK_KERNEL=numpy."""
+    st_auto = SolverSettings(keep_histories=False)
+    monkeypatch.setenv(KERNEL_ENV, "numpy")
+    assert not ml._use_compiled(st_auto)
+    monkeypatch.delenv(KERNEL_ENV)
+    assert ml._use_compiled(st_auto)
+    assert not ml._use_compiled(SolverSettings(kernel="numpy"))
+
+
+def test_sweep_rows_both_paths() -> None:
+    """Through sweep_many: the same rows (columns within 1e-12, text columns equal)."""
+    bridge = paper_bridge(n_modes=10)
+    kmh = speed_grid(100, 400, 5)
+    trains_ = [get_train("HSLM-A2"), get_train("HSLM-A9")]
+    fast = sweep_many(bridge, trains_, kmh, settings=SolverSettings(kernel="compiled"))
+    ref = sweep_many(
+        bridge, trains_, kmh, settings=SolverSettings(kernel="numpy"), executor="serial"
+    )
+    assert list(fast.columns) == list(ref.columns)
+    for col in fast.columns:
+        if fast[col].dtype.kind == "f":
+            np.testing.assert_allclose(fast[col], ref[col], rtol=REL, atol=0, err_msg=col)
+        else:
+            assert fast[col].equals(ref[col]), col
+
+
+def test_warm_up_compiles_every_function() -> None:
+    assert mk.warm_up() >= 0.0
+
+
+@settings(max_examples=25, deadline=None)
+@given(
+    bridges(),
+    trains(),
+    st.lists(speeds_m_s(), min_size=1, max_size=6),
+    st.integers(1, 12),
+    st.one_of(st.none(), st.floats(10.0, 120.0)),
+)
+def test_random_cases_both_paths(bridge, train, speeds, n_modes, cutoff) -> None:
+    """Hypothesis: random bridge, train, speeds, modes and acceleration cut-off; maxima and
+    bounds within 1e-12, the times of the maxima reach the maxima (see _times_reach_maxima)."""
+    kw = dict(n_modes=n_modes, acceleration_cutoff_hz=cutoff, free_vibration_s=0.2)
+    fast, ref = _both(bridge, train, np.asarray(speeds, dtype=float), **kw)
+    _agree(fast, ref, skip=("time_of_max_displacement_s", "time_of_max_acceleration_s"))
+    _times_reach_maxima(bridge, train, fast, SolverSettings(**kw))  # type: ignore[arg-type]
+
+
+# ------------------------------------------------------------------ static maximum (bridge)
+def _reference_static_max(influence, span: float, x: float, train: Train, degree: int = 3):
+    """The piece-by-piece search the vectorised one replaced (kept here as the reference)."""
+    p, loads = train.positions_m, train.loads_n
+    breaks = np.unique(np.concatenate([p, p + x, p + span]))
+
+    def response(s):
+        a = s[:, None] - p[None, :]
+        return (influence(a.ravel()).reshape(a.shape) * loads[None, :]).sum(axis=1)
+
+    best_val, best_s = 0.0, float(breaks[0])
+    nodes = np.linspace(0.0, 1.0, degree + 1)
+    for s0, s1 in itertools.pairwise(breaks):
+        if s1 - s0 <= 1e-12:
+            continue
+        coef = np.polyfit(nodes, response(s0 + (s1 - s0) * nodes), degree)
+        cands = [0.0, 1.0]
+        if degree > 1:
+            for r in np.roots(np.polyder(coef)):
+                if abs(r.imag) < 1e-12 and 0.0 < r.real < 1.0:
+                    cands.append(float(r.real))
+        cs = s0 + (s1 - s0) * np.asarray(cands)
+        vals = response(cs)
+        k = int(np.argmax(vals))
+        if vals[k] > best_val:
+            best_val, best_s = float(vals[k]), float(cs[k])
+    return best_val, best_s
+
+
+def _static_cases(bridge: Bridge, train: Train, x: float) -> None:
+    from bridgecheck.model.bridge import _max_over_positions
+
+    L = bridge.span_m
+    for degree, fn in (
+        (3, lambda a: bridge.influence_deflection(x, a)),
+        (1, lambda a: bridge.influence_moment(x, a)),
+    ):
+        val, s = _max_over_positions(fn, L, x, train, degree)
+        ref, _ = _reference_static_max(fn, L, x, train, degree)
+        assert val == pytest.approx(ref, rel=REL, abs=0.0)
+        # the returned position reaches the maximum (ties: repeated vehicles)
+        a = s - train.positions_m
+        assert float((fn(a) * train.loads_n).sum()) == pytest.approx(val, rel=1e-12)
+
+
+@pytest.mark.parametrize("name", ["HSLM-A1", "HSLM-A6", "HSLM-A10"])
+@pytest.mark.parametrize("frac", [0.5, 1 / 3, 0.1])
+def test_static_maximum_paper_span(name: str, frac: float) -> None:
+    bridge = paper_bridge()
+    _static_cases(bridge, get_train(name), frac * bridge.span_m)
+
+
+@settings(max_examples=40, deadline=None)
+@given(bridges(), trains(), st.floats(0.05, 0.95))
+def test_static_maximum_random(bridge, train, frac) -> None:
+    _static_cases(bridge, train, frac * bridge.span_m)
