@@ -216,3 +216,22 @@ def test_static_maximum_paper_span(name: str, frac: float) -> None:
 @given(bridges(), trains(), st.floats(0.05, 0.95))
 def test_static_maximum_random(bridge, train, frac) -> None:
     _static_cases(bridge, train, frac * bridge.span_m)
+
+
+def test_sweep_auto_decides_once_by_passages(monkeypatch: pytest.MonkeyPatch) -> None:
+    """``kernel="auto"``: a small sweep runs the numpy path (no compiled-code start-up), a
+    large one the compiled loops; the decision is the sweep's, the same on every executor."""
+    from bridgecheck.analysis import sweeps
+
+    bridge, trains_ = paper_bridge(n_modes=10), [get_train("HSLM-A3")]
+    kmh = speed_grid(150, 250, 10)
+
+    def run(kernel: str) -> object:
+        st_ = SolverSettings(kernel=kernel)  # type: ignore[arg-type]
+        return sweep_many(bridge, trains_, kmh, settings=st_, executor="serial")
+
+    assert run("auto").equals(run("numpy"))
+    monkeypatch.setattr(sweeps, "_COMPILED_MIN_PASSAGES", 5)
+    assert run("auto").equals(run("compiled"))
+    pool = sweep_many(bridge, trains_, kmh, settings=SolverSettings(), max_workers=2)
+    assert pool.equals(run("compiled"))

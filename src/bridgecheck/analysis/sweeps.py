@@ -59,8 +59,13 @@ SWEEP_COLUMNS: tuple[str, ...] = (
     "time_of_max_acceleration_s",
 )
 _VEHICLE_COLUMNS = ("max_body_acceleration_ms2", "max_wheel_unloading")
-#: Speeds per task: the exact modal moving load is vectorised over speeds (large chunks pay).
+#: Speeds per task: the exact modal moving load is vectorised over speeds (large chunks pay;
+#: a task per train for up to 512 speeds).
 _CHUNK = {"moving_load": 512}
+#: Moving-load sweeps of at least this many passages run the compiled loops when
+#: ``kernel="auto"`` (numpy path ≈ 0.33 ms, compiled ≈ 0.08 ms per HSLM passage on the 32 m
+#: paper span; the compiled code costs ≈ 0.4 s once per process to load from the cache).
+_COMPILED_MIN_PASSAGES = 2000
 #: Time-stepped models integrate all speeds of a task as one batch with a common time step, so a
 #: task costs about (steps of its slowest speed) × (per-step overhead + batch work): few, large,
 #: contiguous chunks are cheapest. Each train's speeds are split into this many chunks (at least
@@ -314,12 +319,27 @@ def sweep_many(
     trains = _check_inputs(bridge, trains, model)
     st = _sweep_settings(settings)
     solver_module(model, st)  # fail early on an unknown combination
-    tasks = _plan(bridge, trains, _check_speeds(speeds_kmh), model, st, chunk_size)
+    kmh = _check_speeds(speeds_kmh)
+    st = _moving_load_kernel(st, model, len(trains) * kmh.size)
+    tasks = _plan(bridge, trains, kmh, model, st, chunk_size)
     ex = _executor_argument(executor, serial)
     if ex is None and len(tasks) == 1:
         ex = "serial"
     results = _run_tasks(tasks, ex, max_workers, progress)
     return _assemble(tasks, results, model)
+
+
+def _moving_load_kernel(st: SolverSettings, model: str, passages: int) -> SolverSettings:
+    """``kernel="auto"`` of an exact modal moving-load sweep, decided once for the sweep (so
+    every task and executor runs the same path): the compiled loops from
+    :data:`_COMPILED_MIN_PASSAGES` passages, below that the numpy path, whose total is then
+    less than the one-off start of the compiled code in a new process (numba ≈ 0.4 s)."""
+    if model != "moving_load" or st.discretisation != "modal" or st.kernel != "auto":
+        return st
+    from bridgecheck.solvers.kernel import use_compiled
+
+    fast = use_compiled("auto") and passages >= _COMPILED_MIN_PASSAGES
+    return replace(st, kernel="compiled" if fast else "numpy")
 
 
 def _check_inputs(bridge: Bridge, trains: Sequence[Train], model: str) -> list[Train]:
