@@ -36,8 +36,9 @@ maxima and the bending moments (:mod:`bridgecheck.solvers.envelopes`).
 Two paths compute the same numbers (``settings.kernel``, as for the time-stepped models): this
 module's vectorised numpy (the reference) and the compiled loops of
 :mod:`bridgecheck.solvers.moving_load_kernel` (event tables, coarse pass, point values and
-refinement speed by speed, without the samples × modes temporaries; the speeds shared between
-threads); they agree within 1e-12 relative (tests/solvers/test_moving_load_kernel.py).
+refinement speed by speed, without the samples × modes temporaries); they agree within 1e-12
+relative (tests/solvers/test_moving_load_kernel.py). A sweep decides ``"auto"`` once
+(:func:`bridgecheck.analysis.sweeps.sweep_many`: the compiled loops from 2,000 passages).
 
 A moving load does not feel the rail: ``settings.irregularity`` is ignored with a warning, and
 ``settings.approach_m`` changes nothing (the bridge is at rest until the first axle arrives;
@@ -996,10 +997,12 @@ def _use_compiled(settings: SolverSettings) -> bool:
 
 
 def _threads(n_speeds: int) -> int:
-    """Threads of the compiled loops (:func:`bridgecheck.solvers.kernel.kernel_threads`)."""
-    from bridgecheck.solvers.kernel import kernel_threads
-
-    return kernel_threads(n_speeds)
+    """Threads the compiled loops share the speeds of one call between: one. (Two threads,
+    :func:`bridgecheck.solvers.kernel.kernel_threads`, measured slower on the shared 2-core
+    machine: HSLM-A1…A10 × 451 speeds 0.44 s against 0.36 s on one thread; the numbers are
+    the same either way.)"""
+    del n_speeds
+    return 1
 
 
 @functools.lru_cache(maxsize=64)

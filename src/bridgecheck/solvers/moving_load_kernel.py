@@ -179,6 +179,31 @@ def _step_tables(
 
 
 @_njit(inline="always")
+def _two_mode_run(
+    k0: int, run: int, p0: CArray, h0: CArray, rot: CArray, dec: CArray, w: Array,
+    w_h: Array, om1_sq: float, abs_y: Array, abs_a: Array,
+) -> None:  # fmt: skip
+    """The samples k0 … k0 + run − 1 of :func:`_speed_samples` for two coarse modes."""
+    pr0, pi0, hr0, hi0 = p0[0].real, p0[0].imag, h0[0].real, h0[0].imag
+    pr1, pi1, hr1, hi1 = p0[1].real, p0[1].imag, h0[1].real, h0[1].imag
+    wy0, wy1, wp0, wp1 = w[0, 0], w[0, 1], w[1, 0], w[1, 1]
+    wr0, wr1, wi0, wi1 = w_h[0, 0], w_h[0, 1], w_h[1, 0], w_h[1, 1]
+    for m in range(run):
+        r0, q0, r1, q1 = rot[m, 0], dec[m, 0], rot[m, 1], dec[m, 1]
+        p_im0 = pr0 * r0.imag + pi0 * r0.real
+        h_re0 = hr0 * q0.real - hi0 * q0.imag
+        h_im0 = hr0 * q0.imag + hi0 * q0.real
+        p_im1 = pr1 * r1.imag + pi1 * r1.real
+        h_re1 = hr1 * q1.real - hi1 * q1.imag
+        h_im1 = hr1 * q1.imag + hi1 * q1.real
+        y = (p_im0 * wy0 + p_im1 * wy1) + (h_re0 * wy0 + h_re1 * wy1)
+        a_p = p_im0 * wp0 + p_im1 * wp1
+        a_h = (h_re0 * wr0 + h_re1 * wr1) - (h_im0 * wi0 + h_im1 * wi1)
+        abs_y[k0 + m] = abs(y)
+        abs_a[k0 + m] = abs(-om1_sq * a_p + a_h)
+
+
+@_njit(inline="always")
 def _speed_samples(
     i: int,
     tb: Tables,
@@ -224,6 +249,9 @@ def _speed_samples(
             mc = cols[c]
             p0[c] = C[i, e, mc] * _cis(Om[i, mc] * k_dt)
             h0[c] = Y[i, e, mc] * np.exp(lam[i, mc] * (k_dt - t_ev))
+        if Mc == 2:  # the usual case (modes 1 and 3): the same sums, written out
+            _two_mode_run(k0, run, p0, h0, rot, dec, w, w_h[i], om1_sq, abs_y, abs_a)
+            continue
         for m in range(run):
             y_p = 0.0
             y_h = 0.0
