@@ -53,5 +53,7 @@ if [ ! -f "$stamp" ] || [ "$(cat "$stamp")" != "$want" ]; then
   # real run does not pay the one-off compilation
   echo "bootstrap: compiling the time-stepping kernel (once per install)"
   .venv/bin/python -c "from bridgecheck.solvers.kernel import warm_up; warm_up()"
+  echo "bootstrap: compiling the moving-load loops (once per install)"
+  .venv/bin/python -c "from bridgecheck.solvers.moving_load_kernel import warm_up; warm_up()"
   echo "$want" > "$stamp"
 fi
