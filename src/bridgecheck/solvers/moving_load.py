@@ -518,6 +518,29 @@ def _modal_sum(
     return values
 
 
+def _modal_sum_unique(
+    tab: _Tables,
+    iv: NDArray[np.intp],
+    t: NDArray[np.float64],
+    cols: NDArray[np.intp],
+    phi: NDArray[np.float64],
+    deriv: int,
+) -> NDArray[np.float64]:
+    """:func:`_modal_sum` evaluating each distinct (speed, t) point once (neighbouring grid
+    points of adjacent candidates coincide); the same values."""
+    if not tab.compiled or t.size < 2:
+        return _modal_sum(tab, iv, t, cols, phi, deriv)
+    order = np.lexsort((t, iv))
+    iv_s, t_s = iv[order], t[order]
+    new = np.ones(t.size, dtype=bool)
+    new[1:] = (iv_s[1:] != iv_s[:-1]) | (t_s[1:] != t_s[:-1])
+    first = np.flatnonzero(new)
+    values = _modal_sum(tab, iv_s[first], t_s[first], cols, phi, deriv)
+    out = np.empty(t.size)
+    out[order] = values[np.cumsum(new) - 1]
+    return out
+
+
 def _newton_polish(
     tab: _Tables,
     cols: NDArray[np.intp],
@@ -793,7 +816,7 @@ def _displacement_windows(
     n_p = t_p.size
     pts_t = np.concatenate([t_p, t_lo, t_hi])
     pts_speed = np.concatenate([speed_p, speed_p, speed_p])
-    values = np.abs(_modal_sum(tab, pts_speed, pts_t, ms.disp, ms.phi_disp, 0))
+    values = np.abs(_modal_sum_unique(tab, pts_speed, pts_t, ms.disp, ms.phi_disp, 0))
     o = np.lexsort((pts_t, pts_speed))
     best, t_best, _ = _group_best(pts_speed[o], values[o], pts_t[o], tab.speeds.size)
     end_better = np.abs(ex.end_disp) > best

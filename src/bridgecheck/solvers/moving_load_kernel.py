@@ -409,6 +409,26 @@ def _point(iv: int, t: float, tb: Tables, cols: IArray, phi: Array, d: int) -> f
     return out
 
 
+@_njit(inline="always")
+def _point2(iv: int, t: float, tb: Tables, cols: IArray, phi: Array, d: int) -> tuple[float, float]:
+    """:func:`_point` for the derivatives d and d + 1 from one evaluation of the modal parts."""
+    speeds, s_e, Om, lam, C, Y = tb
+    vel = speeds[iv]
+    g = _event_at(s_e, vel * t)
+    if g < 0:
+        return 0.0, 0.0
+    tg = s_e[g] / vel
+    out1 = 0.0
+    out2 = 0.0
+    for c in range(cols.size):
+        mc = cols[c]
+        pp = C[iv, g, mc] * np.exp(1j * Om[iv, mc] * t)
+        qh = Y[iv, g, mc] * np.exp(lam[iv, mc] * (t - tg))
+        out1 += _combine(Om[iv, mc], lam[iv, mc], pp, qh, d) * phi[c]
+        out2 += _combine(Om[iv, mc], lam[iv, mc], pp, qh, d + 1) * phi[c]
+    return out1, out2
+
+
 @_njit()
 def modal_sum(tb: Tables, cols: IArray, phi: Array, d: int, iv: IArray, t: Array) -> Array:
     """``Σ_n φ_n q_n^(d)(t)`` over the modes ``cols`` at the points (iv[j], t[j])."""
@@ -450,8 +470,9 @@ def _polish(
     hi = min(t0 + h, t_end)
     tv = t0
     for _ in range(4):
-        f1 = _point(iv, tv, tb, cols, phi, d + 1) * sign
-        f2 = _point(iv, tv, tb, cols, phi, d + 2) * sign
+        f1, f2 = _point2(iv, tv, tb, cols, phi, d + 1)
+        f1 *= sign
+        f2 *= sign
         step = -f1 / f2 if f2 < 0 else 0.0
         if math.isnan(step):
             step = 0.0
@@ -484,18 +505,25 @@ def _fine_values(
     rp = np.empty(Mc, dtype=np.complex128)
     rq = np.empty(Mc, dtype=np.complex128)
     step_u = u[1] - u[0] if n_u > 1 else 0.0
+    E = s_e.size
+    iv_step, h_step = -1, np.nan  # the step factors are those of the last window alike
     for w in range(cand_iv.size):
         iv = cand_iv[w]
         vel = speeds[iv]
         centre, radius = _window(cand_t[w], half, t_end[iv])
         h_w = radius * step_u
-        for c in range(Mc):
-            rp[c] = np.exp(1j * Om[iv, cols[c]] * h_w)
-            rq[c] = np.exp(lam[iv, cols[c]] * h_w)
+        if iv != iv_step or h_w != h_step:
+            for c in range(Mc):
+                rp[c] = np.exp(1j * Om[iv, cols[c]] * h_w)
+                rq[c] = np.exp(lam[iv, cols[c]] * h_w)
+            iv_step, h_step = iv, h_w
         g_prev = -2
+        g = _event_at(s_e, vel * (centre + radius * u[0]))
         for j in range(n_u):
             t = centre + radius * u[j]
-            g = _event_at(s_e, vel * t)
+            # the nodes increase: the last event at or before v·t, advanced from the last node
+            while g + 1 < E and s_e[g + 1] <= vel * t:
+                g += 1
             if g < 0:
                 g_prev = g
                 continue
