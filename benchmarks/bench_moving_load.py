@@ -108,14 +108,16 @@ def _cli_figures(n: int) -> None:
                 for kernel in ("numpy", "auto"):
                     out = Path(tmp) / f"{kernel}.csv"
                     best[kernel] = min(best[kernel], _cli_once(project, out, kernel, serial))
-            same = (Path(tmp) / "auto.csv").read_bytes() == (Path(tmp) / "numpy.csv").read_bytes()
+            diff = _max_relative(
+                pd.read_csv(Path(tmp) / "auto.csv"), pd.read_csv(Path(tmp) / "numpy.csv")
+            )
             mode = "--serial" if serial else "pool    "
             met = "met" if best["auto"] <= TARGET_CLI_S else "NOT met"
             print(
                 f"CLI `bridgecheck sweep` {mode} (cold, best of {n}): compiled "
                 f"{best['auto']:.3f} s, previous {best['numpy']:.3f} s (ratio "
                 f"{best['numpy'] / best['auto']:.2f}x); target <= {TARGET_CLI_S} s: {met}; "
-                f"CSV files identical: {same}"
+                f"CSV compiled vs previous: max relative difference {diff:.1e}"
             )
 
 
