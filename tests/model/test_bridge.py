@@ -204,6 +204,21 @@ def _piecewise_polyfit_max(b: Bridge, t: Train, x: float, what: str) -> float:
     return best
 
 
+@pytest.mark.parametrize("name", ["HSLM-A1", "HSLM-A6", "HSLM-A10", "CRH3"])
+@pytest.mark.parametrize("frac", [0.5, 1 / 3, 0.1])
+def test_static_maxima_of_the_code_trains_equal_the_piecewise_search(name, frac):
+    from bridgecheck.model.train_library import get_train
+
+    b, t = paper_bridge(), get_train(name)
+    x = frac * b.span_m
+    assert b.max_static_deflection(t, x)[0] == pytest.approx(
+        _piecewise_polyfit_max(b, t, x, "deflection"), rel=1e-12
+    )
+    assert b.max_static_moment(t, x)[0] == pytest.approx(
+        _piecewise_polyfit_max(b, t, x, "moment"), rel=1e-12
+    )
+
+
 @settings(max_examples=40, deadline=None)
 @given(
     gaps=st.lists(st.floats(0.3, 25.0), min_size=0, max_size=12),

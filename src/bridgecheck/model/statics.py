@@ -200,10 +200,14 @@ def max_over_positions(
     qa, qb, qc = 3.0 * c[:, 3], 2.0 * c[:, 2], c[:, 1]
     disc = qb * qb - 4.0 * qa * qc
     sq = np.sqrt(np.maximum(disc, 0.0))
+    # the roots of qa u² + qb u + qc without cancellation (q/qa and qc/q with
+    # q = −(qb + sign(qb)·√disc)/2): a piece on which the response is a quadratic or a line
+    # has qa at round-off level, and (−qb ± √disc)/(2qa) then loses every digit of the root
+    # that matters (seen: 7e-9 on the maximum of HSLM-A10 at L/3); qa = 0 gives −qc/qb
     with np.errstate(divide="ignore", invalid="ignore"):
-        lin = np.abs(qa) <= 1e-14 * (np.abs(qb) + np.abs(qc) + 1e-300)
-        r1 = np.where(lin, -qc / qb, (-qb + sq) / (2.0 * qa))
-        r2 = np.where(lin, np.nan, (-qb - sq) / (2.0 * qa))
+        q = -0.5 * (qb + np.copysign(sq, qb))
+        r1 = q / qa
+        r2 = qc / q
     cand_u = [np.zeros_like(qa), np.ones_like(qa), r1, r2]
     best = np.full(n_x, -np.inf)
     best_s = np.zeros(n_x)
