@@ -1,5 +1,4 @@
-"""The compiled moving-load loops against the numpy path, and the static maximum against the
-piece-by-piece search it replaced.
+"""The compiled moving-load loops against the numpy path.
 
 Both moving-load paths form every product and exponential alike; only the sums over the modes
 are added in another order (and the fine nodes are first stepped, then the near-best ones
