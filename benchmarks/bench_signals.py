@@ -87,7 +87,9 @@ CASES: dict[str, tuple[list[str], int, bool, bool, Callable[[Run], None]]] = {
         lambda r: _after_workers(r, 1.0),
     ),
     "sweep vbi --serial": (
-        [*VBI, "--serial"],
+        # four times the speeds: the serial sweep on the compiled kernel's threads would
+        # otherwise be over (and the process tearing down) when the signal comes
+        [*VBI[:5], "50:500:0.25", *VBI[6:], "--serial"],
         signal.SIGINT,
         False,
         False,
