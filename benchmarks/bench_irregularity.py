@@ -12,6 +12,12 @@ Prints both wall times, the target (4 × the smooth time), the ratio to the targ
 passage costs (steps, time step, approach), so the gap can be read. ``--stride k`` runs every
 k-th speed only and extrapolates by the number of steps (marked as an estimate).
 
+``--floor`` adds the least any method of this kind must do: each sample integrated across the
+bridge alone at every speed — starting on the entry support (no approach), no plain-track run,
+maxima only, no figures — with the same compiled kernel and the same rail time step as the full
+run. Its time over 4 × the smooth time is how far below the target stays out of reach while
+every sample is integrated through the crossing at the rail's time step.
+
 ``--rough-example`` takes the rail and the speeds of ``examples/crh3_32m_irregular.toml``
 instead: its ``[irregularity]`` spectrum, band and seed (samples: ``--samples``, default the
 project's) at the speeds ``bridgecheck check`` runs on it (``check_speeds = "resonances"``:
@@ -20,6 +26,7 @@ stays the whole cross-check of the same bridge.
 
 Run:  .venv/bin/python benchmarks/bench_irregularity.py [--samples 20] [--workers 2] [--stride 1]
       .venv/bin/python benchmarks/bench_irregularity.py --rough-example [--samples 20]
+      .venv/bin/python benchmarks/bench_irregularity.py [--rough-example] --floor
 Timings on a shared 2-core machine are noisy.
 """
 
@@ -51,6 +58,7 @@ def main() -> None:
     ap.add_argument("--workers", type=int, default=os.cpu_count() or 1, help="0: serial")
     ap.add_argument("--stride", type=int, default=1, help="every k-th speed (extrapolated)")
     ap.add_argument("--no-plain-track", action="store_true")
+    ap.add_argument("--floor", action="store_true", help="also the bare crossings (docstring)")
     ap.add_argument(
         "--rough-example", action="store_true", help=f"rail and speeds of {ROUGH_EXAMPLE.name}"
     )
@@ -127,9 +135,52 @@ def main() -> None:
         f"{min(r.approach_m for r in r0):.0f}–{max(r.approach_m for r in r0):.0f} m; "
         f"{per_step * 1e6:.1f} µs per passage-step (both runs and the figures included)"
     )
+    if args.floor:
+        _print_floor(project, train, sel, spec, st, res, t_smooth, smooth_steps, t_irr_all / t_irr)
     table = res.summary()
     worst = table[(table["where"] == "bridge")].groupby("quantity")["mean"].max()
     print("  largest mean over the speeds:", ", ".join(f"{k} {v:.3f}" for k, v in worst.items()))
+
+
+def _floor_crossings(project, train, speeds: np.ndarray, spec, st, x_range) -> tuple[float, int]:
+    """Wall time and steps of every sample crossing the bridge alone (module docstring): one
+    in-process batch of all speeds per sample (the kernel's threads use every core), on the
+    same rail and with the same time step rule as the full run, from the entry support."""
+    from bridgecheck.irregularity.profile import as_rail_profile
+
+    profiles = [as_rail_profile(spec.profile_for(i, *x_range)) for i in range(spec.n_samples)]
+    bare = replace(st, approach_m=0.0, keep_histories=False)
+    vbi.solve_many(project.bridge, train, speeds[:1], replace(bare, irregularity=profiles[0]))
+    steps = 0
+    t0 = time.perf_counter()
+    for prof in profiles:
+        out = vbi.solve_many(project.bridge, train, speeds, replace(bare, irregularity=prof))
+        steps += sum(int(r.info["n_steps"]) for r in out)
+    return time.perf_counter() - t0, steps
+
+
+def _print_floor(
+    project, train, sel, spec, st, res, t_smooth: float, smooth_steps: int, scale: float
+) -> None:
+    """The floor's figures; ``scale`` extrapolates a strided run to every speed (as the full
+    run's time is)."""
+    t_run, steps = _floor_crossings(project, train, sel, spec, st, res.x_range_m)
+    t_floor = t_run * scale
+    target = TARGET_FACTOR * t_smooth
+    all_steps = steps * scale
+    per_smooth_step = t_smooth / smooth_steps
+    est = f" (run on {sel.size} speeds: {t_run:.1f} s, extrapolated)" if scale != 1.0 else ""
+    print(
+        f"  floor (each sample across the bridge alone, from the entry support, maxima only, "
+        f"no plain track, no figures): {t_floor:.2f} s{est}, {steps:,} steps run = "
+        f"{t_floor / t_smooth:.1f} × smooth, {t_floor / target:.2f} × the target"
+    )
+    at_smooth_cost = all_steps * per_smooth_step
+    print(
+        f"  steps alone: the crossings take {all_steps / smooth_steps:.1f} × the smooth run's "
+        f"steps (the target allows {TARGET_FACTOR:g} ×); at the smooth run's cost per step they "
+        f"would take {at_smooth_cost:.2f} s = {at_smooth_cost / target:.2f} × the target"
+    )
 
 
 def _step_fraction(res, sel: np.ndarray, speeds: np.ndarray) -> float:
