@@ -209,6 +209,12 @@ def test_kernel_setting_and_environment(monkeypatch):
     assert use_compiled("auto")
     with pytest.raises(InputError, match=r"settings\.kernel"):
         use_compiled("fortran")
+    monkeypatch.setenv("BRIDGECHECK_KERNEL", " Compiled ")
+    assert use_compiled("auto")
+    monkeypatch.setenv("BRIDGECHECK_KERNEL", "nmupy")  # a typo is refused, not taken for auto
+    with pytest.raises(InputError, match=r"BRIDGECHECK_KERNEL.*nmupy.*auto, compiled, numpy"):
+        use_compiled("auto")
+    assert not use_compiled("numpy")  # an explicit setting does not read the variable
 
 
 def test_warm_up_compiles_or_loads_the_kernel():

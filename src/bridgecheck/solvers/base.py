@@ -61,7 +61,8 @@ class SolverSettings:
         approach_m: track before the entry support where the first axle starts [m] (≥ 0); the
             time origin stays t = 0 with the first axle at x = 0.
         kernel: ``"auto"`` (the compiled kernel when numba is installed, unless the environment
-            variable ``BRIDGECHECK_KERNEL=numpy``), ``"compiled"`` or ``"numpy"`` (the
+            variable ``BRIDGECHECK_KERNEL=numpy``; its values: auto, compiled, numpy, any other
+            is refused with an InputError), ``"compiled"`` or ``"numpy"`` (the
             reference path) for the time-stepped models and the exact modal moving load
             (:mod:`bridgecheck.solvers.moving_load_kernel`); the numbers agree within 1e-12.
             Requests the compiled kernel does not produce (``envelopes``, bending moments) run

@@ -103,7 +103,28 @@ def use_compiled(kernel: str) -> bool:
         return True
     if kernel != "auto":
         raise InputError("settings.kernel", kernel, "one of 'auto', 'compiled', 'numpy'")
-    return _HAVE_NUMBA and os.environ.get(KERNEL_ENV, "").strip().lower() != "numpy"
+    return _HAVE_NUMBA and environment_choice() != "numpy"
+
+
+#: Values of :data:`KERNEL_ENV` (any case, surrounding spaces ignored; unset or empty = auto).
+ENV_CHOICES: tuple[str, ...] = ("auto", "compiled", "numpy")
+
+
+def environment_choice() -> str:
+    """The path :data:`KERNEL_ENV` asks ``kernel="auto"`` for: ``"auto"`` when it is unset or
+    empty; a value outside :data:`ENV_CHOICES` is refused (InputError naming the variable), and
+    ``"compiled"`` without numba too — never silently taken for the default."""
+    raw = os.environ.get(KERNEL_ENV, "")
+    value = raw.strip().lower() or "auto"
+    if value not in ENV_CHOICES:
+        raise InputError(
+            f"environment variable {KERNEL_ENV}", raw, "one of " + ", ".join(ENV_CHOICES)
+        )
+    if value == "compiled" and not _HAVE_NUMBA:
+        raise InputError(
+            f"environment variable {KERNEL_ENV}", raw, "'numpy' or 'auto' (numba is not installed)"
+        )
+    return value
 
 
 def kernel_threads(n_speeds: int) -> int:
