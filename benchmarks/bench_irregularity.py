@@ -18,6 +18,11 @@ maxima only, no figures — with the same compiled kernel and the same rail time
 run. Its time over 4 × the smooth time is how far below the target stays out of reach while
 every sample is integrated through the crossing at the rail's time step.
 
+``--pair`` times, side by side in one process, each sample × speed as the two runs one after
+the other (``vbi.solve`` then ``vbi.run_on_track``, the path before the shared approach) and as
+``vbi.solve_with_track`` (the approach integrated once), alternating, and prints the ratio and
+the largest difference of the vehicle histories.
+
 ``--rough-example`` takes the rail and the speeds of ``examples/crh3_32m_irregular.toml``
 instead: its ``[irregularity]`` spectrum, band and seed (samples: ``--samples``, default the
 project's) at the speeds ``bridgecheck check`` runs on it (``check_speeds = "resonances"``:
@@ -27,6 +32,7 @@ stays the whole cross-check of the same bridge.
 Run:  .venv/bin/python benchmarks/bench_irregularity.py [--samples 20] [--workers 2] [--stride 1]
       .venv/bin/python benchmarks/bench_irregularity.py --rough-example [--samples 20]
       .venv/bin/python benchmarks/bench_irregularity.py [--rough-example] --floor
+      .venv/bin/python benchmarks/bench_irregularity.py --rough-example --pair [--samples 5]
 Timings on a shared 2-core machine are noisy.
 """
 
@@ -59,6 +65,7 @@ def main() -> None:
     ap.add_argument("--stride", type=int, default=1, help="every k-th speed (extrapolated)")
     ap.add_argument("--no-plain-track", action="store_true")
     ap.add_argument("--floor", action="store_true", help="also the bare crossings (docstring)")
+    ap.add_argument("--pair", action="store_true", help="shared approach vs two runs only")
     ap.add_argument(
         "--rough-example", action="store_true", help=f"rail and speeds of {ROUGH_EXAMPLE.name}"
     )
@@ -97,6 +104,9 @@ def main() -> None:
         sel = speeds[:: args.stride]
         samples = 20 if args.samples is None else args.samples
         spec = IrregularitySpec(spectrum="german-low", samples=samples, seed=1)
+    if args.pair:
+        _print_pair(project, train, sel, spec, st)
+        return
     executor = SerialExecutor() if args.workers == 0 else process_pool(args.workers)
     try:
         t0 = time.perf_counter()
@@ -140,6 +150,49 @@ def main() -> None:
     table = res.summary()
     worst = table[(table["where"] == "bridge")].groupby("quantity")["mean"].max()
     print("  largest mean over the speeds:", ", ".join(f"{k} {v:.3f}" for k, v in worst.items()))
+
+
+def _print_pair(project, train, speeds: np.ndarray, spec, st) -> None:
+    """Two runs one after the other against the shared approach (module docstring)."""
+    from bridgecheck.irregularity.profile import as_rail_profile
+    from bridgecheck.irregularity.statistics import path_range
+
+    x_range = path_range(project.bridge, train, speeds, spec, st)
+    t_two = t_pair = worst = 0.0
+    for i in range(spec.n_samples):
+        prof = as_rail_profile(spec.profile_for(i, *x_range))
+        for v in speeds:
+            s = replace(
+                st, irregularity=prof, approach_m=spec.approach_for(train, v), keep_histories=True
+            )
+            if i == 0 and v == speeds[0]:  # load every kernel specialisation first
+                vbi.solve_with_track(project.bridge, train, v, s)
+                _two_runs(project.bridge, train, v, s)
+            t0 = time.perf_counter()
+            on0, off0 = _two_runs(project.bridge, train, v, s)
+            t1 = time.perf_counter()
+            on, off = vbi.solve_with_track(project.bridge, train, v, s)
+            t2 = time.perf_counter()
+            t_two, t_pair = t_two + t1 - t0, t_pair + t2 - t1
+            for a, b in ((on, on0), (off, off0)):
+                for x, y in (
+                    (a.vehicle.body_acceleration_m_s2, b.vehicle.body_acceleration_m_s2),
+                    (a.vehicle.contact_force_n, b.vehicle.contact_force_n),
+                ):
+                    worst = max(worst, float(np.max(np.abs(x - y)) / np.max(np.abs(y))))
+    n = spec.n_samples * speeds.size
+    print(
+        f"  {n} passages (bridge + plain track, histories, no figures), serial: two runs "
+        f"{t_two:.2f} s, shared approach {t_pair:.2f} s: {t_two / t_pair:.2f}× faster; vehicle "
+        f"histories agree to {worst:.1e} of their peak"
+    )
+
+
+def _two_runs(bridge, train, v: float, s):
+    on = vbi.solve(bridge, train, v, s)
+    dt = float(on.info["time_step_s"])
+    off = vbi.run_on_track(train, v, v * float(on.time_s[-1]), replace(s, time_step_s=dt))
+    return on, off
 
 
 def _floor_crossings(project, train, speeds: np.ndarray, spec, st, x_range) -> tuple[float, int]:

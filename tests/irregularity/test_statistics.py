@@ -181,10 +181,17 @@ def test_bad_statistics_requests():
         run_samples(paper_bridge(), crh3(1), [50.0], short)
 
 
-def test_the_plain_track_run_reuses_the_rail_values_of_the_bridge_run(monkeypatch):
-    """The plain-track run repeats the bridge run's speed, start, step and steps on the same
-    rail: its rail values are the bridge run's array (evaluated once), and every figure is the
-    same as with the values evaluated afresh for each run."""
+def test_the_rail_is_evaluated_once_for_the_bridge_and_the_plain_track_run(monkeypatch):
+    """The two runs of a passage go over the same rail at the same speed and step: the rail is
+    evaluated once — for the plain-track run; the bridge run, which starts where the train
+    reaches the deck, reads a block of its rows — and every figure equals that of the two runs
+    made separately, each with its rail evaluated afresh (to 1e-9 relative: the shared approach
+    is integrated on the rigid-ground code path and the rows are the values at the plain-track
+    run's positions, round-off ≈ 1e-11)."""
+    from dataclasses import replace
+
+    from bridgecheck.irregularity.metrics import vehicle_metrics
+    from bridgecheck.irregularity.profile import as_rail_profile
     from bridgecheck.solvers import kernel
 
     b, tr = paper_bridge(), crh3(2)
@@ -198,16 +205,20 @@ def test_the_plain_track_run_reuses_the_rail_values_of_the_bridge_run(monkeypatc
     kernel._TRACK_MEMO.clear()
     shared = run_passage(b, tr, 60.0, prof, 150.0, st)
     assert len(calls) == 1
-    fresh = []
-    for plain_track in (True, False):  # the memo emptied before each run: evaluated afresh
-        kernel._TRACK_MEMO.clear()
-        fresh.append(run_passage(b, tr, 60.0, prof, 150.0, st, plain_track=plain_track))
+    kernel._TRACK_MEMO.clear()
+    alone = run_passage(b, tr, 60.0, prof, 150.0, st, plain_track=False)  # the bridge alone
+    track_st = replace(st, irregularity=as_rail_profile(prof), approach_m=150.0)
+    distance = 60.0 * shared.on_bridge.window_s[1]
+    kernel._TRACK_MEMO.clear()
+    plain = vehicle_metrics(vbi.run_on_track(tr, 60.0, distance, track_st), tr)
     kernel._TRACK_MEMO.clear()
     assert len(calls) == 3
+    assert shared.plain_track is not None
     for name in ("body_max_m_s2", "sperling", "wheel_unloading", "min_contact_force_n"):
-        np.testing.assert_array_equal(
-            getattr(shared.on_bridge, name), getattr(fresh[1].on_bridge, name)
+        np.testing.assert_allclose(
+            getattr(shared.on_bridge, name), getattr(alone.on_bridge, name), rtol=1e-9
         )
-        np.testing.assert_array_equal(
-            getattr(shared.plain_track, name), getattr(fresh[0].plain_track, name)
+        np.testing.assert_allclose(
+            getattr(shared.plain_track, name), getattr(plain, name), rtol=1e-9
         )
+    assert shared.daf == pytest.approx(alone.daf, rel=1e-9)

@@ -23,6 +23,7 @@ TIME_STEPPED = {
     "test_numerical_guards",
     "test_rail_profile",
     "test_sprung_mass",
+    "test_track_pair",
     "test_vbi",
 }
 

@@ -3,8 +3,9 @@
 :func:`run_samples` runs, for every profile of an :class:`~.spec.IrregularitySpec` (N samples
 of a spectrum, or one measured profile) and every speed, one VBI passage over the bridge and —
 for the comparison — the same cars over the same rail on plain track
-(:func:`bridgecheck.solvers.vbi.run_on_track`, same speed, approach, time step and distance),
-and keeps the figures of :func:`~.metrics.vehicle_metrics` for both.
+(same speed, approach, time step and end; :func:`bridgecheck.solvers.vbi.solve_with_track`,
+which integrates the approach the two runs share once), and keeps the figures of
+:func:`~.metrics.vehicle_metrics` for both.
 
 - **Same phases for every speed.** Sample i is one rail (seed + i, generated once over the
   range every speed's path needs, :func:`path_range`); every speed runs on it.
@@ -141,14 +142,19 @@ def run_passage(
     sample: int = 0,
     seed: int | None = None,
 ) -> PassageResult:
-    """One VBI passage on ``profile`` and, with ``plain_track``, the same on rigid ground."""
+    """One VBI passage on ``profile`` and, with ``plain_track``, the same on rigid ground
+    (:func:`bridgecheck.solvers.vbi.solve_with_track`: the approach, the same in both runs, is
+    integrated once)."""
     from bridgecheck.solvers import vbi
 
     st = replace(
         settings, irregularity=as_rail_profile(profile), approach_m=approach_m, keep_histories=True
     )
-    on = vbi.solve(bridge, train, speed_m_s, st)
-    off = _plain_track(train, on, st) if plain_track else None
+    off: Response | None = None
+    if plain_track:
+        on, off = vbi.solve_with_track(bridge, train, speed_m_s, st)
+    else:
+        on = vbi.solve(bridge, train, speed_m_s, st)
     return PassageResult(
         sample=sample,
         seed=seed,
@@ -161,16 +167,6 @@ def run_passage(
         time_step_s=float(on.info["time_step_s"]),  # type: ignore[arg-type]  # info is dict[str, object]; the solvers put a float here
         n_steps=int(on.info["n_steps"]),  # type: ignore[call-overload]  # an int from the solvers
     )
-
-
-def _plain_track(train: Train, on: Response, settings: SolverSettings) -> Response:
-    """The cars on rigid ground over the same rail: same approach, Δt and end point."""
-    from bridgecheck.solvers import vbi
-
-    assert on.time_s is not None
-    dt = float(on.info["time_step_s"])  # type: ignore[arg-type]  # a float from the solvers
-    distance = on.speed_m_s * float(on.time_s[-1])
-    return vbi.run_on_track(train, on.speed_m_s, distance, replace(settings, time_step_s=dt))
 
 
 def _task(

@@ -48,6 +48,7 @@ import math
 import os
 from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, Literal, TypeVar, cast
 
 import numpy as np
@@ -57,7 +58,7 @@ from bridgecheck.errors import InputError
 
 if TYPE_CHECKING:
     from bridgecheck.solvers.basis import BridgeBasis
-    from bridgecheck.solvers.time_stepping import BatchSetup, Extremes, Histories
+    from bridgecheck.solvers.time_stepping import BatchSetup, Extremes, Histories, UnitStart
 
 __all__ = [
     "KERNEL_ENV",
@@ -1313,10 +1314,13 @@ def _start(
     rows: tuple[Array, Array, Array, BoolArray],
     status: tuple[BoolArray, BoolArray],
     scratch: tuple[Array, Array, Array, Array],
+    init: tuple[Array, Array, Array],
 ) -> None:
     """Speed i at t = 0 (the arguments of :func:`_run_speed` and its state and scratch
     arrays): on a rail profile every unit starts moving in the static state of its wheels;
-    the maxima start from the values at t = 0 and row 0 of the histories is written.
+    with start states (``init``: u, u̇, ü per speed and unit, non-empty) every unit starts
+    moving in its given state instead; the maxima start from the values at t = 0 and row 0 of
+    the histories is written.
     Compiled on its own, not inlined: it runs once per speed, and keeps the step loop's
     function smaller for the compiler."""
     # fmt: off
@@ -1333,15 +1337,19 @@ def _start(
     G, G1, G2, on = rows
     moving, coupled = status
     z, z1, Ru, F = scratch
-    if has_track:  # on a rail profile every unit moves from the start
+    given = init[0].shape[0] > 0
+    if has_track or given:
         _start_rows(x_start, geom, conv, on, G, G1, G2)
+    if has_track:  # on a rail profile every unit moves from the start
         for k in range(nun):
             moving[k] = True
             if nu > 0:
                 _start_wheels(k, nw, v, track, i, 0, G, on, q, qd, z, z1)
                 _start_unit(k, follow, cuu, kuu, cuw, kuw, minv, z, z1, Ru, u, ud, udd)
+    if given:  # the start states given (e.g. of a plain-track run at this point)
+        _given_units(i, init[0], init[1], init[2], moving, u, ud, udd)
     if rec_veh:
-        if has_track:
+        if has_track or given:
             _contact_forces(v, nw, moving, coupled, on, conv, springs, has_track, track, i, 0,
                             G, G1, G2, q, qd, qdd, u, ud, P, mw, kww, cww, kwu, cwu, z, z1, F)
         else:
@@ -1358,6 +1366,26 @@ def _start(
     # fmt: on
 
 
+@_njit(inline="always")
+def _given_units(
+    i: int,
+    u0: Array,
+    ud0: Array,
+    udd0: Array,
+    moving: BoolArray,
+    u: Array,
+    ud: Array,
+    udd: Array,
+) -> None:
+    """Every unit moving from the start states of speed i (u0, u̇0, ü0: (speed, unit, DOF))."""
+    for k in range(u.shape[0]):
+        moving[k] = True
+        for p in range(u.shape[1]):
+            u[k, p] = u0[i, k, p]
+            ud[k, p] = ud0[i, k, p]
+            udd[k, p] = udd0[i, k, p]
+
+
 @_njit()
 def _run_speed(
     i: int,
@@ -1372,6 +1400,7 @@ def _run_speed(
     track: Array,
     q0: Array,
     qd0: Array,
+    init: tuple[Array, Array, Array],
     maxima: tuple[Any, ...],
     hist: tuple[Any, ...],
 ) -> None:
@@ -1402,7 +1431,7 @@ def _run_speed(
     F = np.empty(n_ax)
     # ---------------------------------------------------------------- start (t = 0)
     _start(i, v, run, geom, deck, vehicle, units, flags, track, maxima, hist,
-           (q, qd, qdd), (u, ud, udd), (G, G1, G2, on), (moving, coupled), (z, z1, Ru, F))
+           (q, qd, qdd), (u, ud, udd), (G, G1, G2, on), (moving, coupled), (z, z1, Ru, F), init)
     # ---------------------------------------------------------------- steps
     s_step, c_step = _step_rotation(v, dt, kind, span)
     rows_d = conv and not lti  # shape-row derivatives: convective terms of a vehicle
@@ -1498,23 +1527,62 @@ def _f(a: object, ndim: int) -> NDArray[np.float64]:
     return np.ascontiguousarray(np.asarray(a, dtype=np.float64))
 
 
-#: The last rail values of :func:`_track_values`: (key, profile, values). The plain-track run
-#: of an irregular-track passage repeats the on-bridge run's speed, start, step and steps on
-#: the same profile, so its rail values are the same array (not recomputed: ≈ 10 ms a run).
-_TRACK_MEMO: list[tuple[tuple[object, ...], object, NDArray[np.float64]]] = []
+@dataclass(frozen=True, eq=False)
+class _TrackMemo:
+    """The rail values of the last :func:`_track_values` call and what they were made for."""
+
+    profile: object
+    speeds: NDArray[np.float64]
+    x_start: NDArray[np.float64]
+    dt: float
+    n_steps: NDArray[np.int64]
+    values: NDArray[np.float64]
+
+    def rows_for(self, s: BatchSetup, n_rows: int) -> NDArray[np.float64] | None:
+        """The values ``s`` needs when they are these or a block of their rows: the same
+        profile (object), speeds and step, and a start ``x_start + v·k·Δt`` on this grid (the
+        bridge part of a passage whose plain-track twin ran first, k ≥ 0 rows later). The
+        rows are the values at this run's positions, which the later start reproduces to
+        round-off (≈ 1e-13 m)."""
+        if self.profile is not s.profile or self.dt != s.coef.dt:
+            return None
+        if self.speeds.shape != s.speeds.shape or not np.array_equal(self.speeds, s.speeds):
+            return None
+        if np.array_equal(self.x_start, s.x_start) and np.array_equal(self.n_steps, s.n_steps):
+            return self.values if self.values.shape[1] == n_rows else None
+        if s.speeds.size != 1 or s.speeds[0] <= 0:
+            return None
+        shift = (s.x_start - self.x_start) / (float(s.speeds[0]) * self.dt)
+        k = round(float(shift[0])) if shift.size else -1
+        on_grid = k >= 0 and np.all(np.abs(shift - k) < 1e-6)
+        if not on_grid or k + n_rows > self.values.shape[1]:
+            return None
+        return np.ascontiguousarray(self.values[:, k : k + n_rows])
+
+
+#: The last rail values of :func:`_track_values`. The plain-track run of an irregular-track
+#: passage and the bridge run (:mod:`bridgecheck.solvers.track_pair`) go over the same rail
+#: at the same speed and step: the bridge run's values are the plain-track run's (a block of
+#: its rows), not evaluated again (≈ 7 ms a passage).
+_TRACK_MEMO: list[_TrackMemo] = []
 
 
 def _track_values(s: BatchSetup, n_rows: int) -> NDArray[np.float64]:
     """(n_s, n_rows, n_ax, 3): r, r′, r″ at every axle at t = row·Δt (the numpy path's x);
-    the previous call's array when the profile (the same object), speeds, start, step and
-    steps are the same (the kernel only reads it)."""
+    the previous call's array, or a block of its rows, when the profile (the same object),
+    speeds and step are the same and the start is on its grid (:class:`_TrackMemo`; the
+    kernel only reads it)."""
     assert s.profile is not None
-    key = (s.speeds.tobytes(), s.x_start.tobytes(), s.coef.dt, s.n_steps.tobytes(), n_rows)
-    for k, profile, values in tuple(_TRACK_MEMO):
-        if profile is s.profile and k == key:
-            return values
+    for memo in tuple(_TRACK_MEMO):
+        rows = memo.rows_for(s, n_rows)
+        if rows is not None:
+            return rows
     values = _evaluate_track(s, n_rows)
-    _TRACK_MEMO[:] = [(key, s.profile, values)]
+    _TRACK_MEMO[:] = [
+        _TrackMemo(
+            s.profile, s.speeds.copy(), s.x_start.copy(), s.coef.dt, s.n_steps.copy(), values
+        )
+    ]
     return values
 
 
@@ -1695,12 +1763,15 @@ def _records(s: BatchSetup, out: dict[str, NDArray[np.float64]]) -> tuple[Extrem
     return ex, h
 
 
-def run_batch(s: BatchSetup, q0: object, qd0: object) -> tuple[Extremes, Histories]:
+def run_batch(
+    s: BatchSetup, q0: object, qd0: object, start: UnitStart | None = None
+) -> tuple[Extremes, Histories]:
     """Integrate one sorted batch with the compiled kernel; the same records as the numpy path.
 
     The kernel's arguments, in order: the speeds and the step, the basis (:func:`_geometry`),
     the bridge coordinates, the vehicle (sizes, :func:`_matrices`, reported DOFs), the flags,
-    the rail values and start state, and the outputs (:func:`_outputs`).
+    the rail values and start state (bridge; units when ``start`` is given, in the batch's
+    sorted order), and the outputs (:func:`_outputs`).
     """
     from bridgecheck.errors import SolverError
 
@@ -1760,6 +1831,7 @@ def run_batch(s: BatchSetup, q0: object, qd0: object) -> tuple[Extremes, Histori
         track,
         q_init,
         qd_init,
+        _unit_start(s, start),
         maxima,
         hist,
     )
@@ -1776,6 +1848,15 @@ def run_batch(s: BatchSetup, q0: object, qd0: object) -> tuple[Extremes, Histori
         t_fail = (int(out["fail"][failed[0]]) + 1) * s.coef.dt
         raise SolverError(f"integration diverged at t = {t_fail:.4g} s (non-finite response)")
     return _records(s, out)
+
+
+def _unit_start(s: BatchSetup, start: UnitStart | None) -> tuple[Array, Array, Array]:
+    """The kernel's start states (speed in the batch's sorted order, unit, DOF); empty arrays
+    for the usual start."""
+    if start is None:
+        empty = np.zeros((0, 0, 0))
+        return empty, empty, empty
+    return tuple(_f(a[s.order], 3) for a in start.arrays())  # type: ignore[return-value]  # three arrays
 
 
 def warm_up() -> float:

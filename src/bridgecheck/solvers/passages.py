@@ -415,6 +415,22 @@ def run_passages(
         basis, system, speeds, step.dt, n_steps, x_out, x0, settings, profile, x_mid, request
     )
     _check_finite(model, passages)
+    base_info = bridge_info(basis, step, free, settings, profile, info, notes, request is not None)
+    env = (bridge, points) if points is not None else None
+    return _responses(model, train, system, settings, passages, x_out, static, base_info, env)
+
+
+def bridge_info(
+    basis: BridgeBasis,
+    step: TimeStep,
+    free_s: float,
+    settings: SolverSettings,
+    profile: RailProfile | None,
+    info: dict[str, object] | None,
+    notes: tuple[str, ...] = (),
+    envelopes: bool = False,
+) -> dict[str, object]:
+    """``Response.info`` of a passage over the bridge (before its per-passage entries)."""
     base_info: dict[str, object] = {
         "time_step_s": step.dt,
         "time_step_rule": step.rule,
@@ -422,7 +438,7 @@ def run_passages(
         "discretisation": basis.kind,
         "n_coordinates": basis.n,
         "acceleration_cutoff_hz": basis.cutoff_hz,
-        "free_vibration_s": free,
+        "free_vibration_s": free_s,
         **basis.info,
     }
     if info:
@@ -431,9 +447,8 @@ def run_passages(
         base_info["irregularity"] = type(profile).__name__
     if step.warnings or notes:
         base_info["warnings"] = tuple(notes) + step.warnings
-    base_info["kernel"] = _kernel_note(settings, request is not None)
-    env = (bridge, points) if points is not None else None
-    return _responses(model, train, system, settings, passages, x_out, static, base_info, env)
+    base_info["kernel"] = _kernel_note(settings, envelopes)
+    return base_info
 
 
 def _kernel_note(settings: SolverSettings, envelopes: bool) -> str:
@@ -503,17 +518,25 @@ def run_on_rigid_track(
     st = replace(settings, keep_histories=True, output_x_m=())
     x_out = np.zeros(0)
     passages = _integrate(basis, system, speeds, step.dt, n_steps, x_out, x0, st, profile)
+    base_info = track_info(step, dist, profile, info)
+    return _responses(model, train, system, st, passages, x_out, math.nan, base_info)[0]
+
+
+def track_info(
+    step: TimeStep, distance_m: float, profile: RailProfile | None, info: dict[str, object] | None
+) -> dict[str, object]:
+    """``Response.info`` of a run on rigid ground (before its per-passage entries)."""
     base_info: dict[str, object] = {
         "time_step_s": step.dt,
         "time_step_rule": step.rule,
         "fastest_frequency_hz": step.fastest_frequency_hz,
         "discretisation": "rigid",
         "n_coordinates": 0,
-        "distance_m": dist,
+        "distance_m": distance_m,
         **(info or {}),
     }
     if profile is not None:
         base_info["irregularity"] = type(profile).__name__
     if step.warnings:
         base_info["warnings"] = step.warnings
-    return _responses(model, train, system, st, passages, x_out, math.nan, base_info)[0]
+    return base_info

@@ -39,7 +39,9 @@ Start: the bridge at rest; on a smooth track the units at rest in their static s
 profile each unit starts in the static state of its wheels' displacements ``z(0)``
 (``K_uu u + K_uw z = 0``) moving with the quasi-static velocity ``u̇ = −K_uu⁻¹K_uw ż(0)`` and
 ``ü(0)`` from eq. (4): exact steady state on a constant or uniformly graded profile (a constant
-profile gives the smooth-track response, a grade gives no start transient).
+profile gives the smooth-track response, a grade gives no start transient). Given start states
+(:class:`UnitStart`, e.g. a plain-track run's state where the train reaches the deck) replace
+the units' start, with every unit moving from it.
 
 Many speeds are integrated at once (arrays shaped (n_speeds, …), a common Δt); speeds are sorted
 by their number of steps so the active ones are always a prefix, and a speed leaves the batch
@@ -72,7 +74,7 @@ from bridgecheck.solvers.newmark import HISTORY_BUDGET_BYTES, NewmarkCoefficient
 from bridgecheck.solvers.track import RailProfile
 from bridgecheck.solvers.vehicle_system import VehicleSystem
 
-__all__ = ["EnvelopeRequest", "Passage", "integrate"]
+__all__ = ["EnvelopeRequest", "Passage", "UnitStart", "integrate"]
 
 Array = NDArray[np.float64]
 
@@ -93,6 +95,32 @@ class EnvelopeRequest:
     influence_moment: Callable[[Array, Array], Array]
     ei_at: Callable[[Array], Array]
     moments_at_outputs: bool = True
+
+
+@dataclass(frozen=True, eq=False)
+class UnitStart:
+    """The units' state at the start of each speed's passage: u, u̇, ü, each
+    (n_speeds, n_units, n_u) in the order of the speeds given to :func:`integrate`."""
+
+    u: Array
+    ud: Array
+    udd: Array
+
+    def arrays(self) -> tuple[Array, Array, Array]:
+        return self.u, self.ud, self.udd
+
+    def check(self, n_speeds: int, n_units: int, n_u: int) -> None:
+        """One SolverError when the shapes do not fit or a value is not finite."""
+        want = (n_speeds, n_units, n_u)
+        for name, a in zip(("u", "ud", "udd"), self.arrays(), strict=True):
+            if np.shape(a) != want or not np.all(np.isfinite(a)):
+                raise SolverError(
+                    f"unit start {name}: shape {np.shape(a)}, wanted {want} of finite values"
+                )
+
+    def take(self, rows: NDArray[np.int64]) -> UnitStart:
+        """The states of the speeds ``rows`` (a batch)."""
+        return UnitStart(u=self.u[rows], ud=self.ud[rows], udd=self.udd[rows])
 
 
 @dataclass(frozen=True, eq=False)
@@ -328,8 +356,11 @@ class BatchState:
     udd: Array
 
 
-def _initial_state(s: BatchSetup, q0: ArrayLike | None, qd0: ArrayLike | None) -> BatchState:
-    """Bridge at rest (or at q0, q̇0 with no axle on the deck), units in their static state."""
+def _initial_state(
+    s: BatchSetup, q0: ArrayLike | None, qd0: ArrayLike | None, start: UnitStart | None = None
+) -> BatchState:
+    """Bridge at rest (or at q0, q̇0 with no axle on the deck), units in their static state
+    (or in the states ``start`` gives, speeds in the caller's order)."""
     ns, nb = s.speeds.size, s.basis.n
     nun, nu = s.system.n_units, s.system.n_u
     q = np.zeros((ns, nb))
@@ -347,6 +378,10 @@ def _initial_state(s: BatchSetup, q0: ArrayLike | None, qd0: ArrayLike | None) -
     st = BatchState(q=q, qd=qd, qdd=qdd, u=zeros, ud=zeros.copy(), udd=zeros.copy())
     if s.profile is not None and nu:
         _start_on_profile(s, st)
+    if start is not None:  # (speed, unit, DOF) → the layout (unit, speed, DOF), sorted
+        st.u[:] = np.swapaxes(start.u[s.order], 0, 1)
+        st.ud[:] = np.swapaxes(start.ud[s.order], 0, 1)
+        st.udd[:] = np.swapaxes(start.udd[s.order], 0, 1)
     return st
 
 
@@ -416,13 +451,13 @@ def _vehicle_sample(s: BatchSetup, na: int, r: StepResult) -> VehicleSample:
     return VehicleSample(force=_contact_forces(s, na, r), body=body, pitch=pitch)
 
 
-def _initial_vehicle(s: BatchSetup, st: BatchState) -> VehicleSample:
-    """Vehicle outputs at t = 0: the static state on a smooth track, else eq. (2) at the
-    start state on the profile."""
+def _initial_vehicle(s: BatchSetup, st: BatchState, given: bool = False) -> VehicleSample:
+    """Vehicle outputs at t = 0: the static state on a smooth track, else (on a profile, or
+    from ``given`` start states) eq. (2) at the start state."""
     if not s.records_vehicle:
         return VehicleSample()
     ns, nun = s.speeds.size, s.system.n_units
-    if s.profile is None:
+    if s.profile is None and not given:
         zeros = np.zeros((ns, nun))
         return VehicleSample(
             force=np.tile(s.system.static_loads_n, (ns, 1)),
@@ -913,6 +948,7 @@ def _integrate_batch(
     profile: RailProfile | None = None,
     compiled: bool = False,
     envelope: EnvelopeRequest | None = None,
+    start: UnitStart | None = None,
 ) -> list[Passage]:
     """Integrate one batch of speeds step by step (the steps are the functions above), or
     with the compiled kernel (:mod:`bridgecheck.solvers.kernel`, the same equations; never
@@ -937,9 +973,9 @@ def _integrate_batch(
 
         if q0 is not None:
             _initial_state(s, q0, qd0)  # the same check of q0 as the numpy path
-        return _pack(s, *kernel.run_batch(s, q0, qd0))
-    st = _initial_state(s, q0, qd0)
-    v0 = _initial_vehicle(s, st)
+        return _pack(s, *kernel.run_batch(s, q0, qd0, start))
+    st = _initial_state(s, q0, qd0, start)
+    v0 = _initial_vehicle(s, st, start is not None)
     m0 = _initial_moments(s, st, v0)
     ex = _initial_extremes(s, st, v0, m0)
     h = _initial_histories(s, st, v0, m0)
@@ -1019,6 +1055,7 @@ def integrate(
     profile: RailProfile | None = None,
     compiled: bool | None = None,
     envelope: EnvelopeRequest | None = None,
+    unit_start: UnitStart | None = None,
 ) -> list[Passage]:
     """Integrate the coupled system for many speeds at once (see the module docstring).
 
@@ -1045,6 +1082,8 @@ def integrate(
         envelope: running maxima at envelope points and bending moments
             (:class:`EnvelopeRequest`); integrated on the numpy path whatever ``compiled``
             says (the compiled kernel does not form them).
+        unit_start: the units' states at t = 0 per speed (:class:`UnitStart`; default: the
+            static state, on a profile that of the wheels' start, module docstring).
 
     Returns one :class:`Passage` per speed, in the order given.
     """
@@ -1062,6 +1101,8 @@ def integrate(
     n_series, budgeted = _stored_series(
         basis, system, x_out.size, envelope is not None, keep_histories, keep_states, with_track
     )
+    if unit_start is not None:
+        unit_start.check(speeds.size, system.n_units, system.n_u)
     out: list[Passage | None] = [None] * speeds.size
     for batch in _history_batches(ns_all, n_series, budgeted):
         res = _integrate_batch(
@@ -1081,6 +1122,7 @@ def integrate(
             profile,
             compiled and envelope is None,
             envelope,
+            None if unit_start is None else unit_start.take(batch),
         )
         for i, r in zip(batch, res, strict=True):
             out[int(i)] = r

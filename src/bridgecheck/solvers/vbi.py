@@ -45,6 +45,7 @@ __all__ = [
     "run_on_track",
     "solve",
     "solve_many",
+    "solve_with_track",
     "static_contact_forces",
     "system",
 ]
@@ -213,6 +214,33 @@ def run_on_track(
         st,
         vehicle_frequencies_hz=sysm.static_frequencies_hz(),
         info={"coupling": "rigid ground"},
+    )
+
+
+def solve_with_track(
+    bridge: Bridge, train: Train, speed_m_s: float, settings: SolverSettings | None = None
+) -> tuple[Response, Response]:
+    """One passage on ``settings.irregularity`` over the bridge and the same cars on plain
+    track over the same rail (same speed, approach, time step and end), histories kept; the
+    approach, the same in both, is integrated once
+    (:func:`bridgecheck.solvers.track_pair.run_bridge_and_track`). Equal, to round-off, to
+    :func:`solve` followed by :func:`run_on_track` to the bridge run's end."""
+    from bridgecheck.solvers.track_pair import run_bridge_and_track
+
+    st = SolverSettings() if settings is None else settings
+    sysm = system(train)
+    own = np.concatenate([static_contact_forces(veh) for veh in train.vehicles])
+    mism = float(np.max(np.abs(own - train.loads_n) / train.loads_n))
+    return run_bridge_and_track(
+        MODEL,
+        bridge,
+        train,
+        sysm,
+        speed_m_s,
+        st,
+        vehicle_frequencies_hz=sysm.static_frequencies_hz(),
+        info={"static_load_mismatch": mism, "coupling": "monolithic Newmark"},
+        track_note={"coupling": "rigid ground"},
     )
 
 
