@@ -30,6 +30,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -185,13 +186,21 @@ def sperling_index(
 def lowpass(acceleration_m_s2: ArrayLike, dt_s: float, c: ComfortConstants | None = None) -> Array:
     """Zero-phase Butterworth low-pass along axis 0 (``car_body_lowpass``; module docstring).
     A sampling too coarse to hold the cut-off (Nyquist ≤ cut-off) returns the history as is."""
-    from scipy.signal import butter, sosfiltfilt
+    from scipy.signal import sosfiltfilt
 
     k = constants() if c is None else c
     a = np.asarray(acceleration_m_s2, dtype=float)
     fs = 1.0 / dt_s
     if k.lowpass_hz >= 0.5 * fs or a.shape[0] < 2:
         return a.copy()
-    sos = butter(k.lowpass_order, k.lowpass_hz, btype="low", fs=fs, output="sos")
+    sos = _butterworth(k.lowpass_order, k.lowpass_hz, fs).copy()  # scipy wants it writable
     pad = min(3 * (2 * sos.shape[0] + 1), a.shape[0] - 1)
     return np.asarray(sosfiltfilt(sos, a, axis=0, padlen=pad))
+
+
+@lru_cache(maxsize=32)
+def _butterworth(order: int, cutoff_hz: float, fs_hz: float) -> Array:
+    """The low-pass sections, designed once per order, cut-off and sampling (callers copy)."""
+    from scipy.signal import butter
+
+    return np.asarray(butter(order, cutoff_hz, btype="low", fs=fs_hz, output="sos"))

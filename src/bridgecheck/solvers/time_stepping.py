@@ -875,8 +875,13 @@ def _raw_envelope(ex: Extremes, i: int, t_off: float) -> RawEnvelope | None:
 
 
 def _column(a: Array | None, rows: int, speed: int) -> Array | None:
-    """The first ``rows`` rows of one speed's history (a copy), or None."""
-    return a[:rows, speed].copy() if a is not None else None
+    """The first ``rows`` rows of one speed's history, or None: a copy, unless the batch is
+    that one speed's whole history (then the array itself, which nothing else holds)."""
+    if a is None:
+        return None
+    if a.shape[1] == 1 and rows == a.shape[0]:
+        return a[:, 0]
+    return a[:rows, speed].copy()
 
 
 def _pack(s: BatchSetup, ex: Extremes, h: Histories) -> list[Passage]:
