@@ -77,6 +77,57 @@ def test_an_atomic_write_registers_its_temporary_file(
     assert seen == [[]] and list(tmp_path.iterdir()) == []
 
 
+def _stop_right_after(real, stops: list[str]):
+    """``real`` (os.open / os.mkdir), then a stop as the signal handler raises it: before the
+    caller has the result — the name is not yet the writer's own (its except clause cannot
+    know it); only the registry can."""
+
+    def call(path, *args, **kwargs):
+        real(path, *args, **kwargs)  # the file or folder now exists; its name is not returned
+        stops.append(str(path))
+        raise interrupts.Interrupted(signal.SIGINT)
+
+    return call
+
+
+def test_a_stop_as_the_temporary_file_is_created_leaves_nothing(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    stops: list[str] = []
+    monkeypatch.setattr(os, "open", _stop_right_after(os.open, stops))
+    with pytest.raises(interrupts.Interrupted):
+        atomic_write_bytes(tmp_path / "r.pdf", b"%PDF")
+    monkeypatch.undo()
+    assert len(stops) == 1 and Path(stops[0]).parent == tmp_path
+    interrupts.clean_up()  # what the stop does next
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_a_stop_as_a_pool_folder_is_created_leaves_nothing(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from bridgecheck.runtime.files import temp_folder
+
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))
+    stops: list[str] = []
+    monkeypatch.setattr(os, "mkdir", _stop_right_after(os.mkdir, stops))
+    with pytest.raises(interrupts.Interrupted):
+        temp_folder("bridgecheck-pool-")
+    monkeypatch.setattr(os, "mkdir", os.mkdir)
+    assert len(stops) == 1 and Path(stops[0]).is_dir()
+    interrupts.clean_up()
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_atomic_files_get_the_usual_mode(tmp_path: Path) -> None:
+    mask = os.umask(0o022)
+    try:
+        atomic_write_bytes(tmp_path / "a.csv", b"x")
+    finally:
+        os.umask(mask)
+    assert (tmp_path / "a.csv").stat().st_mode & 0o777 == 0o644
+
+
 def _pid_and_tempdir() -> tuple[int, str]:
     return os.getpid(), tempfile.gettempdir()
 

@@ -45,6 +45,7 @@ from typing import Any
 from bridgecheck.errors import BridgecheckError, InputError
 from bridgecheck.model import validate as v
 from bridgecheck.runtime import interrupts, task_progress
+from bridgecheck.runtime.files import temp_folder
 from bridgecheck.runtime.task_progress import TaskProgressChannel
 
 __all__ = [
@@ -285,8 +286,7 @@ class WorkerPool(ProcessPoolExecutor):
     """
 
     def __init__(self, max_workers: int, *, progress_channel: bool = False) -> None:
-        self.temp_root = tempfile.mkdtemp(prefix="bridgecheck-pool-")
-        interrupts.register_temp(self.temp_root)
+        self.temp_root = temp_folder("bridgecheck-pool-")  # registered with interrupts
         _POOL_ROOTS.add(self.temp_root)
         context = multiprocessing.get_context(POOL_START_METHOD)
         #: The workers' task progress (:mod:`bridgecheck.runtime.task_progress`), or None.
@@ -528,8 +528,7 @@ def _dask_client(spec: ExecutorSpec) -> Iterator[Any]:
     #   bridge took ~45 % longer in a worker with it than without it (BENCHMARKS.md, Batch).
     # - the workers' scratch space ("dask-scratch-space" with its lock files) goes in a folder of
     #   this run, removed afterwards and by a stop (Dask's default keeps it in the temp folder).
-    scratch = tempfile.mkdtemp(prefix="bridgecheck-dask-")
-    interrupts.register_temp(scratch)
+    scratch = temp_folder("bridgecheck-dask-")  # registered with interrupts
     with (
         pinned_blas_env(),
         dask.config.set(

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import contextlib
 import os
+import secrets
 import tempfile
 from pathlib import Path
 
@@ -38,18 +39,31 @@ def atomic_write_bytes(path: str | os.PathLike[str], data: bytes, *, prefix: str
     """Write ``data`` to ``path`` through a temporary file in the same folder, ``fsync`` and
     ``os.replace``: ``path`` ends up with either its old content or the whole new one. On any
     error (full disk, Ctrl-C) the temporary file is removed and the error re-raised. The file gets
-    the usual mode (0666 minus the umask; mkstemp alone would give 0600)."""
+    the usual mode (0666 minus the umask; mkstemp would give 0600).
+
+    The temporary name is chosen and registered with :mod:`~bridgecheck.runtime.interrupts`
+    before the file is created (exclusively), so a stop at any moment — even between the
+    creation and the assignment of its name — finds it and removes it."""
     target = Path(path)
     folder = target.parent if str(target.parent) else Path(".")
-    tmp: str | None = None
+    tmp: Path | None = None
     try:
-        fd, tmp = tempfile.mkstemp(prefix=f"{prefix}{target.name}.", suffix=".tmp", dir=folder)
-        interrupts.register_temp(tmp)
+        fd = -1
+        for _ in range(_NAME_TRIES):
+            tmp = folder / f"{prefix}{target.name}.{secrets.token_hex(5)}.tmp"
+            interrupts.register_temp(tmp)
+            try:
+                fd = os.open(tmp, _CREATE_FLAGS, 0o666)  # the umask applies: the usual mode
+                break
+            except FileExistsError:
+                interrupts.unregister_temp(tmp)
+                tmp = None
+        if tmp is None:
+            raise FileExistsError(f"no free temporary name next to {target}")
         with os.fdopen(fd, "wb") as fh:
             fh.write(data)
             fh.flush()
             os.fsync(fh.fileno())
-        os.chmod(tmp, 0o666 & ~_umask())
         with interrupts.file_guard():  # noted first: a stop right after the rename removes it
             interrupts.note_written(target)
             os.replace(tmp, target)
@@ -63,6 +77,27 @@ def atomic_write_bytes(path: str | os.PathLike[str], data: bytes, *, prefix: str
     return target
 
 
+def temp_folder(prefix: str) -> str:
+    """A new private folder (0700) in the system's temporary folder whose name is registered
+    with :mod:`~bridgecheck.runtime.interrupts` before it is created (as in
+    :func:`atomic_write_bytes`): a stop at any moment removes it. The caller unregisters it
+    when it removes it."""
+    root = Path(tempfile.gettempdir())
+    for _ in range(_NAME_TRIES):
+        path = root / f"{prefix}{secrets.token_hex(5)}"
+        interrupts.register_temp(path)
+        try:
+            os.mkdir(path, 0o700)
+        except FileExistsError:
+            interrupts.unregister_temp(path)
+            continue
+        except OSError:
+            interrupts.unregister_temp(path)
+            raise
+        return str(path)
+    raise FileExistsError(f"no free temporary folder name {prefix}… in {root}")
+
+
 def write_text_atomic(option: str, path: str | os.PathLike[str], text: str) -> Path:
     """Write ``text`` (UTF-8) to a checked ``path`` atomically; an OSError becomes an InputError
     naming ``option``."""
@@ -73,7 +108,7 @@ def write_text_atomic(option: str, path: str | os.PathLike[str], text: str) -> P
         raise InputError(option, str(path), "a writable file", exc.strerror) from None
 
 
-def _umask() -> int:
-    mask = os.umask(0)
-    os.umask(mask)
-    return mask
+#: Names tried before giving up (random 40-bit suffixes: a clash is already unlikely).
+_NAME_TRIES = 100
+#: Create a new file, never open an existing one (O_BINARY: Windows).
+_CREATE_FLAGS = os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_BINARY", 0)
