@@ -97,3 +97,30 @@ def test_dask_local_cluster_matches_serial_bit_for_bit(
         )
     assert s.count("checked") == 4
     assert _files(tmp_path) == serial_files
+
+
+def _scratch_log_level() -> int:
+    """In a worker: the level of Dask's scratch-space logger (named here, not imported from
+    bridgecheck.runtime.dask_worker, whose import would set it)."""
+    import logging
+
+    return logging.getLogger("distributed.diskutils").getEffectiveLevel()
+
+
+def test_dask_workers_do_not_log_the_scratch_folder_a_stop_removed() -> None:
+    """A stop removes the scratch folder before Dask's workers end; their complaint about it
+    (an ERROR of ``distributed.diskutils``) would follow the stop line: the workers quiet that
+    one logger, and keep every other."""
+    import logging
+
+    ok, why = dask_available()
+    if not ok:
+        pytest.skip(f"the optional dask extra is not installed: {why}")
+    from bridgecheck.runtime.dask_worker import SCRATCH_LOG_LEVEL, SCRATCH_LOGGER
+
+    assert SCRATCH_LOGGER == "distributed.diskutils"
+    with open_executor(ExecutorSpec("dask", workers=1, dask_processes=True)) as ex:
+        level = ex.submit(_scratch_log_level).result(timeout=60)
+        other = ex.submit(lambda: logging.getLogger("distributed.worker").getEffectiveLevel())
+        assert other.result(timeout=60) < SCRATCH_LOG_LEVEL
+    assert level == SCRATCH_LOG_LEVEL

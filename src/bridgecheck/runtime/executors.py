@@ -527,7 +527,11 @@ def _dask_client(spec: ExecutorSpec) -> Iterator[Any]:
     #   is then mmap-ed, page-faulted and unmapped again. Measured on this machine: the same
     #   bridge took ~45 % longer in a worker with it than without it (BENCHMARKS.md, Batch).
     # - the workers' scratch space ("dask-scratch-space" with its lock files) goes in a folder of
-    #   this run, removed afterwards and by a stop (Dask's default keeps it in the temp folder).
+    #   this run, removed afterwards and by a stop (Dask's default keeps it in the temp folder);
+    #   a worker closing after a stop removed it would log an ERROR line about it: the workers
+    #   import bridgecheck.runtime.dask_worker (quiets that one logger), and so does this process.
+    from bridgecheck.runtime import dask_worker
+
     scratch = temp_folder("bridgecheck-dask-")  # registered with interrupts
     with (
         pinned_blas_env(),
@@ -535,6 +539,7 @@ def _dask_client(spec: ExecutorSpec) -> Iterator[Any]:
             {
                 "distributed.worker.profile.enabled": False,
                 "distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None,
+                "distributed.worker.preload": [dask_worker.__name__],
                 "temporary-directory": scratch,
             }
         ),
