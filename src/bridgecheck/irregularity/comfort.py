@@ -184,23 +184,26 @@ def sperling_index(
 
 # -------------------------------------------------------------------------------- low-pass
 def lowpass(acceleration_m_s2: ArrayLike, dt_s: float, c: ComfortConstants | None = None) -> Array:
-    """Zero-phase Butterworth low-pass along axis 0 (``car_body_lowpass``; module docstring).
-    A sampling too coarse to hold the cut-off (Nyquist ≤ cut-off) returns the history as is."""
-    from scipy.signal import sosfiltfilt
+    """Zero-phase Butterworth low-pass along axis 0 (``car_body_lowpass``; module docstring;
+    :func:`bridgecheck.irregularity.filtering.zero_phase`, the numbers of
+    ``scipy.signal.sosfiltfilt``). A sampling too coarse to hold the cut-off (Nyquist ≤
+    cut-off) returns the history as is."""
+    from bridgecheck.irregularity.filtering import zero_phase
 
     k = constants() if c is None else c
     a = np.asarray(acceleration_m_s2, dtype=float)
     fs = 1.0 / dt_s
     if k.lowpass_hz >= 0.5 * fs or a.shape[0] < 2:
         return a.copy()
-    sos = _butterworth(k.lowpass_order, k.lowpass_hz, fs).copy()  # scipy wants it writable
+    sos = _butterworth(k.lowpass_order, k.lowpass_hz, fs)
     pad = min(3 * (2 * sos.shape[0] + 1), a.shape[0] - 1)
-    return np.asarray(sosfiltfilt(sos, a, axis=0, padlen=pad))
+    return zero_phase(sos, a, pad)
 
 
 @lru_cache(maxsize=32)
 def _butterworth(order: int, cutoff_hz: float, fs_hz: float) -> Array:
-    """The low-pass sections, designed once per order, cut-off and sampling (callers copy)."""
+    """The low-pass sections, designed once per order, cut-off and sampling (read, not
+    changed)."""
     from scipy.signal import butter
 
     return np.asarray(butter(order, cutoff_hz, btype="low", fs=fs_hz, output="sos"))
