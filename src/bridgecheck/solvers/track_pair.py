@@ -25,6 +25,7 @@ rail, and an approach shorter than one step.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import replace
 
@@ -94,37 +95,23 @@ def run_bridge_and_track(
         )
     assert profile is not None
     check_coverage(profile, *_path_range(train, x0, speeds, n_total, step.dt))
-    compiled = use_compiled(st.kernel)
-    plain = integrate(
-        rigid_basis(),
-        system,
-        speeds,
-        step.dt,
-        n_total,
-        x_out_m=np.zeros(0),
-        front_x0_m=x0,
+    run = functools.partial(  # what the two runs share
+        integrate,
+        system=system,
+        speeds_m_s=speeds,
+        dt=step.dt,
         convective=bool(st.convective_terms),
         keep_histories=True,
-        keep_states=True,
         profile=profile,
-        compiled=compiled,
+        compiled=use_compiled(st.kernel),
+    )
+    plain = run(
+        rigid_basis(), n_steps=n_total, x_out_m=np.zeros(0), front_x0_m=x0, keep_states=True
     )[0]
     start = _plain_state(plain, system, profile, x0, v, step.dt, n0)
     x_out = output_points(basis, st, None)
-    rest = integrate(
-        basis,
-        system,
-        speeds,
-        step.dt,
-        n_total - n0,
-        x_out_m=x_out,
-        front_x0_m=x0 + v * (n0 * step.dt),
-        convective=bool(st.convective_terms),
-        keep_histories=True,
-        profile=profile,
-        compiled=compiled,
-        unit_start=start,
-    )[0]
+    x_split = x0 + v * (n0 * step.dt)
+    rest = run(basis, n_steps=n_total - n0, x_out_m=x_out, front_x0_m=x_split, unit_start=start)[0]
     on = _joined(plain, rest, n0, x_out.size)
     plain = replace(plain, states={})
     _check_finite(model, [on])
@@ -194,10 +181,9 @@ def _joined(plain: Passage, rest: Passage, n0: int, n_x: int) -> Passage:
     def veh(a: Array | None, b: Array | None) -> Array | None:
         return None if a is None or b is None else np.concatenate([a[:n0], b])
 
-    def top(a: Array | None, b: Array | None, fn: object) -> Array | None:
-        if a is None or b is None:
-            return b
-        return fn(np.abs(a[:n0]).max(axis=0), b)  # type: ignore[operator]  # np.maximum
+    def top(a: Array | None, b: Array | None) -> Array | None:
+        """The larger of |a| over the shared rows and the bridge run's maxima ``b``."""
+        return b if a is None or b is None else np.maximum(np.abs(a[:n0]).max(axis=0), b)
 
     force = plain.contact_force_n
     assert force is not None and plain.time_s is not None and rest.time_s is not None
@@ -219,12 +205,11 @@ def _joined(plain: Passage, rest: Passage, n0: int, n_x: int) -> Passage:
             plain.body_pitch_acceleration_rad_s2, rest.body_pitch_acceleration_rad_s2
         ),
         max_body_acceleration_m_s2=top(
-            plain.body_acceleration_m_s2, rest.max_body_acceleration_m_s2, np.maximum
+            plain.body_acceleration_m_s2, rest.max_body_acceleration_m_s2
         ),
         max_body_pitch_acceleration_rad_s2=top(
             plain.body_pitch_acceleration_rad_s2,
             rest.max_body_pitch_acceleration_rad_s2,
-            np.maximum,
         ),
         min_contact_force_n=None
         if rest.min_contact_force_n is None

@@ -177,8 +177,6 @@ def solve_many(
     """
     st = SolverSettings() if settings is None else settings
     sysm = system(train)
-    own = np.concatenate([static_contact_forces(veh) for veh in train.vehicles])
-    mism = float(np.max(np.abs(own - train.loads_n) / train.loads_n))
     if lead_in_m < 0 or not np.isfinite(lead_in_m):
         raise InputError("lead_in_m", lead_in_m, "a finite distance >= 0 (m)")
     return run_passages(
@@ -189,9 +187,17 @@ def solve_many(
         speeds_m_s,
         st,
         vehicle_frequencies_hz=sysm.static_frequencies_hz(),
-        info={"static_load_mismatch": mism, "coupling": "monolithic Newmark"},
+        info=_coupled_info(train),
         front_x0_m=-float(lead_in_m),
     )
+
+
+def _coupled_info(train: Train) -> dict[str, object]:
+    """``Response.info`` entries of a coupled run: the coupling and the largest relative
+    difference between the cars' own static wheel reactions and the train's axle loads."""
+    own = np.concatenate([static_contact_forces(veh) for veh in train.vehicles])
+    mism = float(np.max(np.abs(own - train.loads_n) / train.loads_n))
+    return {"static_load_mismatch": mism, "coupling": "monolithic Newmark"}
 
 
 def run_on_track(
@@ -229,8 +235,6 @@ def solve_with_track(
 
     st = SolverSettings() if settings is None else settings
     sysm = system(train)
-    own = np.concatenate([static_contact_forces(veh) for veh in train.vehicles])
-    mism = float(np.max(np.abs(own - train.loads_n) / train.loads_n))
     return run_bridge_and_track(
         MODEL,
         bridge,
@@ -239,7 +243,7 @@ def solve_with_track(
         speed_m_s,
         st,
         vehicle_frequencies_hz=sysm.static_frequencies_hz(),
-        info={"static_load_mismatch": mism, "coupling": "monolithic Newmark"},
+        info=_coupled_info(train),
         track_note={"coupling": "rigid ground"},
     )
 
